@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.20)
+project(dupin VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(DUPIN_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(DUPIN_SANITIZERS "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DUPIN_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+include(cmake/DupinDependencies.cmake)
+
+# Warnings and sanitizers are set per target through this interface library, never globally.
+add_library(dupin_build_options INTERFACE)
+target_compile_options(dupin_build_options INTERFACE -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+if(DUPIN_WARNINGS_AS_ERRORS)
+  target_compile_options(dupin_build_options INTERFACE -Werror)
+endif()
+if(DUPIN_SANITIZERS)
+  target_compile_options(dupin_build_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                                       -fno-sanitize-recover=undefined)
+  target_link_options(dupin_build_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+add_subdirectory(src)
+add_subdirectory(volume)
+add_subdirectory(viz)
+add_subdirectory(tools)
+if(DUPIN_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

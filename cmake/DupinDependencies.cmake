@@ -1,0 +1,38 @@
+# Finds every library dupin uses, all from Debian packages (see README "Dependencies").
+# Nothing is downloaded. OpenVDB and TetGen ship no usable CMake package files, so imported
+# targets are made by hand here.
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED CONFIG)
+find_package(CLI11 REQUIRED CONFIG)
+find_package(Ceres 2.1 REQUIRED)
+find_package(CGAL 5.5 REQUIRED)
+find_package(TBB REQUIRED CONFIG)
+find_package(Imath REQUIRED CONFIG)
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML FiltersCore FiltersGeometry
+             FiltersSources IOImage RenderingCore RenderingOpenGL2 InteractionStyle RenderingFreeType)
+
+# OpenVDB 10: its FindOpenVDB.cmake wants Boost iostreams development files; link directly.
+find_path(OPENVDB_INCLUDE_DIR openvdb/openvdb.h REQUIRED)
+find_library(OPENVDB_LIBRARY openvdb REQUIRED)
+if(NOT TARGET dupin_ext::openvdb)
+  add_library(dupin_ext::openvdb UNKNOWN IMPORTED)
+  set_target_properties(dupin_ext::openvdb PROPERTIES IMPORTED_LOCATION "${OPENVDB_LIBRARY}"
+                        INTERFACE_INCLUDE_DIRECTORIES "${OPENVDB_INCLUDE_DIR}")
+  target_link_libraries(dupin_ext::openvdb INTERFACE TBB::tbb Imath::Imath Threads::Threads)
+endif()
+
+# TetGen 1.5 (libtet1.5-dev): header + library, TETLIBRARY must be defined.
+find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
+find_library(TETGEN_LIBRARY tet REQUIRED)
+if(NOT TARGET dupin_ext::tetgen)
+  add_library(dupin_ext::tetgen UNKNOWN IMPORTED)
+  set_target_properties(dupin_ext::tetgen PROPERTIES IMPORTED_LOCATION "${TETGEN_LIBRARY}"
+                        INTERFACE_INCLUDE_DIRECTORIES "${TETGEN_INCLUDE_DIR}" INTERFACE_COMPILE_DEFINITIONS TETLIBRARY)
+endif()
+
+if(DUPIN_BUILD_TESTS)
+  find_package(GTest REQUIRED CONFIG)
+endif()
+find_package(benchmark QUIET CONFIG)

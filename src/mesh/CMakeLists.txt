@@ -1,0 +1,1 @@
+target_sources(dupin_core PRIVATE polygon_mesh.cpp mesh_io.cpp mesh_topology.cpp)

@@ -1,0 +1,41 @@
+#pragma once
+/// Shared plumbing of the dupin subcommands: registration, logging to the terminal, exit codes.
+#include "common/log.h"
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <string>
+
+namespace dupin::cli {
+
+/// Exit codes of the dupin program.
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitInternal = 1, ///< a bug or an unexpected failure
+  kExitBadInput = 2, ///< bad input file, bad arguments, unwritable output
+};
+
+/// Options common to every subcommand.
+struct GlobalOptions {
+  bool quiet = false;
+  bool verbose = false;
+};
+
+/// A subcommand registers its options on `sub` and returns the function to run after parsing.
+using CommandRunner = std::function<int()>;
+
+/// Logger printing to stderr ("dupin: warning: ..."), honouring --quiet/--verbose.
+LogFn terminalLogger(const GlobalOptions& options);
+
+/// Creates OUTDIR (and parents); throws OutputError if it cannot.
+void ensureDirectory(const std::string& dir);
+
+/// Prints a line to stdout unless quiet.
+void say(const GlobalOptions& options, const std::string& line);
+
+CommandRunner registerGenerate(CLI::App& app, const GlobalOptions& global);
+CommandRunner registerCas(CLI::App& app, const GlobalOptions& global);
+CommandRunner registerInfo(CLI::App& app, const GlobalOptions& global);
+
+} // namespace dupin::cli
