@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(dupin VERSION 0.1.0 LANGUAGES CXX)
+project(dupin VERSION 0.1.0 LANGUAGES C CXX) # C: only for find_package(MPI), needed by VTK's targets
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

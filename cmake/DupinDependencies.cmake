@@ -10,6 +10,8 @@ find_package(Ceres 2.1 REQUIRED)
 find_package(CGAL 5.5 REQUIRED)
 find_package(TBB REQUIRED CONFIG)
 find_package(Imath REQUIRED CONFIG)
+# Debian's VTK exports a VTK::mpi target whose link interface needs MPI::MPI_C.
+find_package(MPI QUIET COMPONENTS C)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML FiltersCore FiltersGeometry
              FiltersSources IOImage RenderingCore RenderingOpenGL2 InteractionStyle RenderingFreeType)
 

@@ -50,10 +50,36 @@ void writeOff(std::ostream& out, const PolygonMesh& mesh);
 void writePly(std::ostream& out, const PolygonMesh& mesh);
 
 /// Flips faces so that every interior edge is used once in each direction. Returns false (mesh
-/// unchanged) if a component is not orientable. Orientation of each component follows its first face.
+/// unchanged) if a component is not orientable. Orientation of each component follows its first face
+/// (a flipped face keeps its first vertex). Components are connected through edges; edges shared by
+/// more than two faces impose no constraint (validateMesh() refuses them). Throws InputError (empty
+/// file name) for faces with fewer than 3 vertices or out-of-range indices.
 bool orientFacesConsistently(PolygonMesh& mesh);
 
 /// Bounding-box diagonal length (0 for an empty mesh).
 double boundingBoxDiagonal(const std::vector<Eigen::Vector3d>& points);
+
+namespace detail {
+
+/// Face sides grouped by undirected edge, in linear time (bucket sort on the smaller vertex), for
+/// validateMesh(), orientFacesConsistently() and MeshTopology. Side s = faceStart[f] + i runs
+/// faces[f][i] -> faces[f][(i + 1) % size]. Groups are ordered by (smaller vertex, larger vertex),
+/// sides inside a group by side id. Precondition: every index is in [0, numVertices).
+struct FaceSideGroups {
+  std::vector<int> faceStart; ///< size numFaces + 1
+  std::vector<int> sideFace, sideFrom, sideTo;
+  std::vector<int> sides;      ///< side ids, the sides of one edge consecutive
+  std::vector<int> groupStart; ///< group g is sides[groupStart[g] .. groupStart[g + 1]); size numGroups + 1
+
+  int numGroups() const { return static_cast<int>(groupStart.size()) - 1; }
+  int groupSize(int g) const { return groupStart[g + 1] - groupStart[g]; }
+};
+FaceSideGroups groupFaceSidesByEdge(const PolygonMesh& mesh);
+
+/// The first structural problem of the face lists (a face with fewer than 3 vertices, an index out
+/// of range, with `refuseRepeated` a vertex used twice by one face), or an empty string.
+std::string checkFaceIndices(const PolygonMesh& mesh, bool refuseRepeated);
+
+} // namespace detail
 
 } // namespace dupin

@@ -1,0 +1,178 @@
+#include "cas/cyclidic_cas.h"
+
+#include "common/error.h"
+#include "mesh/vertex_normals.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace dupin {
+
+namespace {
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+std::string formatDouble(double x) {
+  std::ostringstream s;
+  s.precision(3);
+  s << x;
+  return s.str();
+}
+
+double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b)) * kRadToDeg;
+}
+} // namespace
+
+CyclidePatch buildFacePatch(const PolygonMesh& mesh, const MeshTopology& topo, const std::vector<Frame>& frames,
+                            const std::vector<std::int8_t>& labels, int f) {
+  const int h0 = topo.faceHalfedge(f);
+  const int h1 = topo.next(h0);
+  const int v0 = topo.origin(h0), v1 = topo.target(h0), v2 = topo.target(h1), v3 = topo.origin(topo.prev(h0));
+  const auto& p = mesh.vertices;
+  const int l0 = labels[h0];
+  const int l1 = rotateLabel(l0, 1);
+  const Frame& f0 = frames[v0];
+  const Eigen::Vector3d a01 = labelSign(l0) * f0.col(labelAxis(l0));
+  const Eigen::Vector3d a03 = labelSign(l1) * f0.col(labelAxis(l1));
+  const Frame f1 = transportFrame(p[v0], p[v1], f0, labelAxis(l0));
+  const Eigen::Vector3d a12 = labelSign(l1) * f1.col(labelAxis(l1));
+  return CyclidePatch(p[v0], p[v1], p[v2], p[v3], a01, a03, a12);
+}
+
+CasMetrics computeCasMetrics(const CyclidicCas& cas, const MeshTopology& topo) {
+  CasMetrics m;
+  const auto& p = cas.mesh.vertices;
+  m.numVertices = cas.mesh.numVertices();
+  m.numFaces = cas.mesh.numFaces();
+  m.numEdges = topo.numEdges();
+  const CircularityReport circ = measureCircularity(cas.mesh);
+  m.diagonal = circ.diagonal;
+  m.maxCircularity = circ.maxRelative;
+  m.worstCircularFace = circ.worstFace;
+  m.numSingularVertices = static_cast<int>(topo.singularQuadVertices().size());
+  for (const CasEdge& e : cas.edges) {
+    const Eigen::Vector3d& nv = cas.frames[e.v].col(2);
+    const Eigen::Vector3d& nw = cas.frames[e.w].col(2);
+    m.sCons = std::max(m.sCons, (reflectInBisector(p[e.v], p[e.w], e.avw) - e.awv).norm());
+    m.sSymm = std::max(m.sSymm, (reflectInBisector(p[e.v], p[e.w], nv) - nw).norm());
+    m.sPl = std::max({m.sPl, std::abs(90.0 - angleDeg(e.avw, nv)), std::abs(90.0 - angleDeg(e.awv, nw))});
+    if (e.avw.dot(p[e.w] - p[e.v]) <= 0.0) ++m.numLongArcs;
+  }
+  // s_ang: consecutive edges around a vertex that share a face must meet at 90°.
+  for (int v = 0; v < topo.numVertices(); ++v) {
+    const auto& fan = topo.fan(v);
+    for (size_t i = 0; i + 1 < fan.size() + (topo.isBoundaryVertex(v) ? 0 : 1); ++i) {
+      const int h = fan[i], g = fan[(i + 1) % fan.size()];
+      const Eigen::Vector3d a = cas.edges[topo.edge(h)].v == v ? cas.edges[topo.edge(h)].avw : cas.edges[topo.edge(h)].awv;
+      const Eigen::Vector3d b = cas.edges[topo.edge(g)].v == v ? cas.edges[topo.edge(g)].avw : cas.edges[topo.edge(g)].awv;
+      m.sAng = std::max(m.sAng, std::abs(a.dot(b)));
+    }
+  }
+  const std::vector<Eigen::Vector3d> normals = vertexNormals(cas.mesh);
+  double sum = 0;
+  int count = 0;
+  for (int v = 0; v < m.numVertices; ++v) {
+    if (normals[v].squaredNorm() == 0.0) continue;
+    const double a = angleDeg(cas.frames[v].col(2), normals[v]);
+    m.maxNormalDeviationDeg = std::max(m.maxNormalDeviationDeg, a);
+    sum += a;
+    ++count;
+  }
+  m.meanNormalDeviationDeg = count ? sum / count : 0.0;
+  m.holonomyFace = cas.holonomy.maxFace;
+  m.holonomyCycle = cas.holonomy.maxCycle;
+  m.holonomySingular = cas.holonomy.maxSingular;
+  m.labelSeamEdges = cas.holonomy.labelSeamEdges;
+  for (const auto& patch : cas.patches) {
+    m.maxPatchPurity = std::max(m.maxPatchPurity, patch.purityError());
+    if (patch.usedUmbilicFallback()) ++m.numUmbilicPatches;
+  }
+  return m;
+}
+
+CyclidicCas casFromFrames(const PolygonMesh& mesh, const std::vector<Frame>& frames,
+                          const std::vector<std::int8_t>& labels, bool buildPatches) {
+  const MeshTopology topo(mesh);
+  CyclidicCas cas;
+  cas.mesh = mesh;
+  cas.frames = frames;
+  cas.labels = labels;
+  FrameField field;
+  field.frames = frames;
+  field.labels = labels;
+  field.parent.assign(mesh.vertices.size(), -1);
+  cas.holonomy = checkHolonomy(mesh, topo, field);
+  cas.edges.resize(topo.numEdges());
+  for (int e = 0; e < topo.numEdges(); ++e) {
+    const int h = 2 * e;
+    cas.edges[e] = {topo.origin(h), topo.target(h), field.tangent(topo, h), field.tangent(topo, topo.twin(h))};
+  }
+  if (buildPatches) {
+    cas.patches.reserve(mesh.faces.size());
+    for (int f = 0; f < mesh.numFaces(); ++f) cas.patches.push_back(buildFacePatch(mesh, topo, frames, labels, f));
+  }
+  cas.metrics = computeCasMetrics(cas, topo);
+  return cas;
+}
+
+CyclidicCas buildCyclidicCas(const PolygonMesh& input, const CasOptions& options, const std::string& file,
+                             const LogFn& log) {
+  MeshRequirements req;
+  req.faceSize = 4;
+  validateMesh(input, req, file);
+  PolygonMesh mesh = input;
+  {
+    const PolygonMesh before = mesh;
+    if (!orientFacesConsistently(mesh)) throw InputError(file, "the mesh is not orientable");
+    if (mesh.faces != before.faces) logMessage(log, LogLevel::Warning, "faces were reoriented consistently");
+  }
+  const MeshTopology topo(mesh, file);
+  const CircularityReport circ = measureCircularity(mesh);
+  logMessage(log, LogLevel::Info,
+             "circularity: worst face " + std::to_string(circ.worstFace) + ", residual " +
+                 formatDouble(circ.maxRelative) + " of the bounding-box diagonal");
+  if (circ.maxRelative > options.tolerance) {
+    throw InputError(file, "face " + std::to_string(circ.worstFace) + " is not circular: its residual is " +
+                               formatDouble(circ.maxRelative) + " of the bounding-box diagonal (tolerance " +
+                               formatDouble(options.tolerance) +
+                               "); a cyclidic CAS needs a circular mesh (raise --tolerance or circularize it first)");
+  }
+  const std::vector<int> roots = chooseRoots(mesh, topo);
+  const std::vector<Frame> start = bestStartFrames(mesh, topo, roots);
+  const FrameField field = propagateFrames(mesh, topo, roots, start);
+
+  CyclidicCas cas;
+  cas.mesh = std::move(mesh);
+  cas.frames = field.frames;
+  cas.labels = field.labels;
+  cas.holonomy = checkHolonomy(cas.mesh, topo, field);
+  cas.edges.resize(topo.numEdges());
+  for (int e = 0; e < topo.numEdges(); ++e) {
+    const int h = 2 * e;
+    cas.edges[e] = {topo.origin(h), topo.target(h), field.tangent(topo, h), field.tangent(topo, topo.twin(h))};
+  }
+  if (options.buildPatches) {
+    cas.patches.reserve(cas.mesh.faces.size());
+    for (int f = 0; f < cas.mesh.numFaces(); ++f)
+      cas.patches.push_back(buildFacePatch(cas.mesh, topo, cas.frames, cas.labels, f));
+  }
+  cas.metrics = computeCasMetrics(cas, topo);
+  const auto& h = cas.holonomy;
+  if (!h.singular.empty())
+    logMessage(log, LogLevel::Warning,
+               std::to_string(h.singular.size()) + " singular vertices (valence != 4): the frames turn by a quarter "
+               "turn around each; " + std::to_string(h.labelSeamEdges) + " edges lie on the seams");
+  if (h.maxCycle > 1e-9)
+    logMessage(log, LogLevel::Warning,
+               "frames do not close up around a loop through edge " + std::to_string(h.worstCycleEdge) +
+                   " (mismatch " + formatDouble(h.maxCycle) + "): holonomy of a non-contractible loop");
+  return cas;
+}
+
+CyclidicCas offsetCas(const CyclidicCas& cas, double distance) {
+  PolygonMesh mesh = cas.mesh;
+  for (size_t v = 0; v < mesh.vertices.size(); ++v) mesh.vertices[v] += distance * cas.frames[v].col(2);
+  return casFromFrames(mesh, cas.frames, cas.labels, !cas.patches.empty());
+}
+
+} // namespace dupin

@@ -1,0 +1,87 @@
+#pragma once
+/// Cyclidic circular arc structures: a circular quad mesh plus propagated frames, its arcs and
+/// its exact Dupin-cyclide patches (paper §4, Prop. 7).
+#include "cas/circularity.h"
+#include "cas/frame_field.h"
+#include "common/log.h"
+#include "geometry/cyclide_patch.h"
+#include "mesh/mesh_topology.h"
+#include "mesh/polygon_mesh.h"
+
+#include <string>
+#include <vector>
+
+namespace dupin {
+
+/// One arc of the structure: from vertex v to vertex w with unit end tangents a_vw (at v, along the
+/// arc) and a_wv (at w, pointing back along the arc), as in the paper's Figure 4.
+struct CasEdge {
+  int v = -1, w = -1;
+  Eigen::Vector3d avw, awv;
+};
+
+/// The measures of the paper's Figure 23 that apply to a cyclidic CAS, plus exactness checks.
+/// Lengths are relative to the bounding-box diagonal (objects "scaled to size 1"), angles in degrees.
+struct CasMetrics {
+  int numVertices = 0, numEdges = 0, numFaces = 0;
+  int numSingularVertices = 0;
+  int numUmbilicPatches = 0;   ///< faces on a sphere or plane (orthogonality fallback used)
+  int numLongArcs = 0;         ///< arcs of 180° or more (legal only as degenerate cases)
+  double diagonal = 0.0;       ///< bounding-box diagonal, mesh units
+  double maxCircularity = 0.0; ///< relative
+  int worstCircularFace = -1;
+  double sPl = 0.0;   ///< max |90° - angle(a_vw, n_v)|, degrees
+  double sCons = 0.0; ///< max |rho_vw(a_vw) - a_wv|
+  double sSymm = 0.0; ///< max |rho_vw(n_v) - n_w|
+  double sAng = 0.0;  ///< max |<a_uv, a_uw> - cos 90°| over consecutive edges at a vertex
+  double holonomyFace = 0.0, holonomyCycle = 0.0, holonomySingular = 0.0;
+  int labelSeamEdges = 0;
+  double maxNormalDeviationDeg = 0.0;  ///< propagated normals vs. the mesh's vertex normals
+  double meanNormalDeviationDeg = 0.0;
+  double maxPatchPurity = 0.0;         ///< max relative real part of the QB patches (exactness check)
+};
+
+/// A cyclidic CAS.
+struct CyclidicCas {
+  PolygonMesh mesh;
+  std::vector<Frame> frames; ///< per vertex (e1, e2, n)
+  std::vector<std::int8_t> labels; ///< per halfedge of MeshTopology(mesh): which frame axis is a_vw
+  std::vector<CasEdge> edges;      ///< per edge of MeshTopology(mesh)
+  std::vector<CyclidePatch> patches; ///< per face; corner (0,0) at faces[f][0], (1,0) at faces[f][1]
+  HolonomyReport holonomy;
+  CasMetrics metrics;
+};
+
+struct CasOptions {
+  /// Largest accepted face circularity, relative to the bounding-box diagonal.
+  double tolerance = 1e-9;
+  /// Build the cyclide patches (the expensive part on huge meshes).
+  bool buildPatches = true;
+};
+
+/// Builds the cyclidic CAS interpolating a circular quad mesh: validates the mesh (quads,
+/// manifold, no NaN or zero-length edges; faces are reoriented consistently if needed), measures
+/// circularity and refuses a face above `options.tolerance` (InputError naming `file`, the face and
+/// its residual), chooses the start frames (bestStartFrames), propagates, checks holonomy, and
+/// builds one exact patch per face.
+CyclidicCas buildCyclidicCas(const PolygonMesh& mesh, const CasOptions& options, const std::string& file = "",
+                             const LogFn& log = {});
+
+/// The same structure built from given vertices, frames and halfedge labels (e.g. read from a file
+/// or offset), without re-choosing the frames: edges, patches, holonomy and metrics are recomputed.
+/// The mesh must be consistently oriented, manifold quads.
+CyclidicCas casFromFrames(const PolygonMesh& mesh, const std::vector<Frame>& frames,
+                          const std::vector<std::int8_t>& labels, bool buildPatches = true);
+
+/// The offset at constant distance d along the propagated normals: vertices v + d n_v with the same
+/// frames (again a circular mesh and a cyclidic CAS; GEOMETRY.md).
+CyclidicCas offsetCas(const CyclidicCas& cas, double distance);
+
+/// Recomputes the metrics of a structure from its mesh, frames, edges and patches.
+CasMetrics computeCasMetrics(const CyclidicCas& cas, const MeshTopology& topo);
+
+/// The patch of face f built from the frame at its first vertex (face-local labels).
+CyclidePatch buildFacePatch(const PolygonMesh& mesh, const MeshTopology& topo, const std::vector<Frame>& frames,
+                            const std::vector<std::int8_t>& labels, int f);
+
+} // namespace dupin

@@ -1,0 +1,174 @@
+#include "geometry/cyclide_patch.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace dupin {
+
+namespace {
+// QB corner order 00, 10, 01, 11 -> (i, j) offsets.
+constexpr int kCi[4] = {0, 1, 0, 1};
+constexpr int kCj[4] = {0, 0, 1, 1};
+
+inline void bernstein2(double t, double b[3]) {
+  const double s = 1.0 - t;
+  b[0] = s * s;
+  b[1] = 2.0 * s * t;
+  b[2] = t * t;
+}
+inline void bernstein2Derivative(double t, double d[3]) {
+  d[0] = -2.0 * (1.0 - t);
+  d[1] = 2.0 - 4.0 * t;
+  d[2] = 2.0 * t;
+}
+} // namespace
+
+CyclidePatch::CyclidePatch(const Eigen::Vector3d& p00, const Eigen::Vector3d& p10, const Eigen::Vector3d& p11,
+                           const Eigen::Vector3d& p01, const Eigen::Vector3d& t00_10, const Eigen::Vector3d& t00_01,
+                           const Eigen::Vector3d& t10_11)
+    : origin_(p00) {
+  const std::array<Eigen::Vector3d, 4> corners = {Eigen::Vector3d::Zero(), p10 - p00, p01 - p00, p11 - p00};
+  const double scale = std::max({corners[1].norm(), corners[2].norm(), corners[3].norm()});
+  if (!(scale > 0.0) || !std::isfinite(scale)) throw std::invalid_argument("CyclidePatch: degenerate corners");
+  qWeights_[0] = Quat::real(1.0);
+  qWeights_[1] = edgeRatio(corners[0], corners[1], t00_10);
+  qWeights_[2] = edgeRatio(corners[0], corners[2], t00_01);
+  const Quat w11Direction = edgeRatio(corners[1], corners[3], t10_11) * qWeights_[1];
+
+  // Re(H_11) = 0 is linear in t: t * a + b = 0 (translation invariant; p00 = 0 here).
+  const Quat& w10 = qWeights_[1];
+  const Quat& w01 = qWeights_[2];
+  const Quat p10q = Quat::pure(corners[1]), p01q = Quat::pure(corners[2]), p11q = Quat::pure(corners[3]);
+  const double a = (p11q * w11Direction).w;
+  const double b = (p10q * w10 * w01.conj() + p01q * w01 * w10.conj()).w;
+  // |a| is at most |p11| |w11|; a tiny ratio means an umbilic (spherical or planar) face.
+  const double aRel = std::abs(a) / corners[3].norm();
+  constexpr double kUmbilicThreshold = 1e-7;
+  if (aRel > kUmbilicThreshold) {
+    buildBernstein(corners, w11Direction, -b / a);
+  } else {
+    umbilic_ = true;
+    // Every t gives a pure map; the principal one has orthogonal iso-curves. Bracket the root of
+    // the centre orthogonality in log t around t = 1, then bisect to rounding.
+    auto g = [&](double s) {
+      buildBernstein(corners, w11Direction, std::exp(s));
+      return centreOrthogonality();
+    };
+    double bestLo = 0, bestHi = 0;
+    bool found = false;
+    const double g0 = g(0.0);
+    if (g0 == 0.0) {
+      found = true;
+    } else {
+      for (int k = 1; k <= 80 && !found; ++k) {
+        for (double sign : {1.0, -1.0}) {
+          const double s0 = sign * (k - 1) * 0.25, s1 = sign * k * 0.25;
+          if (g(s0) * g(s1) <= 0.0) {
+            bestLo = s0;
+            bestHi = s1;
+            found = true;
+            break;
+          }
+        }
+      }
+      if (found) {
+        double glo = g(bestLo);
+        for (int it = 0; it < 200 && bestHi != bestLo; ++it) {
+          const double mid = 0.5 * (bestLo + bestHi);
+          if (mid == bestLo || mid == bestHi) break;
+          const double gm = g(mid);
+          if ((gm < 0) == (glo < 0)) {
+            bestLo = mid;
+            glo = gm;
+          } else {
+            bestHi = mid;
+          }
+        }
+        buildBernstein(corners, w11Direction, std::exp(0.5 * (bestLo + bestHi)));
+      }
+    }
+    if (!found) buildBernstein(corners, w11Direction, 1.0);
+  }
+}
+
+void CyclidePatch::buildBernstein(const std::array<Eigen::Vector3d, 4>& corners, const Quat& w11Direction, double t) {
+  qWeights_[3] = w11Direction * t;
+  homogeneous_.fill(Eigen::Vector3d::Zero());
+  weights_.fill(0.0);
+  std::array<double, 9> realPart{};
+  for (int c = 0; c < 4; ++c) {
+    const Quat pw = Quat::pure(corners[c]) * qWeights_[c];
+    for (int d = 0; d < 4; ++d) {
+      const int i = kCi[c] + kCi[d], j = kCj[c] + kCj[d];
+      const double factor = (i == 1 ? 0.5 : 1.0) * (j == 1 ? 0.5 : 1.0);
+      const Quat wbar = qWeights_[d].conj();
+      const Quat h = pw * wbar;
+      const int k = index(i, j);
+      homogeneous_[k] += factor * h.v;
+      realPart[k] += factor * h.w;
+      weights_[k] += factor * (qWeights_[c] * wbar).w;
+    }
+  }
+  double err = 0.0, ref = 0.0;
+  for (int k = 0; k < 9; ++k) {
+    err = std::max(err, std::abs(realPart[k]));
+    ref = std::max(ref, homogeneous_[k].norm());
+  }
+  purityError_ = ref > 0 ? err / ref : 0.0;
+}
+
+void CyclidePatch::evaluate(double u, double v, Eigen::Vector3d* p, Eigen::Vector3d* fu, Eigen::Vector3d* fv) const {
+  double bu[3], bv[3], du[3], dv[3];
+  bernstein2(u, bu);
+  bernstein2(v, bv);
+  bernstein2Derivative(u, du);
+  bernstein2Derivative(v, dv);
+  Eigen::Vector3d P = Eigen::Vector3d::Zero(), Pu = P, Pv = P;
+  double W = 0, Wu = 0, Wv = 0;
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 3; ++i) {
+      const int k = index(i, j);
+      P += bu[i] * bv[j] * homogeneous_[k];
+      Pu += du[i] * bv[j] * homogeneous_[k];
+      Pv += bu[i] * dv[j] * homogeneous_[k];
+      W += bu[i] * bv[j] * weights_[k];
+      Wu += du[i] * bv[j] * weights_[k];
+      Wv += bu[i] * dv[j] * weights_[k];
+    }
+  const Eigen::Vector3d f = P / W;
+  if (p) *p = origin_ + f;
+  if (fu) *fu = (Pu - f * Wu) / W;
+  if (fv) *fv = (Pv - f * Wv) / W;
+}
+
+Eigen::Vector3d CyclidePatch::point(double u, double v) const {
+  Eigen::Vector3d p;
+  evaluate(u, v, &p, nullptr, nullptr);
+  return p;
+}
+
+Eigen::Vector3d CyclidePatch::normal(double u, double v) const {
+  Eigen::Vector3d fu, fv;
+  evaluate(u, v, nullptr, &fu, &fv);
+  return fu.cross(fv).normalized();
+}
+
+double CyclidePatch::centreOrthogonality() const {
+  Eigen::Vector3d fu, fv;
+  evaluate(0.5, 0.5, nullptr, &fu, &fv);
+  return fu.dot(fv) / (fu.norm() * fv.norm());
+}
+
+CircularArc CyclidePatch::isoCurveU(double u) const {
+  Eigen::Vector3d p0, fv;
+  evaluate(u, 0.0, &p0, nullptr, &fv);
+  return CircularArc(p0, point(u, 1.0), fv);
+}
+
+CircularArc CyclidePatch::isoCurveV(double v) const {
+  Eigen::Vector3d p0, fu;
+  evaluate(0.0, v, &p0, &fu, nullptr);
+  return CircularArc(p0, point(1.0, v), fu);
+}
+
+} // namespace dupin

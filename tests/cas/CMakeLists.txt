@@ -1,0 +1,1 @@
+dupin_add_test(dupin_test_cas SOURCES frame_field_test.cpp cyclidic_cas_test.cpp cas_json_test.cpp LIBS dupin::core)

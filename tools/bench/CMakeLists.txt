@@ -1,0 +1,3 @@
+# Benchmarks (not tests): figures go to docs/benchmarks.md.
+add_executable(dupin_bench_cas bench_cas.cpp)
+target_link_libraries(dupin_bench_cas PRIVATE dupin::core dupin_build_options)

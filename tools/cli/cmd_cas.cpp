@@ -1,0 +1,112 @@
+// dupin cas IN.obj -o OUTDIR: the exact cyclidic CAS through a circular quad mesh.
+#include "cli/cli_common.h"
+
+#include "cas/cas_json.h"
+#include "common/error.h"
+#include "mesh/polygon_mesh.h"
+#include "viz/cas_vtk.h"
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+namespace dupin::cli {
+
+namespace {
+struct CasArgs {
+  std::string input;
+  std::string outdir;
+  double tolerance = 1e-9;
+  std::vector<double> offsets;
+  bool noVtk = false;
+};
+
+std::string sci(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2e", x);
+  return buf;
+}
+
+void printMetrics(const GlobalOptions& g, const CasMetrics& m, const HolonomyReport& h) {
+  if (g.quiet) return;
+  std::ostringstream t;
+  auto row = [&](const std::string& k, const std::string& v, const std::string& note = "") {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "  %-26s %-12s %s\n", k.c_str(), v.c_str(), note.c_str());
+    t << buf;
+  };
+  t << "cyclidic CAS (lengths relative to the bounding-box diagonal " << sci(m.diagonal) << ")\n";
+  row("vertices / edges / faces",
+      std::to_string(m.numVertices) + " / " + std::to_string(m.numEdges) + " / " + std::to_string(m.numFaces));
+  row("singular vertices", std::to_string(m.numSingularVertices));
+  row("max face circularity", sci(m.maxCircularity), "face " + std::to_string(m.worstCircularFace));
+  row("s_pl (deg)", sci(m.sPl), "tangent plane per node");
+  row("s_cons", sci(m.sCons), "arc end tangents consistent");
+  row("s_symm", sci(m.sSymm), "symmetric edges");
+  row("s_ang (90 deg)", sci(m.sAng), "edges meet at right angles");
+  row("holonomy: faces", sci(h.maxFace), "frames around each face");
+  row("holonomy: loops", sci(h.maxCycle), std::to_string(h.numNonTreeEdges) + " independent cycles");
+  row("holonomy: singular", sci(h.maxSingular),
+      std::to_string(h.singular.size()) + " vertices, " + std::to_string(h.labelSeamEdges) + " seam edges");
+  row("normal deviation (deg)", sci(m.maxNormalDeviationDeg), "mean " + sci(m.meanNormalDeviationDeg));
+  row("patches: purity", sci(m.maxPatchPurity), std::to_string(m.numUmbilicPatches) + " umbilic (sphere/plane)");
+  row("arcs of 180 deg or more", std::to_string(m.numLongArcs));
+  std::cout << t.str();
+}
+
+std::string offsetTag(size_t i) { return "offset" + std::to_string(i + 1); }
+} // namespace
+
+CommandRunner registerCas(CLI::App& app, const GlobalOptions& global) {
+  auto args = std::make_shared<CasArgs>();
+  CLI::App* sub = app.add_subcommand("cas", "Build the exact cyclidic CAS through a circular quad mesh");
+  sub->footer("Writes OUTDIR/cas.json (docs/cas-json.md), OUTDIR/cas.obj and, unless --no-vtk,\n"
+              "OUTDIR/cas_patches.vtu, cas_arcs.vtu, cas_nodes.vtu for ParaView.\n"
+              "Example: dupin generate dome -o dome.obj && dupin cas dome.obj -o out/");
+  sub->add_option("input", args->input, "Circular quad mesh (OBJ, OFF or PLY)")->required();
+  sub->add_option("-o,--output", args->outdir, "Output folder (created if missing)")->required();
+  sub->add_option("--tolerance", args->tolerance,
+                  "Largest accepted face circularity, relative to the bounding-box diagonal")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--offsets", args->offsets,
+                  "Also write constant-distance offsets v + d n_v (mesh units), e.g. --offsets 0.1,0.2")
+      ->delimiter(',');
+  sub->add_flag("--no-vtk", args->noVtk, "Do not write the .vtu files");
+  return [args, &global]() {
+    const auto t0 = std::chrono::steady_clock::now();
+    const LogFn log = terminalLogger(global);
+    const PolygonMesh mesh = readMesh(args->input);
+    say(global, "read " + args->input + ": " + std::to_string(mesh.numVertices()) + " vertices, " +
+                    std::to_string(mesh.numFaces()) + " faces");
+    CasOptions options;
+    options.tolerance = args->tolerance;
+    const CyclidicCas cas = buildCyclidicCas(mesh, options, args->input, log);
+    printMetrics(global, cas.metrics, cas.holonomy);
+    ensureDirectory(args->outdir);
+    std::vector<std::string> written;
+    auto writeOne = [&](const CyclidicCas& c, const std::string& stem) {
+      writeCasJson(args->outdir + "/" + stem + ".json", c, args->input);
+      written.push_back(args->outdir + "/" + stem + ".json");
+      PolygonMesh out = c.mesh;
+      writeMesh(args->outdir + "/" + stem + ".obj", out);
+      written.push_back(args->outdir + "/" + stem + ".obj");
+      if (!args->noVtk)
+        for (const auto& f : writeCasVtk(args->outdir + "/" + stem, c)) written.push_back(f);
+    };
+    writeOne(cas, "cas");
+    for (size_t i = 0; i < args->offsets.size(); ++i) {
+      const CyclidicCas off = offsetCas(cas, args->offsets[i]);
+      say(global, "offset " + std::to_string(args->offsets[i]) + ": max face circularity " +
+                      sci(off.metrics.maxCircularity) + ", s_symm " + sci(off.metrics.sSymm));
+      writeOne(off, "cas_" + offsetTag(i));
+    }
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    for (const auto& f : written) say(global, "wrote " + f);
+    say(global, "done in " + sci(secs) + " s. Open the .vtu files in ParaView (Nonlinear Subdivision Level >= 3).");
+    return kExitOk;
+  };
+}
+
+} // namespace dupin::cli

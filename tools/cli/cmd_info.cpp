@@ -1,0 +1,73 @@
+// dupin info FILE: what a mesh or structure file holds; dupin version: library versions.
+#include "cli/cli_common.h"
+
+#include "cas/cas_json.h"
+#include "cas/circularity.h"
+#include "common/error.h"
+#include "mesh/mesh_topology.h"
+#include "viz/cas_vtk.h"
+#include "volume/library_info.h"
+
+#include <cstdio>
+#include <iostream>
+
+namespace dupin::cli {
+
+namespace {
+bool endsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+void describeMesh(const PolygonMesh& mesh, const std::string& file) {
+  MeshRequirements req;
+  validateMesh(mesh, req, file);
+  const MeshTopology topo(mesh, file);
+  int quads = 0, tris = 0, hexes = 0, other = 0;
+  for (const auto& f : mesh.faces) {
+    if (f.size() == 4) ++quads;
+    else if (f.size() == 3) ++tris;
+    else if (f.size() == 6) ++hexes;
+    else ++other;
+  }
+  const CircularityReport circ = measureCircularity(mesh);
+  std::printf("%s\n", file.c_str());
+  std::printf("  vertices %d, edges %d, faces %d (quads %d, triangles %d, hexagons %d, other %d)\n", mesh.numVertices(),
+              topo.numEdges(), mesh.numFaces(), quads, tris, hexes, other);
+  std::printf("  components %d, boundary loops %zu, Euler characteristic %d\n", topo.numComponents(),
+              topo.boundaryLoops().size(), topo.eulerCharacteristic());
+  if (quads == mesh.numFaces()) {
+    std::printf("  singular vertices (quad mesh) %zu, flow lines %zu\n", topo.singularQuadVertices().size(),
+                topo.flowLines().size());
+    std::printf("  max face circularity %.3g of the diagonal %.6g (face %d)\n", circ.maxRelative, circ.diagonal,
+                circ.worstFace);
+  }
+}
+} // namespace
+
+CommandRunner registerInfo(CLI::App& app, const GlobalOptions& global) {
+  auto file = std::make_shared<std::string>();
+  auto libs = std::make_shared<bool>(false);
+  CLI::App* sub = app.add_subcommand("info", "Describe a mesh (OBJ/OFF/PLY) or a cas.json, or list library versions");
+  sub->add_option("file", *file, "Mesh or cas.json file");
+  sub->add_flag("--libraries", *libs, "Print the versions of the libraries dupin was built with");
+  return [file, libs, &global]() {
+    if (*libs || file->empty()) {
+      std::printf("dupin 0.1.0\n");
+      for (const auto& l : coreLibraryVersions()) std::printf("  %-13s %s\n", l.name.c_str(), l.version.c_str());
+      std::printf("  %-13s %s\n", "VTK", vtkVersionString().c_str());
+      if (file->empty()) return kExitOk;
+    }
+    if (endsWith(*file, ".json")) {
+      const CyclidicCas cas = readCasJson(*file);
+      describeMesh(cas.mesh, *file);
+      std::printf("  cyclidic CAS: s_cons %.3g, s_symm %.3g, holonomy %.3g\n", cas.metrics.sCons, cas.metrics.sSymm,
+                  cas.metrics.holonomyFace);
+    } else {
+      describeMesh(readMesh(*file), *file);
+    }
+    (void)global;
+    return kExitOk;
+  };
+}
+
+} // namespace dupin::cli

@@ -1,0 +1,146 @@
+#include "viz/cas_vtk.h"
+
+#include "geometry/circular_arc.h"
+#include "viz/vtk_util.h"
+
+#include <vtkCellData.h>
+#include <vtkCellType.h>
+#include <vtkDoubleArray.h>
+#include <vtkHigherOrderQuadrilateral.h>
+#include <vtkIntArray.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkVersion.h>
+
+namespace dupin {
+
+namespace {
+vtkSmartPointer<vtkDoubleArray> doubleArray(const char* name, int components) {
+  auto a = vtkSmartPointer<vtkDoubleArray>::New();
+  a->SetName(name);
+  a->SetNumberOfComponents(components);
+  return a;
+}
+vtkSmartPointer<vtkIntArray> intArray(const char* name) {
+  auto a = vtkSmartPointer<vtkIntArray>::New();
+  a->SetName(name);
+  return a;
+}
+
+vtkSmartPointer<vtkUnstructuredGrid> patchGrid(const CyclidicCas& cas) {
+  auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  points->SetDataTypeToDouble();
+  auto weights = doubleArray("RationalWeights", 1);
+  auto degrees = doubleArray("HigherOrderDegrees", 3);
+  auto face = intArray("face");
+  auto circ = doubleArray("circularity", 1);
+  auto umbilic = intArray("umbilic");
+  const CircularityReport report = measureCircularity(cas.mesh);
+  const int order[2] = {2, 2};
+  grid->Allocate(static_cast<vtkIdType>(cas.patches.size()));
+  for (size_t f = 0; f < cas.patches.size(); ++f) {
+    const CyclidePatch& patch = cas.patches[f];
+    vtkIdType ids[9];
+    const vtkIdType base = points->GetNumberOfPoints();
+    for (int k = 0; k < 9; ++k) {
+      points->InsertNextPoint(0, 0, 0);
+      weights->InsertNextValue(1.0);
+    }
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i) {
+        const int local = vtkHigherOrderQuadrilateral::PointIndexFromIJK(i, j, order);
+        const Eigen::Vector3d x = patch.controlPoint(i, j);
+        points->SetPoint(base + local, x.x(), x.y(), x.z());
+        weights->SetValue(base + local, patch.weight(i, j));
+      }
+    for (int k = 0; k < 9; ++k) ids[k] = base + k;
+    grid->InsertNextCell(VTK_BEZIER_QUADRILATERAL, 9, ids);
+    degrees->InsertNextTuple3(2, 2, 0);
+    face->InsertNextValue(static_cast<int>(f));
+    circ->InsertNextValue(report.diagonal > 0 ? report.perFace[f] / report.diagonal : 0.0);
+    umbilic->InsertNextValue(patch.usedUmbilicFallback() ? 1 : 0);
+  }
+  grid->SetPoints(points);
+  grid->GetPointData()->SetRationalWeights(weights);
+  grid->GetCellData()->SetHigherOrderDegrees(degrees);
+  grid->GetCellData()->AddArray(face);
+  grid->GetCellData()->AddArray(circ);
+  grid->GetCellData()->AddArray(umbilic);
+  return grid;
+}
+
+vtkSmartPointer<vtkUnstructuredGrid> arcGrid(const CyclidicCas& cas) {
+  auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  points->SetDataTypeToDouble();
+  auto weights = doubleArray("RationalWeights", 1);
+  auto degrees = doubleArray("HigherOrderDegrees", 3);
+  auto edge = intArray("edge");
+  auto radius = doubleArray("radius", 1);
+  for (size_t e = 0; e < cas.edges.size(); ++e) {
+    const CasEdge& ed = cas.edges[e];
+    const CircularArc arc(cas.mesh.vertices[ed.v], cas.mesh.vertices[ed.w], ed.avw);
+    for (const RationalQuadratic& q : arc.toRationalBezier()) {
+      // VTK's degree-2 curve order is [P0, P2, P1].
+      const vtkIdType a = points->InsertNextPoint(q.p0.data());
+      const vtkIdType b = points->InsertNextPoint(q.p2.data());
+      const vtkIdType c = points->InsertNextPoint(q.p1.data());
+      weights->InsertNextValue(1.0);
+      weights->InsertNextValue(1.0);
+      weights->InsertNextValue(q.w1);
+      const vtkIdType ids[3] = {a, b, c};
+      grid->InsertNextCell(VTK_BEZIER_CURVE, 3, ids);
+      degrees->InsertNextTuple3(2, 0, 0);
+      edge->InsertNextValue(static_cast<int>(e));
+      radius->InsertNextValue(arc.isStraight() ? 0.0 : arc.radius());
+    }
+  }
+  grid->SetPoints(points);
+  grid->GetPointData()->SetRationalWeights(weights);
+  grid->GetCellData()->SetHigherOrderDegrees(degrees);
+  grid->GetCellData()->AddArray(edge);
+  grid->GetCellData()->AddArray(radius);
+  return grid;
+}
+
+vtkSmartPointer<vtkUnstructuredGrid> nodeGrid(const CyclidicCas& cas) {
+  auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  points->SetDataTypeToDouble();
+  auto e1 = doubleArray("e1", 3), e2 = doubleArray("e2", 3), n = doubleArray("normal", 3);
+  for (size_t v = 0; v < cas.mesh.vertices.size(); ++v) {
+    const vtkIdType id = points->InsertNextPoint(cas.mesh.vertices[v].data());
+    grid->InsertNextCell(VTK_VERTEX, 1, &id);
+    const Frame& f = cas.frames[v];
+    e1->InsertNextTuple3(f(0, 0), f(1, 0), f(2, 0));
+    e2->InsertNextTuple3(f(0, 1), f(1, 1), f(2, 1));
+    n->InsertNextTuple3(f(0, 2), f(1, 2), f(2, 2));
+  }
+  grid->SetPoints(points);
+  grid->GetPointData()->AddArray(e1);
+  grid->GetPointData()->AddArray(e2);
+  grid->GetPointData()->AddArray(n);
+  grid->GetPointData()->SetActiveVectors("normal");
+  return grid;
+}
+} // namespace
+
+std::vector<std::string> writeCasVtk(const std::string& prefix, const CyclidicCas& cas) {
+  std::vector<std::string> written;
+  const std::string patches = prefix + "_patches.vtu", arcs = prefix + "_arcs.vtu", nodes = prefix + "_nodes.vtu";
+  if (!cas.patches.empty()) {
+    writeVtuAtomically(patches, patchGrid(cas));
+    written.push_back(patches);
+  }
+  writeVtuAtomically(arcs, arcGrid(cas));
+  written.push_back(arcs);
+  writeVtuAtomically(nodes, nodeGrid(cas));
+  written.push_back(nodes);
+  return written;
+}
+
+std::string vtkVersionString() { return vtkVersion::GetVTKVersion(); }
+
+} // namespace dupin
