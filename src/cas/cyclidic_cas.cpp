@@ -128,7 +128,7 @@ CyclidicCas buildCyclidicCas(const PolygonMesh& input, const CasOptions& options
   }
   const MeshTopology topo(mesh, file);
   const CircularityReport circ = measureCircularity(mesh);
-  logMessage(log, LogLevel::Info,
+  logMessage(log, LogLevel::Debug,
              "circularity: worst face " + std::to_string(circ.worstFace) + ", residual " +
                  formatDouble(circ.maxRelative) + " of the bounding-box diagonal");
   if (circ.maxRelative > options.tolerance) {

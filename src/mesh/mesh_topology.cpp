@@ -23,10 +23,12 @@ MeshTopology::MeshTopology(const PolygonMesh& mesh, const std::string& file) : n
   for (int e = 0; e < ne; ++e) {
     const int count = groups.groupSize(e);
     const int s1 = groups.sides[groups.groupStart[e]];
-    const std::string edgeName = std::to_string(std::min(groups.sideFrom[s1], groups.sideTo[s1])) + "-" +
-                                 std::to_string(std::max(groups.sideFrom[s1], groups.sideTo[s1]));
+    auto edgeName = [&] {
+      return std::to_string(std::min(groups.sideFrom[s1], groups.sideTo[s1])) + "-" +
+             std::to_string(std::max(groups.sideFrom[s1], groups.sideTo[s1]));
+    };
     if (count > 2) {
-      throw InputError(file, "edge " + edgeName + " is shared by " + std::to_string(count) + " faces (non-manifold)");
+      throw InputError(file, "edge " + edgeName() + " is shared by " + std::to_string(count) + " faces (non-manifold)");
     }
     origin_[2 * e] = groups.sideFrom[s1];
     origin_[2 * e + 1] = groups.sideTo[s1];
@@ -35,7 +37,7 @@ MeshTopology::MeshTopology(const PolygonMesh& mesh, const std::string& file) : n
     if (count == 2) {
       const int s2 = groups.sides[groups.groupStart[e] + 1];
       if (groups.sideFrom[s2] == groups.sideFrom[s1]) {
-        throw InputError(file, "edge " + edgeName + " is used twice in the same direction (by faces " +
+        throw InputError(file, "edge " + edgeName() + " is used twice in the same direction (by faces " +
                                    std::to_string(groups.sideFace[s1]) + " and " + std::to_string(groups.sideFace[s2]) +
                                    "): the faces need a consistent orientation (see orientFacesConsistently)");
       }
@@ -64,17 +66,18 @@ MeshTopology::MeshTopology(const PolygonMesh& mesh, const std::string& file) : n
   std::vector<int> scratch;
   auto walkFan = [&](int start, bool open) {
     const int v = origin_[start];
-    std::vector<int>& out = ++fanCount[v] == 1 ? fan_[v] : scratch;
-    out.clear();
-    int h = start;
-    for (int steps = 0; steps <= nh; ++steps) {
+    scratch.clear();
+    for (int h = start;;) {
       visited[h] = 1;
-      out.push_back(h);
-      if (face_[h] < 0) return;
+      scratch.push_back(h);
+      if (face_[h] < 0) break;
       h = ccw(h);
-      if (!open && h == start) return;
+      if (!open && h == start) break;
+      if (static_cast<int>(scratch.size()) > nh) {
+        throw InputError(file, "internal error: the fan of vertex " + std::to_string(v) + " does not close");
+      }
     }
-    throw InputError(file, "internal error: the fan of vertex " + std::to_string(v) + " does not close");
+    if (++fanCount[v] == 1) fan_[v].assign(scratch.begin(), scratch.end()); // one exact allocation
   };
   for (int h = 0; h < nh; ++h) {
     if (face_[h] >= 0 && face_[h ^ 1] < 0) walkFan(h, true);

@@ -2,6 +2,8 @@
 /// Polygon meshes (quad, hexagonal, triangular or mixed faces) and their file formats.
 #include <Eigen/Core>
 
+#include <iosfwd>
+
 #include <string>
 #include <vector>
 

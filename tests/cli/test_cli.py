@@ -1,1 +1,248 @@
+#!/usr/bin/python3
+"""End-to-end tests of the dupin program, reading its outputs back with independent readers
+(Python's json, python3-vtk9). Usage: test_cli.py DUPIN_EXECUTABLE DATA_DIR"""
+import json
+import math
+import os
+import random
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
 
+DUPIN = None
+DATA = None
+
+
+def run(*args, expect=0):
+    p = subprocess.run([DUPIN, *map(str, args)], capture_output=True, text=True, timeout=300)
+    if expect is not None and p.returncode != expect:
+        raise AssertionError(f"dupin {' '.join(map(str, args))}: exit {p.returncode}, expected {expect}\n"
+                             f"stdout: {p.stdout}\nstderr: {p.stderr}")
+    return p
+
+
+def bernstein(t):
+    return [(1 - t) ** 2, 2 * t * (1 - t), t * t]
+
+
+def eval_patch(patch, u, v):
+    """Rational biquadratic Bezier point from cas.json control points and weights (own evaluator)."""
+    bu, bv = bernstein(u), bernstein(v)
+    num, den = [0.0, 0.0, 0.0], 0.0
+    for i in range(3):
+        for j in range(3):
+            w = patch["weights"][i][j] * bu[i] * bv[j]
+            den += w
+            for k in range(3):
+                num[k] += w * patch["control_points"][i][j][k]
+    return [x / den for x in num]
+
+
+def sub(a, b):
+    return [x - y for x, y in zip(a, b)]
+
+
+def dot(a, b):
+    return sum(x * y for x, y in zip(a, b))
+
+
+def cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def norm(a):
+    return math.sqrt(dot(a, a))
+
+
+def circle_distance(a, b, c, d):
+    """Distance of d from the circle through a, b, c (independent of dupin's code)."""
+    u, v = sub(b, a), sub(c, a)
+    w = cross(u, v)
+    w2 = dot(w, w)
+    t = cross([dot(u, u) * vv - dot(v, v) * uu for uu, vv in zip(u, v)], w)
+    centre = [a[k] + t[k] / (2 * w2) for k in range(3)]
+    r = norm(sub(a, centre))
+    n = [x / math.sqrt(w2) for x in w]
+    q = sub(d, centre)
+    h = dot(q, n)
+    rho = norm([q[k] - h * n[k] for k in range(3)])
+    return math.hypot(h, rho - r)
+
+
+class DupinCli(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="dupin_cli_")
+        cls.net = os.path.join(cls.tmp, "roof.obj")
+        run("generate", "dome", "--rows", 6, "--cols", 8, "--invert", "13,-21,17,25", "-o", cls.net)
+        cls.out = os.path.join(cls.tmp, "out")
+        cls.result = run("cas", cls.net, "-o", cls.out, "--offsets", "0.2")
+        with open(os.path.join(cls.out, "cas.json")) as f:
+            cls.doc = json.load(f)
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def test_help_and_version(self):
+        for cmd in ([], ["cas"], ["generate"], ["info"]):
+            p = run(*cmd, "--help")
+            self.assertIn("Usage", p.stdout)
+        self.assertIn("dupin", run("--version").stdout)
+        p = run("info", "--libraries")
+        for lib in ("Eigen", "Ceres", "CGAL", "OpenVDB", "TetGen", "VTK"):
+            self.assertIn(lib, p.stdout)
+
+    def test_cas_json_structure(self):
+        d = self.doc
+        nv, nf = len(d["vertices"]), len(d["faces"])
+        self.assertEqual(nv, 7 * 9)
+        self.assertEqual(nf, 6 * 8)
+        self.assertEqual(len(d["frames"]), nv)
+        self.assertEqual(len(d["patches"]), nf)
+        self.assertEqual(len(d["edges"]), 6 * 9 + 7 * 8)
+        diag = d["metrics"]["bounding_box_diagonal"]
+        self.assertLess(d["metrics"]["max_face_circularity"], 1e-12)
+        for fr in d["frames"]:  # orthonormal
+            for a in range(3):
+                for b in range(3):
+                    self.assertAlmostEqual(dot(fr[a], fr[b]), 1.0 if a == b else 0.0, delta=1e-12)
+        # every arc rebuilt from the file passes through both vertices with the stored tangents:
+        # a_wv is the reflection of a_vw in the bisector plane of v and w
+        for e in d["edges"]:
+            v, w = d["vertices"][e["v"]], d["vertices"][e["w"]]
+            dd = sub(v, w)
+            a = e["a_vw"]
+            refl = [a[k] - 2 * dot(dd, a) / dot(dd, dd) * dd[k] for k in range(3)]
+            self.assertLess(norm(sub(refl, e["a_wv"])), 1e-12)
+        # patches: corners at the face's vertices, [0][0] first and [2][0] second
+        for p in d["patches"]:
+            face = d["faces"][p["face"]]
+            corners = {(0, 0): 0, (1, 0): 1, (1, 1): 2, (0, 1): 3}
+            for (u, v), k in corners.items():
+                self.assertLess(norm(sub(eval_patch(p, u, v), d["vertices"][face[k]])), 1e-11 * diag)
+
+    def test_patch_iso_curves_are_circles_and_orthogonal(self):
+        rng = random.Random(5)
+        diag = self.doc["metrics"]["bounding_box_diagonal"]
+        for p in self.doc["patches"][::5]:
+            for _ in range(3):
+                u = rng.random()
+                pts = [eval_patch(p, u, t) for t in (0.0, 0.3, 0.6, 1.0)]
+                self.assertLess(circle_distance(*pts), 1e-10 * diag)
+                u, v, h = rng.uniform(0.1, 0.9), rng.uniform(0.1, 0.9), 1e-5
+                fu = sub(eval_patch(p, u + h, v), eval_patch(p, u - h, v))
+                fv = sub(eval_patch(p, u, v + h), eval_patch(p, u, v - h))
+                self.assertLess(abs(dot(fu, fv)) / (norm(fu) * norm(fv)), 1e-6)
+
+    def test_vtk_reads_the_exact_patches_and_arcs(self):
+        import vtk
+        reader = vtk.vtkXMLUnstructuredGridReader()
+        reader.SetFileName(os.path.join(self.out, "cas_patches.vtu"))
+        reader.Update()
+        grid = reader.GetOutput()
+        self.assertEqual(grid.GetNumberOfCells(), len(self.doc["patches"]))
+        for name in ("face", "circularity", "umbilic"):
+            self.assertIsNotNone(grid.GetCellData().GetArray(name), name)
+        diag = self.doc["metrics"]["bounding_box_diagonal"]
+        rng = random.Random(7)
+        for cid in range(grid.GetNumberOfCells()):
+            cell = grid.GetCell(cid)
+            self.assertEqual(cell.GetCellType(), 77)  # VTK_BEZIER_QUADRILATERAL
+            for _ in range(3):
+                u, v = rng.random(), rng.random()
+                x = [0.0, 0.0, 0.0]
+                weights = [0.0] * cell.GetNumberOfPoints()
+                cell.EvaluateLocation(vtk.reference(0), [u, v, 0.0], x, weights)
+                mine = eval_patch(self.doc["patches"][cid], u, v)
+                self.assertLess(norm(sub(x, mine)), 1e-9 * diag)
+        reader = vtk.vtkXMLUnstructuredGridReader()
+        reader.SetFileName(os.path.join(self.out, "cas_arcs.vtu"))
+        reader.Update()
+        arcs = reader.GetOutput()
+        self.assertGreaterEqual(arcs.GetNumberOfCells(), len(self.doc["edges"]))
+        for cid in range(0, arcs.GetNumberOfCells(), 3):
+            cell = arcs.GetCell(cid)
+            self.assertEqual(cell.GetCellType(), 75)  # VTK_BEZIER_CURVE
+            pts = []
+            for t in (0.0, 0.35, 0.7, 1.0):
+                x = [0.0, 0.0, 0.0]
+                cell.EvaluateLocation(vtk.reference(0), [t, 0.0, 0.0], x, [0.0] * 3)
+                pts.append(x)
+            self.assertLess(circle_distance(*pts), 1e-9 * diag)
+
+    def test_offset_is_circular(self):
+        with open(os.path.join(self.out, "cas_offset1.json")) as f:
+            off = json.load(f)
+        self.assertLess(off["metrics"]["max_face_circularity"], 1e-12)
+        for a, b, fr in zip(off["vertices"], self.doc["vertices"], self.doc["frames"]):
+            self.assertLess(norm(sub(sub(a, b), [0.2 * x for x in fr[2]])), 1e-12 * 100)
+
+    def test_info_reads_back_what_cas_wrote(self):
+        p = run("info", os.path.join(self.out, "cas.json"))
+        self.assertIn("cyclidic CAS", p.stdout)
+        p = run("info", self.net)
+        self.assertIn("Euler characteristic 1", p.stdout)
+
+    def test_runs_are_byte_identical(self):
+        out2 = os.path.join(self.tmp, "out2")
+        run("cas", self.net, "-o", out2, "--offsets", "0.2")
+        for name in ("cas.json", "cas.obj", "cas_patches.vtu", "cas_arcs.vtu", "cas_nodes.vtu"):
+            with open(os.path.join(self.out, name), "rb") as a, open(os.path.join(out2, name), "rb") as b:
+                self.assertEqual(a.read(), b.read(), name)
+
+    def check_refused(self, args, keyword, outdir=None):
+        p = run(*args, expect=2)
+        lines = [l for l in p.stderr.splitlines() if l.strip() and not l.startswith("Run with --help")]
+        self.assertEqual(len(lines), 1, p.stderr)  # one line naming the problem
+        self.assertIn(keyword, lines[0])
+        if outdir and os.path.isdir(outdir):
+            self.assertEqual([f for f in os.listdir(outdir) if not f.startswith(".")], [],
+                             "no partial output may be left")
+
+    def write(self, name, text):
+        path = os.path.join(self.tmp, name)
+        with open(path, "w") as f:
+            f.write(text)
+        return path
+
+    def test_bad_inputs_are_refused_with_exit_code_2(self):
+        with open(self.net) as f:
+            lines = f.read().splitlines()
+        bumpy = []
+        moved = False
+        for line in lines:
+            if line.startswith("v ") and not moved and len(bumpy) > 20:
+                x, y, z = map(float, line.split()[1:4])
+                line = f"v {x + 0.05} {y} {z + 0.05}"
+                moved = True
+            bumpy.append(line)
+        cases = [
+            (["cas", os.path.join(self.tmp, "missing.obj"), "-o", "x"], "missing.obj"),
+            (["cas", self.write("bumpy.obj", "\n".join(bumpy) + "\n"), "-o", os.path.join(self.tmp, "o1")],
+             "not circular"),
+            (["cas", self.write("tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"), "-o", os.path.join(self.tmp, "o2")],
+             "tri.obj"),
+            (["cas", self.write("nan.obj", "v 0 0 0\nv 1 0 0\nv 1 1 nan\nv 0 1 0\nf 1 2 3 4\n"), "-o",
+              os.path.join(self.tmp, "o3")], "nan.obj"),
+            (["cas", self.write("garbage.obj", "\x01\x02 garbage\x7f\n"), "-o", os.path.join(self.tmp, "o4")],
+             "garbage.obj"),
+            (["cas", self.write("range.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 9\n"), "-o",
+              os.path.join(self.tmp, "o5")], "range.obj"),
+            (["cas", self.write("empty.obj", ""), "-o", os.path.join(self.tmp, "o6")], "empty.obj"),
+            (["info", self.write("bad.json", "{\"format\": \"dupin.cas\", \"version\": 1}")], "bad.json"),
+            (["cas", self.net, "-o", "/proc/dupin_cannot_write_here"], "/proc/dupin_cannot_write_here"),
+            (["cas", self.net, "-o", os.path.join(self.tmp, "o7"), "--tolerance", "-1"], "tolerance"),
+            (["generate", "dome", "--rows", "0", "-o", os.path.join(self.tmp, "g.obj")], "rows"),
+        ]
+        for args, keyword in cases:
+            with self.subTest(args=args):
+                outdir = args[args.index("-o") + 1] if "-o" in args else None
+                self.check_refused(args, keyword, outdir)
+
+
+if __name__ == "__main__":
+    DUPIN, DATA = sys.argv[1], sys.argv[2]
+    unittest.main(argv=[sys.argv[0], "-v"])

@@ -69,7 +69,7 @@ CommandRunner registerCas(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--tolerance", args->tolerance,
                   "Largest accepted face circularity, relative to the bounding-box diagonal")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(0.0, 1.0));
   sub->add_option("--offsets", args->offsets,
                   "Also write constant-distance offsets v + d n_v (mesh units), e.g. --offsets 0.1,0.2")
       ->delimiter(',');
@@ -77,6 +77,7 @@ CommandRunner registerCas(CLI::App& app, const GlobalOptions& global) {
   return [args, &global]() {
     const auto t0 = std::chrono::steady_clock::now();
     const LogFn log = terminalLogger(global);
+    ensureDirectory(args->outdir); // fail early, before the work
     const PolygonMesh mesh = readMesh(args->input);
     say(global, "read " + args->input + ": " + std::to_string(mesh.numVertices()) + " vertices, " +
                     std::to_string(mesh.numFaces()) + " faces");
@@ -84,7 +85,6 @@ CommandRunner registerCas(CLI::App& app, const GlobalOptions& global) {
     options.tolerance = args->tolerance;
     const CyclidicCas cas = buildCyclidicCas(mesh, options, args->input, log);
     printMetrics(global, cas.metrics, cas.holonomy);
-    ensureDirectory(args->outdir);
     std::vector<std::string> written;
     auto writeOne = [&](const CyclidicCas& c, const std::string& stem) {
       writeCasJson(args->outdir + "/" + stem + ".json", c, args->input);
