@@ -91,8 +91,24 @@ CyclidePatch::CyclidePatch(const Eigen::Vector3d& p00, const Eigen::Vector3d& p1
   }
 }
 
+CyclidePatch CyclidePatch::fromQuaternionWeights(const Eigen::Vector3d& p00, const Eigen::Vector3d& p10,
+                                                 const Eigen::Vector3d& p11, const Eigen::Vector3d& p01,
+                                                 const Quat& w00, const Quat& w10, const Quat& w01, const Quat& w11) {
+  CyclidePatch patch;
+  patch.origin_ = p00;
+  // Right-multiplying every weight by the same quaternion leaves N D^-1 unchanged.
+  const Quat inv = w00.inverse();
+  patch.qWeights_ = {Quat::real(1.0), w10 * inv, w01 * inv, w11 * inv};
+  patch.computeBernstein({Eigen::Vector3d::Zero(), p10 - p00, p01 - p00, p11 - p00});
+  return patch;
+}
+
 void CyclidePatch::buildBernstein(const std::array<Eigen::Vector3d, 4>& corners, const Quat& w11Direction, double t) {
   qWeights_[3] = w11Direction * t;
+  computeBernstein(corners);
+}
+
+void CyclidePatch::computeBernstein(const std::array<Eigen::Vector3d, 4>& corners) {
   homogeneous_.fill(Eigen::Vector3d::Zero());
   weights_.fill(0.0);
   std::array<double, 9> realPart{};

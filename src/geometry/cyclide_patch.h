@@ -31,6 +31,12 @@ public:
                const Eigen::Vector3d& p01, const Eigen::Vector3d& t00_10, const Eigen::Vector3d& t00_01,
                const Eigen::Vector3d& t10_11);
 
+  /// The patch of a bilinear QB map with corners p00..p11 and quaternion weights w00..w11 (as they
+  /// occur on the faces of a cyclidic cell). The weights are normalized so that w00 = 1.
+  static CyclidePatch fromQuaternionWeights(const Eigen::Vector3d& p00, const Eigen::Vector3d& p10,
+                                            const Eigen::Vector3d& p11, const Eigen::Vector3d& p01, const Quat& w00,
+                                            const Quat& w10, const Quat& w01, const Quat& w11);
+
   /// Point f(u, v).
   Eigen::Vector3d point(double u, double v) const;
   /// Point and first partial derivatives.
@@ -60,7 +66,9 @@ public:
   double purityError() const { return purityError_; }
 
 private:
+  CyclidePatch() = default;
   static int index(int i, int j) { return i + 3 * j; }
+  void computeBernstein(const std::array<Eigen::Vector3d, 4>& corners);
   void buildBernstein(const std::array<Eigen::Vector3d, 4>& corners, const Quat& w11Direction, double t);
   double centreOrthogonality() const;
 

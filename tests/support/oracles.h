@@ -52,6 +52,13 @@ template <class Container>
 double maxDistanceFromCircle(const Container& pts) {
   const Eigen::Vector3d a = pts[0], b = pts[1], c = pts[2];
   const Eigen::Vector3d n = (b - a).cross(c - a);
+  const double span = std::max((b - a).norm(), (c - a).norm());
+  if (n.norm() <= 1e-9 * span * span) { // collinear: a straight line is the limit of a circle
+    const Eigen::Vector3d dir = ((b - a).norm() > (c - a).norm() ? b - a : c - a).normalized();
+    double worst = 0;
+    for (const auto& p : pts) worst = std::max(worst, ((p - a) - (p - a).dot(dir) * dir).norm());
+    return worst;
+  }
   Eigen::Matrix3d m;
   m.row(0) = (b - a).transpose();
   m.row(1) = (c - a).transpose();

@@ -1,0 +1,244 @@
+#include "volume/cyclidic_cell.h"
+
+#include "geometry/reflection.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace dupin {
+
+namespace {
+constexpr int kVtkHex2[27] = {0,  8,  1,  11, 24, 9,  3,  10, 2,  16, 22, 17, 20, 26,
+                              21, 19, 23, 18, 4,  12, 5,  15, 25, 13, 7,  14, 6};
+
+inline void bernstein2(double t, double b[3]) {
+  const double s = 1.0 - t;
+  b[0] = s * s;
+  b[1] = 2.0 * s * t;
+  b[2] = t * t;
+}
+inline void bernstein2Derivative(double t, double d[3]) {
+  d[0] = -2.0 * (1.0 - t);
+  d[1] = 2.0 - 4.0 * t;
+  d[2] = 2.0 * t;
+}
+inline int bit(int c, int k) { return (c >> k) & 1; }
+
+// Gauss-Legendre nodes and weights on [0, 1].
+void gaussLegendre(int n, double* x, double* w) {
+  for (int i = 0; i < n; ++i) {
+    double z = std::cos(M_PI * (i + 0.75) / (n + 0.5)), dp = 0;
+    for (int it = 0; it < 100; ++it) {
+      double p0 = 1, p1 = z;
+      for (int k = 2; k <= n; ++k) {
+        const double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
+        p0 = p1;
+        p1 = p2;
+      }
+      dp = n * (z * p1 - p0) / (z * z - 1);
+      const double dz = p1 / dp;
+      z -= dz;
+      if (std::abs(dz) < 1e-16) break;
+    }
+    x[i] = 0.5 * (1 - z);
+    w[i] = 1.0 / ((1 - z * z) * dp * dp);
+  }
+}
+} // namespace
+
+int vtkBezierHexIndex(int i, int j, int k) { return kVtkHex2[i + 3 * j + 9 * k]; }
+
+CyclidicCell::CyclidicCell(const std::array<Eigen::Vector3d, 8>& corners, const Eigen::Vector3d& t1,
+                           const Eigen::Vector3d& t2, const Eigen::Vector3d& t3)
+    : origin_(corners[0]), corners_(corners) {
+  const auto& p = corners;
+  Frame f0;
+  f0.col(0) = t1;
+  f0.col(1) = t2;
+  f0.col(2) = t3;
+  const Frame f100 = transportFrame(p[0], p[1], f0, 0);
+  const Frame f010 = transportFrame(p[0], p[2], f0, 1);
+  // The three faces through p000 are principal patches; their QB weights are the cell's.
+  const CyclidePatch bottom(p[0], p[1], p[3], p[2], t1, t2, f100.col(1)); // s = 0: (u, v)
+  const CyclidePatch front(p[0], p[1], p[5], p[4], t1, t3, f100.col(2));  // v = 0: (u, s)
+  const CyclidePatch side(p[0], p[2], p[6], p[4], t2, t3, f010.col(2));   // u = 0: (v, s)
+  qWeights_[0] = Quat::real(1.0);
+  qWeights_[1] = bottom.quaternionWeights()[1];
+  qWeights_[2] = bottom.quaternionWeights()[2];
+  qWeights_[3] = bottom.quaternionWeights()[3];
+  qWeights_[4] = front.quaternionWeights()[2];
+  qWeights_[5] = front.quaternionWeights()[3];
+  qWeights_[6] = side.quaternionWeights()[3];
+  umbilic_ = bottom.usedUmbilicFallback() || front.usedUmbilicFallback() || side.usedUmbilicFallback();
+
+  // w111 = t * edgeRatio(p110 -> p111, frame at p110) * w110.
+  const Frame f110 = transportFrame(p[1], p[3], f100, 1);
+  const Quat dir = edgeRatio(p[3], p[7], f110.col(2)) * qWeights_[3];
+  // Pure-vector conditions that involve w111: the cell centre H_111 and the far face centres
+  // H_211, H_121, H_112. Each is Re(sum over complementary pairs) = a t + b.
+  std::array<Quat, 8> rel;
+  for (int c = 0; c < 8; ++c) rel[c] = Quat::pure(p[c] - origin_);
+  auto pairTerm = [&](int c, int d, const Quat& wc, const Quat& wd) { return (rel[c] * wc * wd.conj()).w; };
+  double num = 0, den = 0, scale = 0;
+  const int targets[4][3] = {{1, 1, 1}, {2, 1, 1}, {1, 2, 1}, {1, 1, 2}};
+  for (const auto& target : targets) {
+    double a = 0, b = 0;
+    for (int c = 0; c < 8; ++c)
+      for (int d = 0; d < 8; ++d) {
+        if (bit(c, 0) + bit(d, 0) != target[0] || bit(c, 1) + bit(d, 1) != target[1] ||
+            bit(c, 2) + bit(d, 2) != target[2])
+          continue;
+        if (c == 7 && d == 7) continue;
+        if (c == 7) a += pairTerm(7, d, dir, qWeights_[d]);
+        else if (d == 7) a += pairTerm(c, 7, qWeights_[c], dir);
+        else b += pairTerm(c, d, qWeights_[c], qWeights_[d]);
+      }
+    num += a * b;
+    den += a * a;
+    scale = std::max(scale, std::abs(a));
+  }
+  const double ref = (p[7] - origin_).norm() * std::sqrt(dir.norm2());
+  if (scale > 1e-7 * ref) {
+    qWeights_[7] = dir * (-num / den);
+    computeBernstein();
+  } else {
+    umbilic_ = true;
+    auto g = [&](double ls) {
+      qWeights_[7] = dir * std::exp(ls);
+      computeBernstein();
+      return centreOrthogonality();
+    };
+    // minimize the orthogonality defect over log t: coarse scan, then golden section
+    double best = 0, bestVal = g(0.0);
+    for (double ls = -20; ls <= 20; ls += 0.25) {
+      const double val = g(ls);
+      if (val < bestVal) {
+        bestVal = val;
+        best = ls;
+      }
+    }
+    double lo = best - 0.25, hi = best + 0.25;
+    for (int it = 0; it < 200 && hi - lo > 1e-15; ++it) {
+      const double m1 = lo + 0.381966 * (hi - lo), m2 = lo + 0.618034 * (hi - lo);
+      if (g(m1) < g(m2)) hi = m2;
+      else lo = m1;
+    }
+    g(0.5 * (lo + hi));
+  }
+}
+
+void CyclidicCell::computeBernstein() {
+  homogeneous_.fill(Eigen::Vector3d::Zero());
+  weights_.fill(0.0);
+  std::array<double, 27> realPart{};
+  for (int c = 0; c < 8; ++c) {
+    const Quat pw = Quat::pure(corners_[c] - origin_) * qWeights_[c];
+    for (int d = 0; d < 8; ++d) {
+      const int i = bit(c, 0) + bit(d, 0), j = bit(c, 1) + bit(d, 1), k = bit(c, 2) + bit(d, 2);
+      const double factor = (i == 1 ? 0.5 : 1.0) * (j == 1 ? 0.5 : 1.0) * (k == 1 ? 0.5 : 1.0);
+      const Quat wbar = qWeights_[d].conj();
+      const Quat h = pw * wbar;
+      const int idx = index(i, j, k);
+      homogeneous_[idx] += factor * h.v;
+      realPart[idx] += factor * h.w;
+      weights_[idx] += factor * (qWeights_[c] * wbar).w;
+    }
+  }
+  double err = 0, ref = 0;
+  for (int k = 0; k < 27; ++k) {
+    err = std::max(err, std::abs(realPart[k]));
+    ref = std::max(ref, homogeneous_[k].norm());
+  }
+  purityError_ = ref > 0 ? err / ref : 0.0;
+}
+
+void CyclidicCell::evaluate(double u, double v, double s, Eigen::Vector3d* p, Eigen::Vector3d* fu,
+                            Eigen::Vector3d* fv, Eigen::Vector3d* fs) const {
+  double bu[3], bv[3], bs[3], du[3], dv[3], ds[3];
+  bernstein2(u, bu);
+  bernstein2(v, bv);
+  bernstein2(s, bs);
+  bernstein2Derivative(u, du);
+  bernstein2Derivative(v, dv);
+  bernstein2Derivative(s, ds);
+  Eigen::Vector3d P = Eigen::Vector3d::Zero(), Pu = P, Pv = P, Ps = P;
+  double W = 0, Wu = 0, Wv = 0, Ws = 0;
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i) {
+        const int idx = index(i, j, k);
+        const Eigen::Vector3d& h = homogeneous_[idx];
+        const double w = weights_[idx];
+        const double b = bu[i] * bv[j] * bs[k], bU = du[i] * bv[j] * bs[k], bV = bu[i] * dv[j] * bs[k],
+                     bS = bu[i] * bv[j] * ds[k];
+        P += b * h;
+        Pu += bU * h;
+        Pv += bV * h;
+        Ps += bS * h;
+        W += b * w;
+        Wu += bU * w;
+        Wv += bV * w;
+        Ws += bS * w;
+      }
+  const Eigen::Vector3d f = P / W;
+  if (p) *p = origin_ + f;
+  if (fu) *fu = (Pu - f * Wu) / W;
+  if (fv) *fv = (Pv - f * Wv) / W;
+  if (fs) *fs = (Ps - f * Ws) / W;
+}
+
+Eigen::Vector3d CyclidicCell::point(double u, double v, double s) const {
+  Eigen::Vector3d p;
+  evaluate(u, v, s, &p, nullptr, nullptr, nullptr);
+  return p;
+}
+
+double CyclidicCell::centreOrthogonality() const {
+  Eigen::Vector3d fu, fv, fs;
+  evaluate(0.5, 0.5, 0.5, nullptr, &fu, &fv, &fs);
+  fu.normalize();
+  fv.normalize();
+  fs.normalize();
+  return fu.dot(fv) * fu.dot(fv) + fu.dot(fs) * fu.dot(fs) + fv.dot(fs) * fv.dot(fs);
+}
+
+CyclidePatch CyclidicCell::face(int f) const {
+  // corner indices (p00, p10, p11, p01) of each face in its own parameters
+  static constexpr int kFace[6][4] = {{0, 2, 6, 4}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 5, 7, 6}};
+  if (f < 0 || f > 5) throw std::out_of_range("CyclidicCell::face");
+  const int* c = kFace[f];
+  return CyclidePatch::fromQuaternionWeights(corners_[c[0]], corners_[c[1]], corners_[c[2]], corners_[c[3]],
+                                             qWeights_[c[0]], qWeights_[c[1]], qWeights_[c[3]], qWeights_[c[2]]);
+}
+
+double CyclidicCell::volume(int order) const {
+  order = std::max(1, std::min(order, 8));
+  double x[8], w[8];
+  gaussLegendre(order, x, w);
+  double vol = 0;
+  for (int a = 0; a < order; ++a)
+    for (int b = 0; b < order; ++b)
+      for (int c = 0; c < order; ++c) {
+        Eigen::Vector3d fu, fv, fs;
+        evaluate(x[a], x[b], x[c], nullptr, &fu, &fv, &fs);
+        vol += w[a] * w[b] * w[c] * fu.dot(fv.cross(fs));
+      }
+  return vol;
+}
+
+double CyclidicCell::orthogonalityError(int n) const {
+  double worst = 0;
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b)
+      for (int c = 0; c < n; ++c) {
+        Eigen::Vector3d fu, fv, fs;
+        evaluate((a + 0.5) / n, (b + 0.5) / n, (c + 0.5) / n, nullptr, &fu, &fv, &fs);
+        fu.normalize();
+        fv.normalize();
+        fs.normalize();
+        worst = std::max({worst, std::abs(fu.dot(fv)), std::abs(fu.dot(fs)), std::abs(fv.dot(fs))});
+      }
+  return worst;
+}
+
+} // namespace dupin
