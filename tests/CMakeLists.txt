@@ -15,6 +15,7 @@ function(dupin_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
 endfunction()
 
+add_subdirectory(common)
 add_subdirectory(geometry)
 add_subdirectory(mesh)
 add_subdirectory(cas)

@@ -83,7 +83,9 @@ bool parseInteger(std::string_view token, long long& x) {
   return ec == std::errc() && end == last;
 }
 
-bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+bool isSpace(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v';
+}
 
 /// Reads text line by line or token by token, counting lines for error messages.
 class TextScanner {
@@ -243,7 +245,9 @@ size_t plyTypeSize(PlyType t) {
   return 8;
 }
 
-bool isIntegerType(PlyType t) { return t != PlyType::Float32 && t != PlyType::Float64; }
+bool isIntegerType(PlyType t) {
+  return t != PlyType::Float32 && t != PlyType::Float64;
+}
 
 struct PlyProperty {
   std::string name;
@@ -293,9 +297,7 @@ private:
     if (!scanner_.nextToken(t)) truncated();
     return t;
   }
-  [[noreturn]] void truncated() const {
-    scanner_.fail("truncated data: the file ends in " + position_.describe());
-  }
+  [[noreturn]] void truncated() const { scanner_.fail("truncated data: the file ends in " + position_.describe()); }
   TextScanner& scanner_;
   const PlyPosition& position_;
 };
@@ -740,9 +742,9 @@ PolygonMesh readPly(std::istream& in, const std::string& name) {
   if (minimumBytes > static_cast<double>(scanner.remainingBytes())) {
     std::string counts;
     for (const PlyElement& element : header.elements) {
-      counts += (counts.empty() ? "" : ", ") + std::to_string(element.count) + " " + element.name;
+      counts += (counts.empty() ? "" : ", ") + element.name + " " + std::to_string(element.count);
     }
-    throw InputError(name, "absurd header counts: " + counts + " cannot fit in the remaining " +
+    throw InputError(name, "absurd header counts: the elements (" + counts + ") cannot fit in the remaining " +
                                std::to_string(scanner.remainingBytes()) + " bytes (wrong header or truncated file)");
   }
 

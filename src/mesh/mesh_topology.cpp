@@ -23,12 +23,9 @@ MeshTopology::MeshTopology(const PolygonMesh& mesh, const std::string& file) : n
   for (int e = 0; e < ne; ++e) {
     const int count = groups.groupSize(e);
     const int s1 = groups.sides[groups.groupStart[e]];
-    auto edgeName = [&] {
-      return std::to_string(std::min(groups.sideFrom[s1], groups.sideTo[s1])) + "-" +
-             std::to_string(std::max(groups.sideFrom[s1], groups.sideTo[s1]));
-    };
     if (count > 2) {
-      throw InputError(file, "edge " + edgeName() + " is shared by " + std::to_string(count) + " faces (non-manifold)");
+      throw InputError(file, "edge " + groups.edgeName(e) + " is shared by " + std::to_string(count) +
+                                 " faces (non-manifold)");
     }
     origin_[2 * e] = groups.sideFrom[s1];
     origin_[2 * e + 1] = groups.sideTo[s1];
@@ -37,7 +34,7 @@ MeshTopology::MeshTopology(const PolygonMesh& mesh, const std::string& file) : n
     if (count == 2) {
       const int s2 = groups.sides[groups.groupStart[e] + 1];
       if (groups.sideFrom[s2] == groups.sideFrom[s1]) {
-        throw InputError(file, "edge " + edgeName() + " is used twice in the same direction (by faces " +
+        throw InputError(file, "edge " + groups.edgeName(e) + " is used twice in the same direction (by faces " +
                                    std::to_string(groups.sideFace[s1]) + " and " + std::to_string(groups.sideFace[s2]) +
                                    "): the faces need a consistent orientation (see orientFacesConsistently)");
       }

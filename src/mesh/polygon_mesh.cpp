@@ -60,11 +60,17 @@ FaceSideGroups groupFaceSidesByEdge(const PolygonMesh& mesh) {
       }
     }
     for (auto it = first; it < last; ++it) {
-      if (it == first || larger(*it) != larger(*(it - 1))) g.groupStart.push_back(static_cast<int>(it - g.sides.begin()));
+      if (it == first || larger(*it) != larger(*(it - 1)))
+        g.groupStart.push_back(static_cast<int>(it - g.sides.begin()));
     }
   }
   g.groupStart.push_back(ns);
   return g;
+}
+
+std::string FaceSideGroups::edgeName(int g) const {
+  const int s = sides[groupStart[g]];
+  return std::to_string(std::min(sideFrom[s], sideTo[s])) + "-" + std::to_string(std::max(sideFrom[s], sideTo[s]));
 }
 
 std::string checkFaceIndices(const PolygonMesh& mesh, bool refuseRepeated) {
@@ -77,10 +83,11 @@ std::string checkFaceIndices(const PolygonMesh& mesh, bool refuseRepeated) {
     }
     for (int v : face) {
       if (v < 0 || v >= nv) {
-        return "face " + std::to_string(f) + " refers to vertex " + std::to_string(v) + ", out of range (the mesh has " +
-               std::to_string(nv) + " vertices)";
+        return "face " + std::to_string(f) + " refers to vertex " + std::to_string(v) +
+               ", out of range (the mesh has " + std::to_string(nv) + " vertices)";
       }
-      if (refuseRepeated && seenInFace[v] == f) return "face " + std::to_string(f) + " uses vertex " + std::to_string(v) + " twice";
+      if (refuseRepeated && seenInFace[v] == f)
+        return "face " + std::to_string(f) + " uses vertex " + std::to_string(v) + " twice";
       seenInFace[v] = f;
     }
   }
@@ -141,12 +148,6 @@ void validateMesh(const PolygonMesh& mesh, const MeshRequirements& req, const st
 
   const detail::FaceSideGroups groups = detail::groupFaceSidesByEdge(mesh);
   const int ng = groups.numGroups();
-  auto edgeName = [&](int g) {
-    const int s = groups.sides[groups.groupStart[g]];
-    const int a = groups.sideFrom[s], b = groups.sideTo[s];
-    return std::to_string(std::min(a, b)) + "-" + std::to_string(std::max(a, b));
-  };
-
   if (req.minRelativeEdgeLength > 0.0) {
     std::vector<double> length(ng);
     for (int g = 0; g < ng; ++g) {
@@ -159,8 +160,8 @@ void validateMesh(const PolygonMesh& mesh, const MeshRequirements& req, const st
     const double threshold = req.minRelativeEdgeLength * median;
     for (int g = 0; g < ng; ++g) {
       if (length[g] <= threshold) {
-        throw InputError(file, "edge " + edgeName(g) + " has zero length (" + formatNumber(length[g]) + ", median edge " +
-                                   formatNumber(median) + ")");
+        throw InputError(file, "edge " + groups.edgeName(g) + " has zero length (" + formatNumber(length[g]) +
+                                   ", median edge " + formatNumber(median) + ")");
       }
     }
   }
@@ -168,7 +169,7 @@ void validateMesh(const PolygonMesh& mesh, const MeshRequirements& req, const st
   if (req.manifold) {
     for (int g = 0; g < ng; ++g) {
       if (groups.groupSize(g) > 2) {
-        throw InputError(file, "edge " + edgeName(g) + " is shared by " + std::to_string(groups.groupSize(g)) +
+        throw InputError(file, "edge " + groups.edgeName(g) + " is shared by " + std::to_string(groups.groupSize(g)) +
                                    " faces (non-manifold)");
       }
     }

@@ -3,7 +3,6 @@
 #include <Eigen/Core>
 
 #include <iosfwd>
-
 #include <string>
 #include <vector>
 
@@ -75,6 +74,8 @@ struct FaceSideGroups {
 
   int numGroups() const { return static_cast<int>(groupStart.size()) - 1; }
   int groupSize(int g) const { return groupStart[g + 1] - groupStart[g]; }
+  /// "u-v" with u < v, for messages.
+  std::string edgeName(int g) const;
 };
 FaceSideGroups groupFaceSidesByEdge(const PolygonMesh& mesh);
 

@@ -45,8 +45,8 @@ PolygonMesh trickyMesh() {
   if (a.vertices.size() != b.vertices.size()) return ::testing::AssertionFailure() << "vertex counts differ";
   for (size_t v = 0; v < a.vertices.size(); ++v) {
     if (std::memcmp(a.vertices[v].data(), b.vertices[v].data(), 3 * sizeof(double)) != 0) {
-      return ::testing::AssertionFailure() << "vertex " << v << " differs: " << a.vertices[v].transpose() << " vs "
-                                           << b.vertices[v].transpose();
+      return ::testing::AssertionFailure()
+             << "vertex " << v << " differs: " << a.vertices[v].transpose() << " vs " << b.vertices[v].transpose();
     }
   }
   return ::testing::AssertionSuccess();
@@ -258,7 +258,8 @@ TEST(ReadOff, CommentsColoursAndVariants) {
                                                "3 0 2 3\n");
   EXPECT_EQ(mesh.faces, (std::vector<std::vector<int>>{{0, 1, 2}, {0, 2, 3}}));
   EXPECT_EQ(mesh.vertices[2], Eigen::Vector3d(1, 1, 0));
-  const PolygonMesh coloured = readString(readOff, "COFF 3 1 0\n0 0 0 1 0 0 1\n1 0 0 1 0 0 1\n0 1 0 1 0 0 1\n3 2 1 0\n");
+  const PolygonMesh coloured =
+      readString(readOff, "COFF 3 1 0\n0 0 0 1 0 0 1\n1 0 0 1 0 0 1\n0 1 0 1 0 0 1\n3 2 1 0\n");
   EXPECT_EQ(coloured.faces, (std::vector<std::vector<int>>{{2, 1, 0}}));
   EXPECT_EQ(coloured.vertices[1], Eigen::Vector3d(1, 0, 0));
   const PolygonMesh normals = readString(readOff, "NOFF\n3 1\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n3 0 1 2\n");
@@ -281,8 +282,7 @@ TEST(ReadOff, RefusesBadInputNamingFileAndProblem) {
       {"OFF\n1000000000 1 0\n0 0 0\n", {"absurd header counts", "1000000000 vertices"}},
       {"OFF\n99999999999999 1 0\n", {"absurd header counts"}},
       {"OFF\n4 0 0\n0.5 0.5 0.5\n0.25 0.25 0.25\n", {"truncated file: expected 4 vertices, found 2"}},
-      {"OFF\n3 2 0\n0.0 0.0 0.0\n1.0 0.0 0.0\n0.0 1.0 0.0\n3 0 1 2\n",
-       {"truncated file: expected 2 faces, found 1"}},
+      {"OFF\n3 2 0\n0.0 0.0 0.0\n1.0 0.0 0.0\n0.0 1.0 0.0\n3 0 1 2\n", {"truncated file: expected 2 faces, found 1"}},
       {head + "3 0 1 3\n", {"line 6", "face 0: vertex index 3 is out of range"}},
       {head + "3 0 -1 2\n", {"line 6", "vertex index -1 is out of range"}},
       {head + "2 0 1   \n", {"line 6", "face 0 has 2 vertices, at least 3 are required"}},
@@ -373,8 +373,8 @@ std::string binaryPly(bool bigEndian, const char* countType, const char* indexTy
 
 TEST(ReadPly, BinaryBothByteOrders) {
   for (bool bigEndian : {false, true}) {
-    for (auto [countType, indexType, listName] : {std::tuple{"uchar", "int", "vertex_indices"},
-                                                  std::tuple{"int", "uint", "vertex_index"}}) {
+    for (auto [countType, indexType, listName] :
+         {std::tuple{"uchar", "int", "vertex_indices"}, std::tuple{"int", "uint", "vertex_index"}}) {
       const PolygonMesh mesh = readString(readPly, binaryPly(bigEndian, countType, indexType, listName));
       ASSERT_EQ(mesh.numVertices(), 4);
       EXPECT_EQ(mesh.vertices[1], Eigen::Vector3d(1.5, 0.0, -2.0));
@@ -427,7 +427,7 @@ TEST(ReadPly, RefusesBadInputNamingFileAndProblem) {
        {"line 3", "absurd header count"}},
       {"ply\nformat ascii 1.0\nelement vertex 2000000000\nproperty float x\nproperty float y\nproperty float z\n"
        "end_header\n0 0 0\n",
-       {"absurd header counts", "2000000000 vertex"}},
+       {"absurd header counts", "vertex 2000000000"}},
       {"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
        "end_header\n0.5 0.5 0.5\n1.5 0.5 0.5\n",
        {"line 9", "truncated data: the file ends in vertex 2 of 3"}},

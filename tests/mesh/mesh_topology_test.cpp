@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <map>
 #include <set>
@@ -308,7 +307,8 @@ TEST(MeshTopology, ClosedCube) {
     for (int v : singular) {
       EXPECT_EQ(t.valence(v), 3);
       for (int c = 0; c < 3; ++c) {
-        EXPECT_TRUE(mesh.vertices[v][c] == 0.0 || mesh.vertices[v][c] == k) << "vertex " << v << " is not a cube corner";
+        EXPECT_TRUE(mesh.vertices[v][c] == 0.0 || mesh.vertices[v][c] == k)
+            << "vertex " << v << " is not a cube corner";
       }
     }
     // Cube edges end at the corners; every other line is a closed belt around the cube.
@@ -344,10 +344,10 @@ TEST(MeshTopology, SingularVertexInsideGrid) {
   PolygonMesh mesh = quadGrid(3, 3);
   const int c = mesh.numVertices();
   mesh.vertices.emplace_back(1.5, 1.5, 0.0);
-  const int m0 = c + 1, m1 = c + 2, m2 = c + 3;            // midpoints of three sides of face 4
-  mesh.vertices.emplace_back(1.5, 1.0, 0.0);               // m0: bottom side 5-6
-  mesh.vertices.emplace_back(2.0, 1.5, 0.0);               // m1: right side 6-10
-  mesh.vertices.emplace_back(1.0, 1.5, 0.0);               // m2: left side 9-5
+  const int m0 = c + 1, m1 = c + 2, m2 = c + 3; // midpoints of three sides of face 4
+  mesh.vertices.emplace_back(1.5, 1.0, 0.0);    // m0: bottom side 5-6
+  mesh.vertices.emplace_back(2.0, 1.5, 0.0);    // m1: right side 6-10
+  mesh.vertices.emplace_back(1.0, 1.5, 0.0);    // m2: left side 9-5
   // Neighbour faces get the midpoints so that the mesh stays conforming (they become pentagons).
   mesh.faces[4] = {5, m0, c, m2};
   mesh.faces.push_back({m0, 6, m1, c});
@@ -442,20 +442,16 @@ TEST(MeshTopology, RefusesBrokenFaces) {
   expectContains(topologyError(mesh), {"face 1 uses vertex 2 twice"});
 }
 
-TEST(MeshTopology, MillionQuadGridIsFast) {
-  const int n = 1000;
+TEST(MeshTopology, LargeGridCountsAreRight) {
+  // Speed is measured in tools/bench, not here; this checks the counts on a large grid.
+  const int n = 300;
   const PolygonMesh mesh = quadGrid(n, n);
-  const auto start = std::chrono::steady_clock::now();
   const MeshTopology t(mesh, "big.obj");
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(t.numFaces(), n * n);
   EXPECT_EQ(t.numEdges(), 2 * n * (n + 1));
   EXPECT_EQ(t.eulerCharacteristic(), 1);
   EXPECT_EQ(t.valence(n + 2), 4);
-  RecordProperty("build_seconds", std::to_string(seconds));
-#if defined(NDEBUG) && !defined(__SANITIZE_ADDRESS__)
-  EXPECT_LT(seconds, 1.0) << "topology of 1M quads took " << seconds << " s";
-#endif
+  EXPECT_EQ(t.singularQuadVertices().size(), 0u);
 }
 
 } // namespace

@@ -3,6 +3,7 @@
 #include "geometry/reflection.h"
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 
 #include <cmath>
 

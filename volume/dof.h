@@ -1,0 +1,125 @@
+#pragma once
+/// Degree-of-freedom experiments: the numerical dimension of constraint sets of circular nets and
+/// circular arc structures, from the rank of the constraint Jacobian at a point of the set.
+///
+/// - layerDof(): the next layer(s) of a 3D circular net over a fixed circular quad mesh (paper §5,
+///   "Available degrees of freedom": 3 + m + n for an m×n grid; GEOMETRY.md, "Degrees of freedom").
+/// - cyclidicCasDof(): the frames of a cyclidic CAS interpolating fixed vertices (paper §6,
+///   "On the approximation problem": 3).
+/// - orthogonalCasDof(): the edge vectors of an orthogonal quadrilateral CAS interpolating fixed
+///   vertices (paper §6: 4).
+///
+/// All experiments work in normalized coordinates (the base mesh translated to its centroid and
+/// scaled to bounding-box diagonal 1), so residuals, singular values and thresholds are unit-free.
+/// The Jacobians are exact (automatic differentiation of templated residuals), dense, and their
+/// singular values come from Eigen::BDCSVD.
+#include "geometry/mobius.h"
+#include "mesh/polygon_mesh.h"
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace dupin {
+
+/// Options of the DOF experiments; defaults are what `dupin dof` uses.
+struct DofOptions {
+  /// Rank threshold: singular values above threshold · sigma_max count (unit-free).
+  double threshold = 1e-8;
+  /// Largest accepted face circularity of the base mesh, relative to its bounding-box diagonal.
+  double circularityTolerance = 1e-9;
+  /// Largest number of unknowns; the dense SVD costs O(unknowns^3) time (about 3 s at 2000).
+  int maxUnknowns = 2000;
+  /// layerDof(): layer k is the constant-distance offset at distance k · layerSpacing · (mean edge
+  /// length of the base), along the normals of the cyclidic CAS through the base (offsetCas).
+  double layerSpacing = 0.25;
+  /// layerDof(): a sphere inversion applied to the whole 3D net (base and layers) in normalized
+  /// coordinates before measuring; the image is again a 3D circular net. Its centre must lie away
+  /// from the net (e.g. at distance >= 1.5 from the origin, since the base fits into a ball of
+  /// radius 1 about its centroid).
+  std::optional<SphereInversion> inversion;
+  /// layerDof(): if > 0, measure at a "generic" point of the constraint set instead of the offset:
+  /// every layer vertex is moved by a seeded random vector of this size (relative to the mean edge
+  /// length), then the layers are projected back onto the constraint set by Gauss–Newton steps
+  /// (minimum-norm, rank-truncated at `threshold`).
+  double perturbation = 0.0;
+  unsigned seed = 1; ///< for `perturbation`
+
+  /// Empty if usable, otherwise a message naming the first bad option.
+  std::string validate() const;
+};
+
+/// The outcome of one experiment. DOF = unknowns − rank.
+struct DofResult {
+  std::string what;  ///< which experiment, e.g. "layers (L=1)"
+  int unknowns = 0;  ///< columns of the Jacobian
+  int equations = 0; ///< rows of the Jacobian (scalar residuals)
+  int rank = 0;      ///< number of singular values above threshold · sigma_max
+  int dof = 0;       ///< unknowns − rank: dimension of the Jacobian's kernel
+  double threshold = 0.0; ///< the relative rank threshold used
+  /// sigma_rank / sigma_{rank+1} (sigma_i = 0 for i > min(equations, unknowns)); denominators are
+  /// floored at eps · sigma_max (eps = 2.2e-16), so the gap is finite (<= 4.5e15). A large gap
+  /// (> 1e4) means the rank does not depend on the threshold.
+  double gap = 0.0;
+  /// The rank at which the ratio sigma_r / sigma_{r+1} is largest over the whole spectrum; equals
+  /// `rank` when the threshold sits in the spectrum's main gap.
+  int largestGapRank = 0;
+  /// Largest absolute constraint residual at the evaluation point (normalized units; distances for
+  /// layerDof, radians or unit-vector components for the CAS experiments). ~1e-15 on the set.
+  double residual = 0.0;
+  /// All min(equations, unknowns) singular values, descending, normalized units.
+  std::vector<double> singularValues;
+};
+
+/// Rank, DOF, gap and singular values of a dense Jacobian with the relative threshold `threshold`.
+DofResult dofFromJacobian(const Eigen::MatrixXd& jacobian, double threshold);
+
+/// Dimension of the space of `layers` stacked next layers over the fixed circular quad mesh
+/// `base` such that the whole 3D net stays circular (paper §5). Unknowns: the 3 · N · layers
+/// coordinates of the layer vertices. Constraints: each "vertical" quad (v_{k−1}, w_{k−1}, w_k, v_k)
+/// over a base edge (v, w) and each face of every new layer is circular. One circular quad
+/// (a, b, c, d) gives two residuals: the signed distances of d from the plane and from the sphere
+/// centred at the circumcentre of a, b, c (the three of the four vertices forming the best-shaped
+/// triangle at the evaluation point). Both vanish iff d lies on the circle through a, b, c, and
+/// their gradients in d (the plane's unit normal, the unit radial direction in the plane) are
+/// independent, so this is a clean codimension-2 formulation wherever a, b, c are not collinear.
+/// Evaluated at the constant-distance offsets (see DofOptions). Generic expectation, if each cell
+/// contributes exactly its 3 Miquel redundancies: layers · (3V − 2E + F), = layers · (3 + m + n) on
+/// an m×n grid. Throws InputError(file, reason) for a base mesh that is not a manifold quad mesh,
+/// is not circular within options.circularityTolerance, or gives more than options.maxUnknowns
+/// unknowns; std::invalid_argument for layers < 1 or invalid options.
+DofResult layerDof(const PolygonMesh& base, int layers, const DofOptions& options = {}, const std::string& file = "");
+
+/// Dimension of the space of cyclidic CAS interpolating the vertices of the circular quad mesh
+/// `mesh` (paper §6: 3, "choose one edge vector and normal vector and propagate"). Unknowns: one
+/// rotation-vector increment (3) per vertex frame, around the frames of buildCyclidicCas().
+/// Constraints, per edge v → w: F_w P = transportFrame(v, w, F_v, axis) with the signed
+/// permutation P of the tangent axes read off at the evaluation point (it accounts for label
+/// seams); residual: the rotation vector of (F_w P)^T T(F_v) to first order, 3 per edge.
+/// Throws InputError as layerDof() (except that it does not refuse singular vertices).
+DofResult cyclidicCasDof(const PolygonMesh& mesh, const DofOptions& options = {}, const std::string& file = "");
+
+/// Dimension of the space of orthogonal quadrilateral CAS interpolating the vertices of `mesh`
+/// (paper §6: 4, "edge vectors in 2 neighbouring vertices determine the remaining"). Unknowns:
+/// one unit edge vector a_vw per halfedge, 2 tangent-space parameters each, around the edge
+/// vectors of buildCyclidicCas(). Constraints: f_cons a_wv = rho_vw(a_vw) (2 per edge);
+/// <a_vu, a_vw> = 0 for consecutive halfedges at a vertex sharing a face (1 per face corner);
+/// smooth flow lines, a_vu = −a_vw where a flow line passes straight through v (2 each); common
+/// tangent plane per vertex, det(a_1, a_2, a_j) = 0 for j >= 3 (f_pl without the normal).
+/// Throws InputError as layerDof(), and for meshes with singular vertices (consecutive edges of
+/// a valence-k ≠ 4 vertex cannot all be orthogonal in one tangent plane).
+DofResult orthogonalCasDof(const PolygonMesh& mesh, const DofOptions& options = {}, const std::string& file = "");
+
+/// Face counts of a topological rectangle: a disk-like quad mesh without singular vertices whose
+/// boundary has exactly four corners of valence 2 and whose opposite sides have equal lengths; m
+/// and n (m <= n) are the numbers of boundary edges of two adjacent sides.
+struct GridShape {
+  int m = 0, n = 0;
+};
+
+/// The grid shape of `mesh`, or std::nullopt if it is not a manifold topological rectangle.
+std::optional<GridShape> detectGrid(const PolygonMesh& mesh);
+
+} // namespace dupin

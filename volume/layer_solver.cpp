@@ -1,0 +1,309 @@
+#include "volume/layer_solver.h"
+
+#include "geometry/circle.h"
+#include "mesh/polygon_mesh.h"
+#include "volume/miquel.h"
+
+#include <ceres/ceres.h>
+#include <ceres/jet.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace dupin {
+
+namespace {
+template <class T>
+using V3 = Eigen::Matrix<T, 3, 1>;
+
+/// The point at angle s on the circle through a, b, q, measured from b toward q (counter-clockwise
+/// about (b - a) x (q - a)); s = 0 gives b.
+template <class T>
+V3<T> pointOnCircle(const V3<T>& a, const V3<T>& b, const V3<T>& q, const T& s) {
+  const V3<T> c = detail::circumcentre<T>(a, b, q);
+  const V3<T> rb = b - c;
+  const T radius = rb.norm();
+  const V3<T> nu = (b - a).cross(q - a).normalized();
+  const V3<T> u = rb / radius;
+  const V3<T> w = nu.cross(u);
+  using std::cos;
+  using std::sin;
+  return c + radius * (cos(s) * u + sin(s) * w);
+}
+
+double angleOnCircle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& q,
+                     const Eigen::Vector3d& x) {
+  const Eigen::Vector3d c = detail::circumcentre<double>(a, b, q);
+  const Eigen::Vector3d u = (b - c).normalized();
+  const Eigen::Vector3d nu = (b - a).cross(q - a).normalized();
+  const Eigen::Vector3d w = nu.cross(u);
+  return std::atan2((x - c).dot(w), (x - c).dot(u));
+}
+
+/// Layer and its Jacobian with respect to the Cauchy parameters (dense 3 x P per vertex).
+class CauchyLayer {
+public:
+  CauchyLayer(const std::vector<Eigen::Vector3d>& base, const GridLayout& grid)
+      : base_(base), grid_(grid), numParams_(3 + grid.m + grid.n) {}
+  int numParams() const { return numParams_; }
+
+  /// Builds the layer; if `jac` is given, also d q_v / d params (row-major 3 x P blocks per grid node).
+  bool build(const double* params, std::vector<Eigen::Vector3d>& q, std::vector<double>* jac) const {
+    const int m = grid_.m, n = grid_.n, P = numParams_;
+    const int nodes = (m + 1) * (n + 1);
+    q.assign(base_.size(), Eigen::Vector3d::Zero());
+    if (jac) jac->assign(static_cast<size_t>(nodes) * 3 * P, 0.0);
+    auto node = [&](int i, int j) { return i + (m + 1) * j; };
+    auto J = [&](int i, int j) { return jac->data() + static_cast<size_t>(node(i, j)) * 3 * P; };
+    auto P_ = [&](int i, int j) -> const Eigen::Vector3d& { return base_[grid_.vertex(i, j)]; };
+    auto Q = [&](int i, int j) -> Eigen::Vector3d& { return q[grid_.vertex(i, j)]; };
+    Q(0, 0) = P_(0, 0) + Eigen::Vector3d(params[0], params[1], params[2]);
+    if (jac)
+      for (int r = 0; r < 3; ++r) J(0, 0)[r * P + r] = 1.0;
+    // first row (along i) and first column (along j): a circle parameter each
+    for (int axis = 0; axis < 2; ++axis) {
+      const int len = axis == 0 ? m : n;
+      for (int k = 1; k <= len; ++k) {
+        const int i = axis == 0 ? k : 0, j = axis == 0 ? 0 : k;
+        const int pi = axis == 0 ? k - 1 : 0, pj = axis == 0 ? 0 : k - 1;
+        const int pIndex = 3 + (axis == 0 ? k - 1 : m + k - 1);
+        using Jet = ceres::Jet<double, 4>;
+        V3<Jet> prev;
+        for (int r = 0; r < 3; ++r) prev[r] = Jet(Q(pi, pj)[r], r);
+        const Jet s(params[pIndex], 3);
+        const V3<Jet> x = pointOnCircle<Jet>(P_(pi, pj).cast<Jet>(), P_(i, j).cast<Jet>(), prev, s);
+        for (int r = 0; r < 3; ++r) {
+          Q(i, j)[r] = x[r].a;
+          if (!std::isfinite(x[r].a)) return false;
+        }
+        if (jac) {
+          double* out = J(i, j);
+          const double* in = J(pi, pj);
+          for (int r = 0; r < 3; ++r) {
+            for (int c = 0; c < 3; ++c) {
+              const double d = x[r].v[c];
+              if (d != 0.0)
+                for (int p = 0; p < P; ++p) out[r * P + p] += d * in[c * P + p];
+            }
+            out[r * P + pIndex] += x[r].v[3];
+          }
+        }
+      }
+    }
+    // Miquel closure: q(i,j) from q(i,j-1) and q(i-1,j) over the base cube
+    using Jet6 = ceres::Jet<double, 6>;
+    for (int j = 1; j <= n; ++j)
+      for (int i = 1; i <= m; ++i) {
+        V3<Jet6> q101, q011;
+        for (int r = 0; r < 3; ++r) {
+          q101[r] = Jet6(Q(i, j - 1)[r], r);
+          q011[r] = Jet6(Q(i - 1, j)[r], 3 + r);
+        }
+        const V3<Jet6> x = miquelPointT<Jet6>(P_(i - 1, j - 1).cast<Jet6>(), P_(i, j - 1).cast<Jet6>(),
+                                              P_(i - 1, j).cast<Jet6>(), P_(i, j).cast<Jet6>(), q101, q011);
+        for (int r = 0; r < 3; ++r) {
+          Q(i, j)[r] = x[r].a;
+          if (!std::isfinite(x[r].a)) return false;
+        }
+        if (jac) {
+          double* out = J(i, j);
+          const double* a = J(i, j - 1);
+          const double* b = J(i - 1, j);
+          for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c) {
+              const double da = x[r].v[c], db = x[r].v[3 + c];
+              double* o = out + r * P;
+              const double* ia = a + c * P;
+              const double* ib = b + c * P;
+              for (int p = 0; p < P; ++p) o[p] += da * ia[p] + db * ib[p];
+            }
+        }
+      }
+    return true;
+  }
+
+private:
+  const std::vector<Eigen::Vector3d>& base_;
+  const GridLayout& grid_;
+  int numParams_;
+};
+
+/// Ceres cost: one residual per vertex with a wish, all depending on the Cauchy parameters.
+class ThicknessCost : public ceres::CostFunction {
+public:
+  ThicknessCost(const CauchyLayer& layer, const std::vector<Eigen::Vector3d>& base, const GridLayout& grid,
+                const ThicknessTarget& wish, double scale)
+      : layer_(layer), base_(base), grid_(grid), wish_(wish), scale_(scale) {
+    set_num_residuals((grid.m + 1) * (grid.n + 1));
+    mutable_parameter_block_sizes()->push_back(layer.numParams());
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    std::vector<Eigen::Vector3d> q;
+    std::vector<double> jac;
+    const bool wantJ = jacobians && jacobians[0];
+    if (!layer_.build(parameters[0], q, wantJ ? &jac : nullptr)) return false;
+    const int P = layer_.numParams();
+    const int m = grid_.m;
+    for (int j = 0; j <= grid_.n; ++j)
+      for (int i = 0; i <= m; ++i) {
+        const int node = i + (m + 1) * j;
+        const int v = grid_.vertex(i, j);
+        const Eigen::Vector3d d = q[v] - base_[v];
+        const double t = d.norm();
+        const double r = wish_.residual(v, t);
+        residuals[node] = r / scale_;
+        if (!wantJ) continue;
+        double* row = jacobians[0] + static_cast<size_t>(node) * P;
+        if (r == 0.0 || t == 0.0) {
+          std::fill(row, row + P, 0.0);
+          continue;
+        }
+        const Eigen::Vector3d g = d / (t * scale_);
+        const double* jq = jac.data() + static_cast<size_t>(node) * 3 * P;
+        for (int p = 0; p < P; ++p) row[p] = g[0] * jq[p] + g[1] * jq[P + p] + g[2] * jq[2 * P + p];
+      }
+    return true;
+  }
+
+private:
+  const CauchyLayer& layer_;
+  const std::vector<Eigen::Vector3d>& base_;
+  const GridLayout& grid_;
+  const ThicknessTarget& wish_;
+  double scale_;
+};
+
+class ProgressCallback : public ceres::IterationCallback {
+public:
+  ProgressCallback(const LogFn& log, double scale) : log_(log), scale_(scale), start_(std::chrono::steady_clock::now()) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    if (elapsed > 1.0 || announced_) {
+      announced_ = true;
+      std::ostringstream line;
+      line.precision(3);
+      line << "layer solve: iteration " << s.iteration << ", rms thickness error "
+           << std::sqrt(2 * s.cost / std::max(1, count_)) * scale_ << ", step " << s.step_norm << ", " << elapsed << " s";
+      logMessage(log_, LogLevel::Info, line.str());
+    }
+    return ceres::SOLVER_CONTINUE;
+  }
+  int count_ = 1;
+
+private:
+  const LogFn& log_;
+  double scale_;
+  std::chrono::steady_clock::time_point start_;
+  bool announced_ = false;
+};
+} // namespace
+
+double ThicknessTarget::residual(int v, double t) const {
+  double r = 0.0;
+  if (!target.empty() && std::isfinite(target[v])) r = t - target[v];
+  if (!lower.empty() && std::isfinite(lower[v]) && t < lower[v]) r = t - lower[v];
+  if (!upper.empty() && std::isfinite(upper[v]) && t > upper[v]) r = t - upper[v];
+  return r;
+}
+
+std::vector<Eigen::Vector3d> buildCauchyLayer(const std::vector<Eigen::Vector3d>& base, const GridLayout& grid,
+                                              const std::vector<double>& params) {
+  const CauchyLayer layer(base, grid);
+  if (static_cast<int>(params.size()) != layer.numParams())
+    throw std::invalid_argument("buildCauchyLayer: expected 3 + m + n parameters");
+  std::vector<Eigen::Vector3d> q;
+  if (!layer.build(params.data(), q, nullptr)) throw std::domain_error("buildCauchyLayer: degenerate construction");
+  return q;
+}
+
+std::vector<double> cauchyParameters(const std::vector<Eigen::Vector3d>& base, const GridLayout& grid,
+                                     const std::vector<Eigen::Vector3d>& layer) {
+  std::vector<double> x(3 + grid.m + grid.n);
+  const Eigen::Vector3d d = layer[grid.vertex(0, 0)] - base[grid.vertex(0, 0)];
+  x[0] = d.x();
+  x[1] = d.y();
+  x[2] = d.z();
+  for (int i = 1; i <= grid.m; ++i)
+    x[2 + i] = angleOnCircle(base[grid.vertex(i - 1, 0)], base[grid.vertex(i, 0)], layer[grid.vertex(i - 1, 0)],
+                             layer[grid.vertex(i, 0)]);
+  for (int j = 1; j <= grid.n; ++j)
+    x[2 + grid.m + j] = angleOnCircle(base[grid.vertex(0, j - 1)], base[grid.vertex(0, j)],
+                                      layer[grid.vertex(0, j - 1)], layer[grid.vertex(0, j)]);
+  return x;
+}
+
+double layerCircularity(const std::vector<Eigen::Vector3d>& base, const std::vector<Eigen::Vector3d>& layer,
+                        const std::vector<std::vector<int>>& faces, const std::vector<std::pair<int, int>>& edges) {
+  std::vector<Eigen::Vector3d> all = base;
+  all.insert(all.end(), layer.begin(), layer.end());
+  const double diag = boundingBoxDiagonal(all);
+  double worst = 0;
+  for (const auto& f : faces)
+    if (f.size() == 4) worst = std::max(worst, concyclicityResidual(layer[f[0]], layer[f[1]], layer[f[2]], layer[f[3]]));
+  for (const auto& [v, w] : edges)
+    worst = std::max(worst, concyclicityResidual(base[v], base[w], layer[w], layer[v]));
+  return diag > 0 ? worst / diag : worst;
+}
+
+LayerSolveResult solveGridLayer(const std::vector<Eigen::Vector3d>& base, const GridLayout& grid,
+                                const std::vector<Eigen::Vector3d>& initial, const ThicknessTarget& wish,
+                                const LayerSolveOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  LayerSolveResult result;
+  result.method = "grid Cauchy data (3+m+n parameters) with Miquel closure";
+  const CauchyLayer layer(base, grid);
+  result.numParameters = layer.numParams();
+  std::vector<double> x = cauchyParameters(base, grid, initial);
+  const double scale = boundingBoxDiagonal(base);
+  ceres::Problem::Options problemOptions;
+  problemOptions.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(problemOptions);
+  problem.AddResidualBlock(new ThicknessCost(layer, base, grid, wish, scale), nullptr, x.data());
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  so.max_num_iterations = options.maxIterations;
+  so.function_tolerance = 1e-16;
+  so.gradient_tolerance = 1e-16;
+  so.parameter_tolerance = 1e-14;
+  so.num_threads = 1;
+  ProgressCallback progress(options.log, scale);
+  progress.count_ = (grid.m + 1) * (grid.n + 1);
+  if (options.progress && options.log) {
+    so.callbacks.push_back(&progress);
+    so.update_state_every_iteration = false;
+  }
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  result.iterations = static_cast<int>(summary.iterations.size());
+  result.initialCost = summary.initial_cost;
+  result.finalCost = summary.final_cost;
+  result.converged = summary.termination_type == ceres::CONVERGENCE;
+  result.message = summary.message;
+  result.layer = buildCauchyLayer(base, grid, x);
+  double sum = 0;
+  int count = 0;
+  for (int v = 0; v < static_cast<int>(base.size()); ++v) {
+    const double r = std::abs(wish.residual(v, (result.layer[v] - base[v]).norm()));
+    result.maxThicknessError = std::max(result.maxThicknessError, r);
+    sum += r * r;
+    ++count;
+  }
+  result.rmsThicknessError = count ? std::sqrt(sum / count) : 0.0;
+  std::vector<std::vector<int>> faces;
+  std::vector<std::pair<int, int>> edges;
+  for (int j = 0; j <= grid.n; ++j)
+    for (int i = 0; i <= grid.m; ++i) {
+      if (i < grid.m) edges.emplace_back(grid.vertex(i, j), grid.vertex(i + 1, j));
+      if (j < grid.n) edges.emplace_back(grid.vertex(i, j), grid.vertex(i, j + 1));
+      if (i < grid.m && j < grid.n)
+        faces.push_back({grid.vertex(i, j), grid.vertex(i + 1, j), grid.vertex(i + 1, j + 1), grid.vertex(i, j + 1)});
+    }
+  result.maxCircularity = layerCircularity(base, result.layer, faces, edges);
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+} // namespace dupin

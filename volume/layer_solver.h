@@ -1,0 +1,68 @@
+#pragma once
+/// Variable-distance offset layers: the next layer of a 3D circular net that best matches target
+/// thicknesses while keeping every new face exactly circular (paper §5).
+#include "common/log.h"
+#include "volume/grid_layout.h"
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace dupin {
+
+/// Desired thickness of one layer per base vertex (mesh units): either targets, or bounds, or
+/// both (a vertex with lower <= upper is penalized only outside [lower, upper]; NaN targets are
+/// ignored). Thickness = |q_v - p_v|, the chord of the vertical arc at v.
+struct ThicknessTarget {
+  std::vector<double> target; ///< per vertex; empty = none
+  std::vector<double> lower;  ///< per vertex; empty = none
+  std::vector<double> upper;  ///< per vertex; empty = none
+  /// Residual of a thickness t at vertex v (0 when the wish is met).
+  double residual(int v, double t) const;
+};
+
+struct LayerSolveOptions {
+  int maxIterations = 100;
+  LogFn log;            ///< per-iteration progress lines (Info) for solves over a second
+  bool progress = true; ///< emit progress lines at all
+};
+
+struct LayerSolveResult {
+  std::vector<Eigen::Vector3d> layer; ///< per base vertex
+  std::string method;                 ///< how the layer was parametrized
+  int numParameters = 0;              ///< 3 + m + n on grids
+  int iterations = 0;
+  double seconds = 0.0;
+  double initialCost = 0.0, finalCost = 0.0;
+  double maxThicknessError = 0.0, rmsThicknessError = 0.0; ///< of the wish residuals, mesh units
+  double maxCircularity = 0.0; ///< new vertical and top faces, relative to the bounding-box diagonal
+  bool converged = false;
+  std::string message; ///< the solver's termination message
+};
+
+/// The layer over a grid built from Cauchy data: a free start point q(0,0) (3 parameters), one
+/// circle parameter per step along the first row (m) and the first column (n) — each new
+/// vertex lies on the circle through the two base vertices and the previous new vertex — and
+/// Miquel closure for every other vertex. Every vertical and top face is circular by
+/// construction. `params` = [q00 - p00 (3), s_1..s_m, t_1..t_n].
+std::vector<Eigen::Vector3d> buildCauchyLayer(const std::vector<Eigen::Vector3d>& base, const GridLayout& grid,
+                                              const std::vector<double>& params);
+
+/// The Cauchy parameters of an existing circular layer (e.g. a constant offset).
+std::vector<double> cauchyParameters(const std::vector<Eigen::Vector3d>& base, const GridLayout& grid,
+                                     const std::vector<Eigen::Vector3d>& layer);
+
+/// Least-squares fit of the thickness wishes over the 3 + m + n Cauchy parameters (Ceres
+/// Levenberg–Marquardt, exact derivatives by forward propagation through the construction),
+/// starting from `initial` (a circular layer, e.g. a constant-distance offset).
+LayerSolveResult solveGridLayer(const std::vector<Eigen::Vector3d>& base, const GridLayout& grid,
+                                const std::vector<Eigen::Vector3d>& initial, const ThicknessTarget& wish,
+                                const LayerSolveOptions& options);
+
+/// Largest circularity (relative to the bounding-box diagonal of both layers) of the vertical
+/// faces (one per mesh edge) and the faces of `layer`, for the quads `faces` and edges `edges`.
+double layerCircularity(const std::vector<Eigen::Vector3d>& base, const std::vector<Eigen::Vector3d>& layer,
+                        const std::vector<std::vector<int>>& faces, const std::vector<std::pair<int, int>>& edges);
+
+} // namespace dupin
