@@ -79,7 +79,8 @@ CyclidicCell::CyclidicCell(const std::array<Eigen::Vector3d, 8>& corners, const 
   std::array<Quat, 8> rel;
   for (int c = 0; c < 8; ++c) rel[c] = Quat::pure(p[c] - origin_);
   auto pairTerm = [&](int c, int d, const Quat& wc, const Quat& wd) { return (rel[c] * wc * wd.conj()).w; };
-  double num = 0, den = 0, scale = 0;
+  // Each condition fixes t alone when it is well conditioned; use the best-conditioned one.
+  double bestA = 0, bestB = 0;
   const int targets[4][3] = {{1, 1, 1}, {2, 1, 1}, {1, 2, 1}, {1, 1, 2}};
   for (const auto& target : targets) {
     double a = 0, b = 0;
@@ -93,37 +94,28 @@ CyclidicCell::CyclidicCell(const std::array<Eigen::Vector3d, 8>& corners, const 
         else if (d == 7) a += pairTerm(c, 7, qWeights_[c], dir);
         else b += pairTerm(c, d, qWeights_[c], qWeights_[d]);
       }
-    num += a * b;
-    den += a * a;
-    scale = std::max(scale, std::abs(a));
+    if (std::abs(a) > std::abs(bestA)) {
+      bestA = a;
+      bestB = b;
+    }
   }
   const double ref = (p[7] - origin_).norm() * std::sqrt(dir.norm2());
-  if (scale > 1e-7 * ref) {
-    qWeights_[7] = dir * (-num / den);
+  if (std::abs(bestA) > 1e-3 * ref) {
+    qWeights_[7] = dir * (-bestB / bestA);
     computeBernstein();
   } else {
+    // Every condition (nearly) degenerates, e.g. cells between spheres and planes: t from the
+    // orthogonality of f_u and f_v at the centre, which also holds for the exact cell.
     umbilic_ = true;
     auto g = [&](double ls) {
       qWeights_[7] = dir * std::exp(ls);
       computeBernstein();
-      return centreOrthogonality();
+      Eigen::Vector3d fu, fv;
+      evaluate(0.5, 0.5, 0.5, nullptr, &fu, &fv, nullptr);
+      return fu.dot(fv) / (fu.norm() * fv.norm());
     };
-    // minimize the orthogonality defect over log t: coarse scan, then golden section
-    double best = 0, bestVal = g(0.0);
-    for (double ls = -20; ls <= 20; ls += 0.25) {
-      const double val = g(ls);
-      if (val < bestVal) {
-        bestVal = val;
-        best = ls;
-      }
-    }
-    double lo = best - 0.25, hi = best + 0.25;
-    for (int it = 0; it < 200 && hi - lo > 1e-15; ++it) {
-      const double m1 = lo + 0.381966 * (hi - lo), m2 = lo + 0.618034 * (hi - lo);
-      if (g(m1) < g(m2)) hi = m2;
-      else lo = m1;
-    }
-    g(0.5 * (lo + hi));
+    const double s0 = (bestA != 0.0 && -bestB / bestA > 0.0) ? std::log(-bestB / bestA) : 0.0;
+    g(findRootInLogScale(g, s0));
   }
 }
 
@@ -191,15 +183,6 @@ Eigen::Vector3d CyclidicCell::point(double u, double v, double s) const {
   Eigen::Vector3d p;
   evaluate(u, v, s, &p, nullptr, nullptr, nullptr);
   return p;
-}
-
-double CyclidicCell::centreOrthogonality() const {
-  Eigen::Vector3d fu, fv, fs;
-  evaluate(0.5, 0.5, 0.5, nullptr, &fu, &fv, &fs);
-  fu.normalize();
-  fv.normalize();
-  fs.normalize();
-  return fu.dot(fv) * fu.dot(fv) + fu.dot(fs) * fu.dot(fs) + fv.dot(fs) * fv.dot(fs);
 }
 
 CyclidePatch CyclidicCell::face(int f) const {

@@ -30,9 +30,10 @@ public:
   /// frame at p000: unit tangents t1 (toward p100), t2 (toward p010), t3 (toward p001), mutually
   /// orthogonal. Closed form: w000 = 1; w100, w010, w001 edge ratios; the face corners w110, w101,
   /// w011 as the QB weights of the three face patches through p000 (CyclidePatch); w111 from the
-  /// edge ratio p110 -> p111 with the frame carried to p110, scaled so that the cell centre and
-  /// the three far face centres are pure vectors (linear least squares in one real scale; the
-  /// orthogonality of the coordinate lines at the centre when all four conditions degenerate).
+  /// edge ratio p110 -> p111 with the frame carried to p110, scaled so that the QB map is a pure
+  /// vector: the cell centre and the three far face centres each give a linear condition on the
+  /// scale; the best-conditioned one is used (the orthogonality of the coordinate lines at the
+  /// centre when all four degenerate, e.g. cells between spheres and planes).
   CyclidicCell(const std::array<Eigen::Vector3d, 8>& corners, const Eigen::Vector3d& t1, const Eigen::Vector3d& t2,
                const Eigen::Vector3d& t3);
 
@@ -64,7 +65,6 @@ public:
 private:
   static int index(int i, int j, int k) { return i + 3 * j + 9 * k; }
   void computeBernstein();
-  double centreOrthogonality() const;
 
   Eigen::Vector3d origin_;
   std::array<Eigen::Vector3d, 8> corners_; // absolute

@@ -40,12 +40,18 @@ struct DofOptions {
   /// from the net (e.g. at distance >= 1.5 from the origin, since the base fits into a ball of
   /// radius 1 about its centroid).
   std::optional<SphereInversion> inversion;
-  /// layerDof(): if > 0, measure at a "generic" point of the constraint set instead of the offset:
-  /// every layer vertex is moved by a seeded random vector of this size (relative to the mean edge
-  /// length), then the layers are projected back onto the constraint set by Gauss–Newton steps
-  /// (minimum-norm, rank-truncated at `threshold`).
-  double perturbation = 0.0;
-  unsigned seed = 1; ///< for `perturbation`
+  /// If > 0, measure at a generic point of the constraint set instead of the exact start point
+  /// (offset layers, or the CAS of buildCyclidicCas): take three seeded random steps of this size
+  /// in the kernel of the Jacobian (tangent to the set), each followed by a projection back onto the
+  /// set. The size is relative to the mean edge length for positions (layerDof) and in radians or
+  /// unit-vector components for the CAS experiments.
+  double genericStep = 0.0;
+  /// layerDof(): first walk the whole 3D net (base and layers) along the set of 3D circular nets
+  /// with this connectivity, by the same random steps (of genericStep, or 0.05 if that is 0), so
+  /// that the base loses any special symmetry (e.g. the parallels of surfaces of revolution, which
+  /// are circles); then measure over the moved base.
+  bool genericBase = false;
+  unsigned seed = 1; ///< for the random steps
 
   /// Empty if usable, otherwise a message naming the first bad option.
   std::string validate() const;
@@ -53,11 +59,11 @@ struct DofOptions {
 
 /// The outcome of one experiment. DOF = unknowns − rank.
 struct DofResult {
-  std::string what;  ///< which experiment, e.g. "layers (L=1)"
-  int unknowns = 0;  ///< columns of the Jacobian
-  int equations = 0; ///< rows of the Jacobian (scalar residuals)
-  int rank = 0;      ///< number of singular values above threshold · sigma_max
-  int dof = 0;       ///< unknowns − rank: dimension of the Jacobian's kernel
+  std::string what;       ///< which experiment, e.g. "layers (L=1)"
+  int unknowns = 0;       ///< columns of the Jacobian
+  int equations = 0;      ///< rows of the Jacobian (scalar residuals)
+  int rank = 0;           ///< number of singular values above threshold · sigma_max
+  int dof = 0;            ///< unknowns − rank: dimension of the Jacobian's kernel
   double threshold = 0.0; ///< the relative rank threshold used
   /// sigma_rank / sigma_{rank+1} (sigma_i = 0 for i > min(equations, unknowns)); denominators are
   /// floored at eps · sigma_max (eps = 2.2e-16), so the gap is finite (<= 4.5e15). A large gap
@@ -73,7 +79,8 @@ struct DofResult {
   std::vector<double> singularValues;
 };
 
-/// Rank, DOF, gap and singular values of a dense Jacobian with the relative threshold `threshold`.
+/// Rank, DOF, gap and singular values of a dense Jacobian with the relative threshold `threshold`
+/// (the `what` and `residual` fields are left empty).
 DofResult dofFromJacobian(const Eigen::MatrixXd& jacobian, double threshold);
 
 /// Dimension of the space of `layers` stacked next layers over the fixed circular quad mesh

@@ -265,9 +265,11 @@ LayerSolveResult solveGridLayer(const std::vector<Eigen::Vector3d>& base, const 
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   so.max_num_iterations = options.maxIterations;
-  so.function_tolerance = 1e-16;
+  // The layer is exact for any parameters; the tolerances only decide when the thickness fit
+  // has stopped improving (relative cost change 1e-10).
+  so.function_tolerance = 1e-10;
   so.gradient_tolerance = 1e-16;
-  so.parameter_tolerance = 1e-14;
+  so.parameter_tolerance = 1e-12;
   so.num_threads = 1;
   ProgressCallback progress(options.log, scale);
   progress.count_ = (grid.m + 1) * (grid.n + 1);

@@ -2,6 +2,7 @@
 /// Variable-distance offset layers: the next layer of a 3D circular net that best matches target
 /// thicknesses while keeping every new face exactly circular (paper §5).
 #include "common/log.h"
+#include "mesh/polygon_mesh.h"
 #include "volume/grid_layout.h"
 
 #include <Eigen/Core>
@@ -64,5 +65,46 @@ LayerSolveResult solveGridLayer(const std::vector<Eigen::Vector3d>& base, const 
 /// faces (one per mesh edge) and the faces of `layer`, for the quads `faces` and edges `edges`.
 double layerCircularity(const std::vector<Eigen::Vector3d>& base, const std::vector<Eigen::Vector3d>& layer,
                         const std::vector<std::vector<int>>& faces, const std::vector<std::pair<int, int>>& edges);
+
+} // namespace dupin
+
+namespace dupin {
+
+/// Options of the general (any quad mesh) layer solve.
+struct ConstrainedLayerOptions {
+  int rounds = 6;                ///< penalty rounds; the circularity weight grows x10 per round
+  int iterationsPerRound = 15;   ///< Levenberg–Marquardt iterations per round
+  int polishIterations = 30;     ///< final Gauss–Newton on the circularity constraints alone
+  double tolerance = 1e-10;      ///< required max circularity relative to the bounding-box diagonal
+  int numThreads = 2;
+  LogFn log;
+};
+
+/// The next layer over any quad mesh (boundaries and singular vertices allowed): unknowns are the
+/// new vertex positions; every vertical quad (one per edge) and every new face must be circular
+/// (two smooth residuals per quad: coplanarity det(b-a, c-a, d-a) and |d - o|^2 - |a - o|^2 with o
+/// the circumcentre of a, b, c). Penalty rounds with growing weights trade thickness wishes against
+/// circularity; a final Gauss–Newton solve on the constraints alone projects onto the circular
+/// layers, so the result is circular to `tolerance` or the result says it is not.
+LayerSolveResult solveConstrainedLayer(const std::vector<Eigen::Vector3d>& base,
+                                       const std::vector<std::vector<int>>& faces,
+                                       const std::vector<std::pair<int, int>>& edges,
+                                       const std::vector<Eigen::Vector3d>& initial, const ThicknessTarget& wish,
+                                       const ConstrainedLayerOptions& options);
+
+} // namespace dupin
+
+namespace dupin {
+
+/// The next layer over a quad mesh, by the best available method: on grids the 3 + m + n Cauchy
+/// parameters are fitted first (fast, exact family); if that result is circular to
+/// `options.tolerance` it is only projected (rounding clean-up), otherwise — and on meshes that
+/// are not grids — the constrained solve over all vertices runs from the better of the two starts.
+/// `initial` must be a circular layer of constant-distance offsets (v + d n_v); the solve starts from
+/// the offset distance along those directions that best meets the wishes, so the result is never
+/// worse than the best constant offset. `topo` must be the topology of the base mesh.
+LayerSolveResult solveLayer(const PolygonMesh& baseMesh, const MeshTopology& topo,
+                            const std::vector<Eigen::Vector3d>& initial, const ThicknessTarget& wish,
+                            const ConstrainedLayerOptions& options);
 
 } // namespace dupin

@@ -33,4 +33,11 @@ private:
   std::string file_;
 };
 
+/// A computation that could not meet a hard requirement (e.g. circularity of a solved layer).
+/// Non-convergence of optional goals is reported in results instead.
+class ComputationError : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
 } // namespace dupin

@@ -1,6 +1,7 @@
 #include "geometry/cyclide_patch.h"
 
 #include <cmath>
+#include <functional>
 #include <stdexcept>
 
 namespace dupin {
@@ -43,52 +44,60 @@ CyclidePatch::CyclidePatch(const Eigen::Vector3d& p00, const Eigen::Vector3d& p1
   const double b = (p10q * w10 * w01.conj() + p01q * w01 * w10.conj()).w;
   // |a| is at most |p11| |w11|; a tiny ratio means an umbilic (spherical or planar) face.
   const double aRel = std::abs(a) / corners[3].norm();
-  constexpr double kUmbilicThreshold = 1e-7;
+  // Near an umbilic face the linear condition is ill-conditioned (t error ~ rounding / |a|), while
+  // the orthogonality of the iso-curves at the centre stays well conditioned and holds for the
+  // exact patch too; switch early.
+  constexpr double kUmbilicThreshold = 1e-3;
   if (aRel > kUmbilicThreshold) {
     buildBernstein(corners, w11Direction, -b / a);
   } else {
     umbilic_ = true;
-    // Every t gives a pure map; the principal one has orthogonal iso-curves. Bracket the root of
-    // the centre orthogonality in log t around t = 1, then bisect to rounding.
     auto g = [&](double s) {
       buildBernstein(corners, w11Direction, std::exp(s));
       return centreOrthogonality();
     };
-    double bestLo = 0, bestHi = 0;
-    bool found = false;
-    const double g0 = g(0.0);
-    if (g0 == 0.0) {
-      found = true;
-    } else {
-      for (int k = 1; k <= 80 && !found; ++k) {
-        for (double sign : {1.0, -1.0}) {
-          const double s0 = sign * (k - 1) * 0.25, s1 = sign * k * 0.25;
-          if (g(s0) * g(s1) <= 0.0) {
-            bestLo = s0;
-            bestHi = s1;
-            found = true;
-            break;
-          }
-        }
-      }
-      if (found) {
-        double glo = g(bestLo);
-        for (int it = 0; it < 200 && bestHi != bestLo; ++it) {
-          const double mid = 0.5 * (bestLo + bestHi);
-          if (mid == bestLo || mid == bestHi) break;
-          const double gm = g(mid);
-          if ((gm < 0) == (glo < 0)) {
-            bestLo = mid;
-            glo = gm;
-          } else {
-            bestHi = mid;
-          }
-        }
-        buildBernstein(corners, w11Direction, std::exp(0.5 * (bestLo + bestHi)));
+    const double s0 = (a != 0.0 && -b / a > 0.0) ? std::log(-b / a) : 0.0;
+    const double root = findRootInLogScale(g, s0);
+    buildBernstein(corners, w11Direction, std::exp(root));
+  }
+}
+
+double findRootInLogScale(const std::function<double(double)>& g, double s0) {
+  // Bracket a sign change around s0, then Illinois regula falsi (superlinear, safe).
+  double lo = s0, hi = s0, glo = g(s0), ghi = glo;
+  if (glo == 0.0) return s0;
+  bool found = false;
+  for (int k = 1; k <= 160 && !found; ++k)
+    for (double sign : {1.0, -1.0}) {
+      const double s = s0 + sign * k * 0.125;
+      const double gs = g(s);
+      if (gs * glo <= 0.0) {
+        hi = s;
+        ghi = gs;
+        found = true;
+        break;
       }
     }
-    if (!found) buildBernstein(corners, w11Direction, 1.0);
+  if (!found) return s0;
+  int side = 0;
+  for (int it = 0; it < 100; ++it) {
+    const double s = (lo * ghi - hi * glo) / (ghi - glo);
+    if (!(s > std::min(lo, hi) && s < std::max(lo, hi))) break;
+    const double gs = g(s);
+    if (gs == 0.0 || std::abs(hi - lo) < 1e-15 * (1 + std::abs(s))) return s;
+    if ((gs < 0) == (ghi < 0)) {
+      hi = s;
+      ghi = gs;
+      if (side == -1) glo *= 0.5;
+      side = -1;
+    } else {
+      lo = s;
+      glo = gs;
+      if (side == 1) ghi *= 0.5;
+      side = 1;
+    }
   }
+  return std::abs(glo) < std::abs(ghi) ? lo : hi;
 }
 
 CyclidePatch CyclidePatch::fromQuaternionWeights(const Eigen::Vector3d& p00, const Eigen::Vector3d& p10,

@@ -7,8 +7,13 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <functional>
 
 namespace dupin {
+
+/// A root of g(s) near s0 (bracketed by stepping outward from s0, refined by Illinois regula falsi
+/// to rounding); s0 itself if no sign change is found. Used for the scale t = exp(s) of QB weights.
+double findRootInLogScale(const std::function<double(double)>& g, double s0);
 
 /// A principal Dupin-cyclide patch f: [0,1]^2 -> R^3 over a circular quad with corners
 /// f(0,0) = p00, f(1,0) = p10, f(1,1) = p11, f(0,1) = p01. u runs along the edge p00 -> p10,

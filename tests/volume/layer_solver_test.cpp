@@ -1,6 +1,7 @@
 #include "cas/cyclidic_cas.h"
 #include "mesh/circular_nets.h"
 #include "mesh/mesh_topology.h"
+#include "support/nets.h"
 #include "support/random.h"
 #include "volume/grid_layout.h"
 #include "volume/layer_solver.h"
@@ -99,11 +100,11 @@ TEST(LayerSolver, UnreachableTargetsAreReportedNotHidden) {
   spec.m = 6;
   spec.n = 10;
   const PolygonMesh base = generateCircularNet(spec);
-  const GridLayout grid = *detectGrid(MeshTopology(base));
+  const MeshTopology topo(base);
   ThicknessTarget wish;
-  for (const auto& p : base.vertices) wish.target.push_back(0.2 + 0.05 * p.z() + 0.03 * p.x());
+  for (const auto& p : base.vertices) wish.target.push_back(0.4 + 0.05 * p.z() + 0.02 * p.x());
   const CyclidicCas cas = buildCyclidicCas(base, CasOptions{});
-  const LayerSolveResult r = solveGridLayer(base.vertices, grid, offsetCas(cas, 0.4).mesh.vertices, wish, {});
+  const LayerSolveResult r = solveLayer(base, topo, offsetCas(cas, 0.6).mesh.vertices, wish, {});
   EXPECT_LE(r.maxCircularity, 1e-12);
   EXPECT_GT(r.maxThicknessError, 1e-4);
   EXPECT_LT(r.rmsThicknessError, 0.1);
@@ -125,12 +126,13 @@ TEST(LayerSolver, BoundsAreRespectedWhenFeasible) {
   spec.m = 5;
   spec.n = 8;
   const PolygonMesh base = generateCircularNet(spec);
-  const GridLayout grid = *detectGrid(MeshTopology(base));
+  const MeshTopology topo(base);
   ThicknessTarget wish;
   wish.lower.assign(base.vertices.size(), 0.3);
   wish.upper.assign(base.vertices.size(), 0.6);
   const CyclidicCas cas = buildCyclidicCas(base, CasOptions{});
-  const LayerSolveResult r = solveGridLayer(base.vertices, grid, offsetCas(cas, 0.9).mesh.vertices, wish, {});
+  const LayerSolveResult r = solveLayer(base, topo, offsetCas(cas, 0.9).mesh.vertices, wish, {});
+  EXPECT_LE(r.maxCircularity, 1e-12);
   EXPECT_LE(r.maxThicknessError, 1e-9);
   for (size_t v = 0; v < base.vertices.size(); ++v) {
     const double t = (r.layer[v] - base.vertices[v]).norm();
@@ -139,3 +141,35 @@ TEST(LayerSolver, BoundsAreRespectedWhenFeasible) {
   }
 }
 
+
+TEST(LayerSolver, SingularVerticesAreHandledByTheConstrainedSolve) {
+  // A kite fan with a valence-5 vertex is no grid; the general solve keeps every face circular.
+  const PolygonMesh base = test::kiteFan(5, 3.0);
+  const MeshTopology topo(base);
+  const CyclidicCas cas = buildCyclidicCas(base, CasOptions{});
+  ThicknessTarget wish;
+  for (const auto& p : base.vertices) wish.target.push_back(0.3 + 0.05 * p.x());
+  const LayerSolveResult r = solveLayer(base, topo, offsetCas(cas, 0.3).mesh.vertices, wish, {});
+  EXPECT_NE(r.method.find("constrained"), std::string::npos);
+  EXPECT_LE(r.maxCircularity, 1e-12);
+  EXPECT_TRUE(r.converged);
+}
+
+TEST(LayerSolver, GridFitReportsItsOwnCircularityHonestly) {
+  // The Cauchy construction amplifies rounding along the grid for strongly varying data; its
+  // result must say so (solveLayer then falls back to the constrained solve).
+  CircularNetSpec spec;
+  spec.m = 5;
+  spec.n = 8;
+  const PolygonMesh base = generateCircularNet(spec);
+  const MeshTopology topo(base);
+  const GridLayout grid = *detectGrid(topo);
+  ThicknessTarget wish;
+  wish.lower.assign(base.vertices.size(), 0.3);
+  wish.upper.assign(base.vertices.size(), 0.6);
+  const CyclidicCas cas = buildCyclidicCas(base, CasOptions{});
+  const LayerSolveResult r = solveGridLayer(base.vertices, grid, offsetCas(cas, 0.9).mesh.vertices, wish, {});
+  std::vector<std::pair<int, int>> edges;
+  for (int e = 0; e < topo.numEdges(); ++e) edges.emplace_back(topo.origin(2 * e), topo.target(2 * e));
+  EXPECT_DOUBLE_EQ(r.maxCircularity, layerCircularity(base.vertices, r.layer, base.faces, edges));
+}

@@ -14,6 +14,7 @@ enum ExitCode : int {
   kExitOk = 0,
   kExitInternal = 1, ///< a bug or an unexpected failure
   kExitBadInput = 2, ///< bad input file, bad arguments, unwritable output
+  kExitNotMet = 3,   ///< the computation could not meet a requirement (reported, nothing written)
 };
 
 /// Options common to every subcommand.
@@ -37,5 +38,7 @@ void say(const GlobalOptions& options, const std::string& line);
 CommandRunner registerGenerate(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerCas(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerInfo(CLI::App& app, const GlobalOptions& global);
+CommandRunner registerDof(CLI::App& app, const GlobalOptions& global);
+CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global);
 
 } // namespace dupin::cli

@@ -26,6 +26,8 @@ int main(int argc, char** argv) {
   add(registerGenerate);
   add(registerCas);
   add(registerInfo);
+  add(registerVolume);
+  add(registerDof);
 
   try {
     app.parse(argc, argv);
@@ -42,6 +44,9 @@ int main(int argc, char** argv) {
   } catch (const OutputError& e) {
     std::cerr << "dupin: error: " << e.what() << '\n';
     return kExitBadInput;
+  } catch (const ComputationError& e) {
+    std::cerr << "dupin: failed: " << e.what() << '\n';
+    return kExitNotMet;
   } catch (const std::exception& e) {
     std::cerr << "dupin: internal error: " << e.what() << '\n';
     return kExitInternal;

@@ -1,0 +1,109 @@
+#include "cas/cyclidic_cas.h"
+#include "common/error.h"
+#include "mesh/circular_nets.h"
+#include "mesh/mesh_topology.h"
+#include "support/nets.h"
+#include "support/oracles.h"
+#include "support/random.h"
+#include "volume/layer_solver.h"
+#include "volume/volume_structure.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+using namespace dupin;
+using Eigen::Vector3d;
+
+namespace {
+CyclidicCas sampleCas(CircularNetKind kind, bool invert) {
+  CircularNetSpec spec;
+  spec.kind = kind;
+  spec.m = 4;
+  spec.n = 6;
+  if (invert) spec.inversion = SphereInversion{Vector3d(13.0, -21.0, 17.0), 25.0};
+  return buildCyclidicCas(generateCircularNet(spec), CasOptions{});
+}
+
+/// Closest-point distance from x to a patch by Gauss-Newton from (u, v).
+double distanceToPatch(const CyclidePatch& p, const Vector3d& x, double u, double v) {
+  for (int it = 0; it < 60; ++it) {
+    Vector3d y, fu, fv;
+    p.evaluate(u, v, &y, &fu, &fv);
+    Eigen::Matrix<double, 3, 2> j;
+    j << fu, fv;
+    const Eigen::Vector2d step = (j.transpose() * j).ldlt().solve(j.transpose() * (x - y));
+    u += step[0];
+    v += step[1];
+    if (step.norm() < 1e-15) break;
+  }
+  return (p.point(u, v) - x).norm();
+}
+} // namespace
+
+TEST(VolumeStructure, ConstantOffsetsAreExactTriplyOrthogonalStructures) {
+  test::Rng rng(71);
+  for (auto kind : {CircularNetKind::Dome, CircularNetKind::Cyclide, CircularNetKind::Hyperboloid})
+    for (bool invert : {false, true}) {
+      const CyclidicCas cas = sampleCas(kind, invert);
+      VolumeStructure vol = buildVolumeStructure(cas, constantOffsetLayers(cas, {0.3, 0.2, 0.4}));
+      computeVolumeMetrics(vol, 4, 3);
+      SCOPED_TRACE(toString(kind) + (invert ? " inverted" : ""));
+      EXPECT_EQ(vol.metrics.numCells, 3 * cas.mesh.numFaces());
+      EXPECT_LE(vol.metrics.maxFaceCircularity, 1e-12);
+      EXPECT_LE(vol.metrics.maxHolonomy, 1e-12);
+      EXPECT_LE(vol.metrics.maxCellOrthogonalityError, 1e-9);
+      EXPECT_LE(vol.metrics.maxCellPurityError, 1e-13);
+      EXPECT_GT(vol.metrics.minCellVolume, 0.0);
+      EXPECT_NEAR(vol.metrics.layerThicknessMin[2], 0.4, 1e-12);
+      EXPECT_NEAR(vol.metrics.layerThicknessMax[1], 0.2, 1e-12);
+      // the bottom face of every first-layer cell is the CAS patch (same surface)
+      for (int f = 0; f < cas.mesh.numFaces(); f += 5)
+        for (int s = 0; s < 4; ++s) {
+          const double u = rng.uniform(), v = rng.uniform();
+          EXPECT_LE(distanceToPatch(cas.patches[f], vol.cells[f].point(u, v, 0), u, v), 1e-10 * vol.metrics.diagonal);
+        }
+    }
+}
+
+TEST(VolumeStructure, CellsOfAVariableLayerStayExactAndNeighboursShareFaces) {
+  const CyclidicCas cas = sampleCas(CircularNetKind::Dome, true);
+  const MeshTopology topo(cas.mesh);
+  ThicknessTarget wish;
+  for (const auto& p : cas.mesh.vertices) wish.target.push_back(0.3 + 0.01 * p.z());
+  ConstrainedLayerOptions options;
+  const LayerSolveResult layer = solveLayer(cas.mesh, topo, offsetCas(cas, 0.35).mesh.vertices, wish, options);
+  ASSERT_LE(layer.maxCircularity, 1e-10);
+  VolumeStructure vol = buildVolumeStructure(cas, {layer.layer});
+  computeVolumeMetrics(vol, 4, 3);
+  EXPECT_LE(vol.metrics.maxFaceCircularity, 1e-10);
+  EXPECT_LE(vol.metrics.maxHolonomy, 1e-9);
+  EXPECT_LE(vol.metrics.maxCellOrthogonalityError, 1e-8);
+  test::Rng rng(72);
+  const double diag = vol.metrics.diagonal;
+  // neighbouring cells across every interior edge agree on their shared vertical face
+  for (int e = 0; e < topo.numEdges(); ++e) {
+    const int h = 2 * e;
+    if (topo.face(h) < 0 || topo.face(h ^ 1) < 0) continue;
+    const int fa = topo.face(h), fb = topo.face(h ^ 1);
+    for (int s = 0; s < 3; ++s) {
+      // a point on cell A's face over halfedge h: find which side of the cell it is
+      int k = 0;
+      for (int x = topo.faceHalfedge(fa); x != h; x = topo.next(x)) ++k;
+      const double t = rng.uniform(), w = rng.uniform();
+      const double uv[4][2] = {{t, 0}, {1, t}, {1 - t, 1}, {0, 1 - t}};
+      const Vector3d x = vol.cells[fa].point(uv[k][0], uv[k][1], w);
+      int kb = 0;
+      for (int y = topo.faceHalfedge(fb); y != (h ^ 1); y = topo.next(y)) ++kb;
+      const int faceOfSide[4] = {2, 1, 3, 0}; // side k of the base quad -> CyclidicCell face index
+      const CyclidePatch fbPatch = vol.cells[fb].face(faceOfSide[kb]);
+      const double init[4][2] = {{1 - t, w}, {1 - t, w}, {t, w}, {t, w}};
+      EXPECT_LE(distanceToPatch(fbPatch, x, init[kb][0], init[kb][1]), 1e-9 * diag) << "edge " << e;
+    }
+  }
+}
+
+TEST(VolumeStructure, RefusesLayersOnTheWrongSide) {
+  const CyclidicCas cas = sampleCas(CircularNetKind::Dome, false);
+  EXPECT_THROW(buildVolumeStructure(cas, constantOffsetLayers(cas, {-0.2})), InputError);
+}

@@ -1,0 +1,267 @@
+#include "volume/layer_solver.h"
+
+#include "mesh/mesh_topology.h"
+#include "mesh/polygon_mesh.h"
+
+#include <ceres/ceres.h>
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <sstream>
+
+namespace dupin {
+
+namespace {
+template <class T>
+using V3 = Eigen::Matrix<T, 3, 1>;
+
+/// Two residuals that vanish iff a, b, c, d are concyclic (near non-degenerate quads), scaled by a
+/// reference length L so that they are unit-free.
+template <class T>
+void quadResiduals(const V3<T>& a, const V3<T>& b, const V3<T>& c, const V3<T>& d, double L, T* r) {
+  const V3<T> u = b - a, v = c - a, w = d - a;
+  r[0] = u.cross(v).dot(w) / T(L * L * L);
+  const V3<T> n = u.cross(v);
+  const V3<T> o = a + (u.squaredNorm() * v - v.squaredNorm() * u).cross(n) / (T(2) * n.squaredNorm());
+  r[1] = ((d - o).squaredNorm() - (a - o).squaredNorm()) / T(L * L);
+}
+
+/// Vertical quad (p_v, p_w, q_w, q_v): base points fixed.
+struct VerticalQuad {
+  Eigen::Vector3d pv, pw;
+  double L;
+  const double* weight;
+  template <class T>
+  bool operator()(const T* qw, const T* qv, T* r) const {
+    const V3<T> a = pv.cast<T>(), b = pw.cast<T>();
+    const V3<T> c(qw[0], qw[1], qw[2]), d(qv[0], qv[1], qv[2]);
+    quadResiduals<T>(a, b, c, d, L, r);
+    r[0] *= T(*weight);
+    r[1] *= T(*weight);
+    return true;
+  }
+};
+
+struct TopQuad {
+  double L;
+  const double* weight;
+  template <class T>
+  bool operator()(const T* a, const T* b, const T* c, const T* d, T* r) const {
+    quadResiduals<T>(V3<T>(a[0], a[1], a[2]), V3<T>(b[0], b[1], b[2]), V3<T>(c[0], c[1], c[2]),
+                     V3<T>(d[0], d[1], d[2]), L, r);
+    r[0] *= T(*weight);
+    r[1] *= T(*weight);
+    return true;
+  }
+};
+
+/// Thickness wish at one vertex (hinge for bounds), scaled by L.
+class ThicknessResidual : public ceres::SizedCostFunction<1, 3> {
+public:
+  ThicknessResidual(const ThicknessTarget& wish, int v, const Eigen::Vector3d& p, double L)
+      : wish_(wish), v_(v), p_(p), L_(L) {}
+  bool Evaluate(double const* const* x, double* r, double** jac) const override {
+    const Eigen::Vector3d d = Eigen::Vector3d(x[0][0], x[0][1], x[0][2]) - p_;
+    const double t = d.norm();
+    const double res = wish_.residual(v_, t);
+    r[0] = res / L_;
+    if (jac && jac[0]) {
+      const Eigen::Vector3d g = (res != 0.0 && t > 0) ? Eigen::Vector3d(d / (t * L_)) : Eigen::Vector3d::Zero();
+      jac[0][0] = g.x();
+      jac[0][1] = g.y();
+      jac[0][2] = g.z();
+    }
+    return true;
+  }
+
+private:
+  const ThicknessTarget& wish_;
+  int v_;
+  Eigen::Vector3d p_;
+  double L_;
+};
+
+double maxAbs(const std::vector<double>& r) {
+  double m = 0;
+  for (double x : r) m = std::max(m, std::abs(x));
+  return m;
+}
+} // namespace
+
+LayerSolveResult solveConstrainedLayer(const std::vector<Eigen::Vector3d>& base,
+                                       const std::vector<std::vector<int>>& faces,
+                                       const std::vector<std::pair<int, int>>& edges,
+                                       const std::vector<Eigen::Vector3d>& initial, const ThicknessTarget& wish,
+                                       const ConstrainedLayerOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  LayerSolveResult result;
+  result.method = "constrained Gauss-Newton over all vertices (penalty rounds + projection)";
+  const int n = static_cast<int>(base.size());
+  result.numParameters = 3 * n;
+  double L = 0;
+  for (const auto& [v, w] : edges) L += (base[v] - base[w]).norm();
+  L = edges.empty() ? 1.0 : L / edges.size();
+  std::vector<double> x(3 * n);
+  for (int v = 0; v < n; ++v)
+    for (int k = 0; k < 3; ++k) x[3 * v + k] = initial[v][k];
+
+  double weight = 1.0;
+  ceres::Problem::Options po;
+  po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  std::vector<ceres::ResidualBlockId> constraintIds, thicknessIds;
+  for (const auto& [v, w] : edges) {
+    auto* cost = new ceres::AutoDiffCostFunction<VerticalQuad, 2, 3, 3>(new VerticalQuad{base[v], base[w], L, &weight});
+    constraintIds.push_back(problem.AddResidualBlock(cost, nullptr, &x[3 * w], &x[3 * v]));
+  }
+  for (const auto& f : faces) {
+    if (f.size() != 4) continue;
+    auto* cost = new ceres::AutoDiffCostFunction<TopQuad, 2, 3, 3, 3, 3>(new TopQuad{L, &weight});
+    constraintIds.push_back(problem.AddResidualBlock(cost, nullptr, &x[3 * f[0]], &x[3 * f[1]], &x[3 * f[2]], &x[3 * f[3]]));
+  }
+  for (int v = 0; v < n; ++v)
+    thicknessIds.push_back(problem.AddResidualBlock(new ThicknessResidual(wish, v, base[v], L), nullptr, &x[3 * v]));
+
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  so.num_threads = options.numThreads;
+  so.function_tolerance = 1e-12;
+  so.gradient_tolerance = 1e-20;
+  so.parameter_tolerance = 1e-14;
+  so.logging_type = ceres::SILENT;
+
+  auto evaluate = [&](const std::vector<ceres::ResidualBlockId>& ids) {
+    ceres::Problem::EvaluateOptions eo;
+    eo.residual_blocks = ids;
+    eo.apply_loss_function = false;
+    std::vector<double> r;
+    problem.Evaluate(eo, nullptr, &r, nullptr, nullptr);
+    return r;
+  };
+  auto log = [&](const std::string& s) { logMessage(options.log, LogLevel::Info, s); };
+  ceres::Solver::Summary summary;
+  for (int round = 0; round < options.rounds; ++round) {
+    so.max_num_iterations = options.iterationsPerRound;
+    ceres::Solve(so, &problem, &summary);
+    result.iterations += static_cast<int>(summary.iterations.size());
+    if (round == 0) result.initialCost = summary.initial_cost;
+    const double c = maxAbs(evaluate(constraintIds)) / weight;
+    std::ostringstream line;
+    line.precision(3);
+    line << "layer solve: round " << round + 1 << "/" << options.rounds << ", circularity weight " << weight
+         << ", max constraint residual " << c << ", cost " << summary.final_cost;
+    log(line.str());
+    if (c < 1e-13) break; // already circular: more weight would only slow the thickness fit
+    weight *= 10.0;
+  }
+  // Projection: the constraints alone (thickness terms removed), from the current point.
+  for (auto id : thicknessIds) problem.RemoveResidualBlock(id);
+  weight = 1.0;
+  so.max_num_iterations = options.polishIterations;
+  so.function_tolerance = 1e-30;
+  so.parameter_tolerance = 1e-16;
+  ceres::Solve(so, &problem, &summary);
+  result.iterations += static_cast<int>(summary.iterations.size());
+  result.finalCost = summary.final_cost;
+  result.message = summary.message;
+
+  result.layer.resize(n);
+  for (int v = 0; v < n; ++v) result.layer[v] = Eigen::Vector3d(x[3 * v], x[3 * v + 1], x[3 * v + 2]);
+  double sum = 0;
+  for (int v = 0; v < n; ++v) {
+    const double r = std::abs(wish.residual(v, (result.layer[v] - base[v]).norm()));
+    result.maxThicknessError = std::max(result.maxThicknessError, r);
+    sum += r * r;
+  }
+  result.rmsThicknessError = n ? std::sqrt(sum / n) : 0.0;
+  result.maxCircularity = layerCircularity(base, result.layer, faces, edges);
+  result.converged = result.maxCircularity <= options.tolerance;
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+} // namespace dupin
+
+namespace dupin {
+
+LayerSolveResult solveLayer(const PolygonMesh& baseMesh, const MeshTopology& topo,
+                            const std::vector<Eigen::Vector3d>& initial, const ThicknessTarget& wish,
+                            const ConstrainedLayerOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::pair<int, int>> edges;
+  edges.reserve(topo.numEdges());
+  for (int e = 0; e < topo.numEdges(); ++e) edges.emplace_back(topo.origin(2 * e), topo.target(2 * e));
+  const auto& base = baseMesh.vertices;
+  // Re-centre the start: the constant-distance offset (along the directions of `initial`, an offset
+  // layer) that best meets the wishes. Its thickness is d at every vertex, so this is a 1D problem.
+  std::vector<Eigen::Vector3d> start = initial;
+  {
+    const int n = static_cast<int>(base.size());
+    double lo = INFINITY, hi = 0;
+    for (const auto* list : {&wish.target, &wish.lower, &wish.upper})
+      for (double t : *list)
+        if (std::isfinite(t)) {
+          lo = std::min(lo, t);
+          hi = std::max(hi, t);
+        }
+    if (lo <= hi && lo > 0) {
+      auto cost = [&](double d) {
+        double c = 0;
+        for (int v = 0; v < n; ++v) c += std::pow(wish.residual(v, d), 2);
+        return c;
+      };
+      double best = lo, bestCost = cost(lo);
+      for (int i = 1; i <= 200; ++i) {
+        const double d = lo + (hi - lo) * i / 200.0;
+        if (cost(d) < bestCost) {
+          bestCost = cost(d);
+          best = d;
+        }
+      }
+      double a = std::max(lo, best - (hi - lo) / 200.0), b = std::min(hi, best + (hi - lo) / 200.0);
+      for (int it = 0; it < 100; ++it) {
+        const double m1 = a + 0.381966 * (b - a), m2 = a + 0.618034 * (b - a);
+        if (cost(m1) <= cost(m2)) b = m2;
+        else a = m1;
+      }
+      best = 0.5 * (a + b);
+      for (int v = 0; v < n; ++v) {
+        const Eigen::Vector3d dir = initial[v] - base[v];
+        const double len = dir.norm();
+        if (len > 0) start[v] = base[v] + (best / len) * dir;
+      }
+    }
+  }
+  std::string method;
+  int cauchyIterations = 0;
+  if (const auto grid = detectGrid(topo)) {
+    LayerSolveOptions lo;
+    lo.log = options.log;
+    const LayerSolveResult cauchy = solveGridLayer(base, *grid, start, wish, lo);
+    cauchyIterations = cauchy.iterations;
+    logMessage(options.log, LogLevel::Info,
+               "layer solve: Cauchy data fit, rms thickness error " + std::to_string(cauchy.rmsThicknessError) +
+                   ", circularity " + std::to_string(cauchy.maxCircularity));
+    if (cauchy.maxCircularity <= options.tolerance) {
+      // Exact by construction (Miquel closure): nothing to project.
+      LayerSolveResult r = cauchy;
+      r.converged = true;
+      r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      return r;
+    }
+    if (cauchy.maxCircularity < 1e-3) start = cauchy.layer; // close: a good start for the projection
+    // The construction is unstable for these data (errors grow along the grid): restart from the
+    // better-conditioned constant-offset start with the constrained solve.
+    method = "grid Cauchy data unstable here; ";
+  }
+  LayerSolveResult r = solveConstrainedLayer(base, baseMesh.faces, edges, start, wish, options);
+  r.method = method + r.method;
+  r.iterations += cauchyIterations;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+} // namespace dupin

@@ -1,0 +1,612 @@
+#include "volume/dof.h"
+
+#include "cas/cyclidic_cas.h"
+#include "common/error.h"
+#include "mesh/mesh_topology.h"
+#include "volume/miquel.h"
+
+#include <Eigen/QR>
+#include <Eigen/SVD>
+#include <ceres/autodiff_cost_function.h>
+#include <ceres/rotation.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+namespace dupin {
+
+namespace {
+
+template <class T>
+using Vec3 = Eigen::Matrix<T, 3, 1>;
+
+template <class T>
+T sqrtT(const T& x) {
+  using std::sqrt;
+  return sqrt(x);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Dense constraint systems
+
+/// A list of residual blocks over a vector of unknowns. Each block's parameter blocks are either
+/// unknowns (first column >= 0) or constants (column -1); `values` point into storage owned by the
+/// caller, so the system can be re-evaluated after the caller moves the point.
+class DenseSystem {
+public:
+  explicit DenseSystem(int unknowns) : unknowns_(unknowns) {}
+
+  /// Takes ownership of `cost`.
+  void add(ceres::CostFunction* cost, std::vector<const double*> values, std::vector<int> columns) {
+    equations_ += cost->num_residuals();
+    terms_.push_back({std::unique_ptr<ceres::CostFunction>(cost), std::move(values), std::move(columns)});
+  }
+
+  int unknowns() const { return unknowns_; }
+  int equations() const { return equations_; }
+
+  /// Residuals and (if `jacobian`) the dense Jacobian at the current values.
+  void evaluate(Eigen::VectorXd* residuals, Eigen::MatrixXd* jacobian) const {
+    residuals->setZero(equations_);
+    if (jacobian) jacobian->setZero(equations_, unknowns_);
+    int row = 0;
+    std::vector<std::vector<double>> blocks;
+    std::vector<double*> pointers;
+    for (const Term& t : terms_) {
+      const int nr = t.cost->num_residuals();
+      const auto& sizes = t.cost->parameter_block_sizes();
+      blocks.assign(sizes.size(), {});
+      pointers.assign(sizes.size(), nullptr);
+      for (size_t b = 0; b < sizes.size(); ++b) {
+        if (t.columns[b] < 0 || !jacobian) continue;
+        blocks[b].assign(static_cast<size_t>(nr) * sizes[b], 0.0);
+        pointers[b] = blocks[b].data();
+      }
+      if (!t.cost->Evaluate(t.values.data(), residuals->data() + row, jacobian ? pointers.data() : nullptr))
+        throw std::logic_error("DenseSystem: a residual could not be evaluated");
+      for (size_t b = 0; b < sizes.size() && jacobian; ++b) {
+        if (!pointers[b]) continue;
+        for (int i = 0; i < nr; ++i)
+          for (int j = 0; j < sizes[b]; ++j) (*jacobian)(row + i, t.columns[b] + j) = blocks[b][i * sizes[b] + j];
+      }
+      row += nr;
+    }
+  }
+
+  double maxResidual() const {
+    Eigen::VectorXd r;
+    evaluate(&r, nullptr);
+    return r.size() ? r.cwiseAbs().maxCoeff() : 0.0;
+  }
+
+private:
+  struct Term {
+    std::unique_ptr<ceres::CostFunction> cost;
+    std::vector<const double*> values;
+    std::vector<int> columns;
+  };
+  int unknowns_ = 0;
+  int equations_ = 0;
+  std::vector<Term> terms_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Residuals
+
+/// Concyclicity of the quad (p0, p1, p2, p3): with d = p_drop and a, b, c the other three in
+/// cyclic order, the signed distances of d from the plane of a, b, c and from the sphere centred
+/// at their circumcentre through them.
+struct ConcyclicResidual {
+  int drop = 3;
+
+  template <class T>
+  bool operator()(const T* p0, const T* p1, const T* p2, const T* p3, T* r) const {
+    const Vec3<T> q[4] = {Vec3<T>(p0[0], p0[1], p0[2]), Vec3<T>(p1[0], p1[1], p1[2]), Vec3<T>(p2[0], p2[1], p2[2]),
+                          Vec3<T>(p3[0], p3[1], p3[2])};
+    const Vec3<T>& a = q[(drop + 1) % 4];
+    const Vec3<T>& b = q[(drop + 2) % 4];
+    const Vec3<T>& c = q[(drop + 3) % 4];
+    const Vec3<T>& d = q[drop];
+    const Vec3<T> normal = (b - a).cross(c - a);
+    r[0] = (d - a).dot(normal) / sqrtT(normal.squaredNorm());
+    const Vec3<T> o = detail::circumcentre<T>(a, b, c);
+    r[1] = sqrtT((d - o).squaredNorm()) - sqrtT((a - o).squaredNorm());
+    return true;
+  }
+};
+
+/// Shape quality of the triangle (a, b, c): twice its area over its longest edge squared.
+double triangleQuality(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const double longest = std::max({(b - a).squaredNorm(), (c - a).squaredNorm(), (c - b).squaredNorm()});
+  return longest > 0.0 ? (b - a).cross(c - a).norm() / longest : 0.0;
+}
+
+/// The vertex of a quad to test against the circle through the other three: the one whose
+/// removal leaves the best-shaped triangle.
+int bestDrop(const std::array<Eigen::Vector3d, 4>& q) {
+  int best = 3;
+  double bestQuality = -1.0;
+  for (int i = 0; i < 4; ++i) {
+    const double quality = triangleQuality(q[(i + 1) % 4], q[(i + 2) % 4], q[(i + 3) % 4]);
+    if (quality > bestQuality) {
+      bestQuality = quality;
+      best = i;
+    }
+  }
+  return best;
+}
+
+std::vector<double> flatten(const std::vector<Eigen::Vector3d>& points) {
+  std::vector<double> coords(3 * points.size());
+  for (size_t i = 0; i < points.size(); ++i)
+    for (int c = 0; c < 3; ++c) coords[3 * i + c] = points[i][c];
+  return coords;
+}
+
+/// Adds the two concyclicity residuals of the quad `nodes` (points coords[3 node .. 3 node + 2]).
+/// Nodes below `firstUnknown` are constants; node k >= firstUnknown has the columns 3 (k − firstUnknown) + 0..2.
+void addConcyclicQuad(DenseSystem& system, const std::vector<double>& coords, const std::array<int, 4>& nodes,
+                      int firstUnknown) {
+  std::array<Eigen::Vector3d, 4> q;
+  std::vector<const double*> values;
+  std::vector<int> columns;
+  for (int i = 0; i < 4; ++i) {
+    const double* p = &coords[3 * nodes[i]];
+    q[i] = Eigen::Vector3d(p[0], p[1], p[2]);
+    values.push_back(p);
+    columns.push_back(nodes[i] >= firstUnknown ? 3 * (nodes[i] - firstUnknown) : -1);
+  }
+  auto* functor = new ConcyclicResidual{bestDrop(q)};
+  system.add(new ceres::AutoDiffCostFunction<ConcyclicResidual, 2, 3, 3, 3, 3>(functor), values, columns);
+}
+
+/// Frame transport over an edge v -> w of a cyclidic CAS (paper §4, §6): with the frames
+/// F_v = R(omega_v) F_v0, F_w = R(omega_w) F_w0 (R: rotation vector to matrix),
+/// M = (F_w P)^T H F_v D must be the identity (H: reflection in the bisector plane, D: negation of
+/// the edge's own axis, P: signed permutation of the tangent axes). Residual: the rotation vector
+/// of M to first order, vee((M - M^T) / 2), in radians.
+struct FrameTransportResidual {
+  Eigen::Matrix3d target;     ///< F_w0 P
+  Eigen::Matrix3d source;     ///< F_v0 D
+  Eigen::Matrix3d reflection; ///< H
+
+  template <class T>
+  bool operator()(const T* omegaV, const T* omegaW, T* r) const {
+    T rv[9], rw[9];
+    ceres::AngleAxisToRotationMatrix(omegaV, rv); // column-major
+    ceres::AngleAxisToRotationMatrix(omegaW, rw);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 3>> Rv(rv), Rw(rw);
+    const Eigen::Matrix<T, 3, 3> m = (Rw * target.cast<T>()).transpose() * reflection.cast<T>() * Rv * source.cast<T>();
+    r[0] = T(0.5) * (m(2, 1) - m(1, 2));
+    r[1] = T(0.5) * (m(0, 2) - m(2, 0));
+    r[2] = T(0.5) * (m(1, 0) - m(0, 1));
+    return true;
+  }
+};
+
+/// A unit vector a(s) = normalize(a0 + s0 u + s1 w) with (u, w) an orthonormal basis of the
+/// tangent plane of the sphere at a0: the 2-parameter chart of an edge vector around a0.
+struct UnitChart {
+  Eigen::Vector3d a0, u, w;
+
+  explicit UnitChart(const Eigen::Vector3d& a = Eigen::Vector3d::UnitX()) : a0(a.normalized()) {
+    const Eigen::Vector3d helper = std::abs(a0.x()) < 0.6 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    u = a0.cross(helper).normalized();
+    w = a0.cross(u);
+  }
+
+  template <class T>
+  Vec3<T> at(const T* s) const {
+    const Vec3<T> x = a0.cast<T>() + u.cast<T>() * s[0] + w.cast<T>() * s[1];
+    return x / sqrtT(x.squaredNorm());
+  }
+  /// Components of x in the tangent basis (u, w).
+  template <class T>
+  void tangentComponents(const Vec3<T>& x, T* r) const {
+    r[0] = x.dot(u.cast<T>());
+    r[1] = x.dot(w.cast<T>());
+  }
+};
+
+/// f_cons (paper eq. (1)): a_wv = rho_vw(a_vw), as two components in the tangent plane at a_wv.
+struct ConsistencyResidual {
+  UnitChart from, to;
+  Eigen::Vector3d chord; ///< v - w
+
+  template <class T>
+  bool operator()(const T* sFrom, const T* sTo, T* r) const {
+    const Vec3<T> a = from.at(sFrom);
+    const Vec3<T> d = chord.cast<T>();
+    const Vec3<T> reflected = a - (T(2) * d.dot(a) / d.squaredNorm()) * d;
+    to.tangentComponents<T>(reflected - to.at(sTo), r);
+    return true;
+  }
+};
+
+/// Right angle between two edge vectors at a vertex: <a, b> = 0.
+struct OrthogonalityResidual {
+  UnitChart first, second;
+
+  template <class T>
+  bool operator()(const T* s1, const T* s2, T* r) const {
+    r[0] = first.at(s1).dot(second.at(s2));
+    return true;
+  }
+};
+
+/// Smooth flow line through a vertex: a + b = 0, as two components in the tangent plane at b.
+struct SmoothnessResidual {
+  UnitChart first, second;
+
+  template <class T>
+  bool operator()(const T* s1, const T* s2, T* r) const {
+    second.tangentComponents<T>(Vec3<T>(first.at(s1) + second.at(s2)), r);
+    return true;
+  }
+};
+
+/// Common tangent plane at a vertex (f_pl without the normal): det(a_1, a_2, a_j) = 0.
+struct CoplanarityResidual {
+  UnitChart first, second, third;
+
+  template <class T>
+  bool operator()(const T* s1, const T* s2, const T* s3, T* r) const {
+    r[0] = first.at(s1).dot(second.at(s2).cross(third.at(s3)));
+    return true;
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+// Shared steps
+
+/// Checks the options and the problem size before any expensive work.
+void checkInput(const DofOptions& options, long long unknowns, const std::string& file, const std::string& what) {
+  const std::string bad = options.validate();
+  if (!bad.empty()) throw std::invalid_argument("DofOptions: " + bad);
+  if (unknowns > options.maxUnknowns) {
+    throw InputError(file, what + " has " + std::to_string(unknowns) + " unknowns; the dense SVD accepts at most " +
+                               std::to_string(options.maxUnknowns) +
+                               " (about a 14x14 grid for one layer): use a smaller mesh or fewer layers");
+  }
+}
+
+void validateQuads(const PolygonMesh& mesh, const std::string& file) {
+  MeshRequirements req;
+  req.faceSize = 4;
+  validateMesh(mesh, req, file);
+}
+
+/// The cyclidic CAS through the base mesh (validates it and refuses non-circular faces).
+CyclidicCas baseCas(const PolygonMesh& mesh, const DofOptions& options, const std::string& file) {
+  CasOptions cas;
+  cas.tolerance = options.circularityTolerance;
+  cas.buildPatches = false;
+  return buildCyclidicCas(mesh, cas, file);
+}
+
+/// Translation to the centroid of `reference` and scaling to its bounding-box diagonal 1.
+void normalize(const std::vector<Eigen::Vector3d>& reference, std::vector<Eigen::Vector3d>& points) {
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& p : reference) centroid += p;
+  centroid /= static_cast<double>(reference.size());
+  const double scale = 1.0 / boundingBoxDiagonal(reference);
+  for (auto& p : points) p = (p - centroid) * scale;
+}
+
+double meanEdgeLength(const PolygonMesh& mesh, const MeshTopology& topo) {
+  double sum = 0.0;
+  for (int e = 0; e < topo.numEdges(); ++e)
+    sum += (mesh.vertices[topo.origin(2 * e)] - mesh.vertices[topo.target(2 * e)]).norm();
+  return sum / topo.numEdges();
+}
+
+/// Moves the unknowns `x` (the storage `system` reads) onto the zero set of `system` by
+/// Levenberg–Marquardt steps with the damping mu = |r| of Fan and Yuan, which converge quadratically
+/// also to non-isolated zeros where the Jacobian is rank deficient (as here: redundant
+/// constraints). Keeps the best point; returns its largest absolute residual.
+double projectOntoConstraints(const DenseSystem& system, double* x) {
+  const int n = system.unknowns();
+  Eigen::VectorXd r;
+  Eigen::MatrixXd jac;
+  system.evaluate(&r, nullptr);
+  double best = r.size() ? r.cwiseAbs().maxCoeff() : 0.0;
+  Eigen::VectorXd bestX = Eigen::Map<Eigen::VectorXd>(x, n);
+  for (int step = 0; step < 40 && best > 1e-14; ++step) {
+    system.evaluate(&r, &jac);
+    const Eigen::BDCSVD<Eigen::MatrixXd> svd(jac, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    const double mu = r.norm();
+    const Eigen::VectorXd& sigma = svd.singularValues();
+    const Eigen::VectorXd coefficients =
+        (sigma.array() / (sigma.array().square() + mu)).matrix().cwiseProduct(svd.matrixU().transpose() * r);
+    Eigen::Map<Eigen::VectorXd>(x, n) -= svd.matrixV() * coefficients;
+    system.evaluate(&r, nullptr);
+    const double now = r.cwiseAbs().maxCoeff();
+    if (now < best) {
+      best = now;
+      bestX = Eigen::Map<Eigen::VectorXd>(x, n);
+    } else if (step > 10) {
+      break;
+    }
+  }
+  Eigen::Map<Eigen::VectorXd>(x, n) = bestX;
+  return best;
+}
+
+/// Moves the unknowns `x` to a generic point of the zero set of `system` (x must lie on it): three
+/// steps along random kernel directions of the Jacobian (rank from `threshold`), scaled so that
+/// the largest coordinate change is `size`, each followed by projectOntoConstraints(). A step whose
+/// projection does not reach the set (residual above 1e-12) is retried at half the size.
+void walkOnConstraints(const DenseSystem& system, double threshold, double size, unsigned seed, double* x) {
+  const int n = system.unknowns();
+  std::mt19937_64 gen(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Eigen::VectorXd r;
+  Eigen::MatrixXd jac;
+  for (int step = 0; step < 3; ++step) {
+    system.evaluate(&r, &jac);
+    const Eigen::BDCSVD<Eigen::MatrixXd> svd(jac, Eigen::ComputeFullV);
+    const Eigen::VectorXd& sigma = svd.singularValues();
+    int rank = 0;
+    while (rank < sigma.size() && sigma[rank] > threshold * sigma[0]) ++rank;
+    if (rank == n) return; // an isolated point: nowhere to go
+    Eigen::VectorXd g(n - rank);
+    for (int i = 0; i < g.size(); ++i) g[i] = normal(gen);
+    Eigen::VectorXd direction = svd.matrixV().rightCols(n - rank) * g;
+    direction /= direction.cwiseAbs().maxCoeff();
+    const Eigen::VectorXd start = Eigen::Map<Eigen::VectorXd>(x, n);
+    for (double length = size; length > 1e-3 * size; length *= 0.5) {
+      Eigen::Map<Eigen::VectorXd>(x, n) = start + length * direction;
+      if (projectOntoConstraints(system, x) <= 1e-12) break;
+      Eigen::Map<Eigen::VectorXd>(x, n) = start;
+    }
+  }
+}
+
+DofResult measure(const DenseSystem& system, double threshold, const std::string& what) {
+  Eigen::VectorXd r;
+  Eigen::MatrixXd jac;
+  system.evaluate(&r, &jac);
+  DofResult result = dofFromJacobian(jac, threshold);
+  result.what = what;
+  result.residual = r.size() ? r.cwiseAbs().maxCoeff() : 0.0;
+  return result;
+}
+
+/// The signed permutation matrix closest to m (greedy on the largest entries).
+Eigen::Matrix3d nearestSignedPermutation(const Eigen::Matrix3d& m) {
+  Eigen::Matrix3d p = Eigen::Matrix3d::Zero();
+  bool rowUsed[3] = {false, false, false}, colUsed[3] = {false, false, false};
+  for (int k = 0; k < 3; ++k) {
+    int bi = -1, bj = -1;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        if (!rowUsed[i] && !colUsed[j] && (bi < 0 || std::abs(m(i, j)) > std::abs(m(bi, bj)))) {
+          bi = i;
+          bj = j;
+        }
+    p(bi, bj) = m(bi, bj) < 0.0 ? -1.0 : 1.0;
+    rowUsed[bi] = colUsed[bj] = true;
+  }
+  return p;
+}
+
+} // namespace
+
+std::string DofOptions::validate() const {
+  if (!(threshold > 0.0 && threshold < 1.0)) return "threshold must be in (0, 1)";
+  if (!(circularityTolerance >= 0.0 && std::isfinite(circularityTolerance))) return "circularityTolerance must be >= 0";
+  if (maxUnknowns < 1) return "maxUnknowns must be >= 1";
+  if (!(layerSpacing > 0.0 && std::isfinite(layerSpacing))) return "layerSpacing must be > 0";
+  if (!(genericStep >= 0.0 && std::isfinite(genericStep))) return "genericStep must be >= 0";
+  if (inversion && !(inversion->radius > 0.0 && std::isfinite(inversion->radius)))
+    return "the inversion radius must be > 0";
+  return "";
+}
+
+DofResult dofFromJacobian(const Eigen::MatrixXd& jacobian, double threshold) {
+  DofResult result;
+  result.unknowns = static_cast<int>(jacobian.cols());
+  result.equations = static_cast<int>(jacobian.rows());
+  result.threshold = threshold;
+  Eigen::VectorXd sv;
+  if (jacobian.size() > 0) sv = Eigen::BDCSVD<Eigen::MatrixXd>(jacobian).singularValues();
+  result.singularValues.assign(sv.data(), sv.data() + sv.size());
+  const double sigmaMax = sv.size() ? sv[0] : 0.0;
+  if (sigmaMax > 0.0) {
+    for (int i = 0; i < sv.size(); ++i)
+      if (sv[i] > threshold * sigmaMax) ++result.rank;
+    // sigma(k), 1-based, zero beyond the computed values (the rest of the kernel).
+    const double floor = std::numeric_limits<double>::epsilon() * sigmaMax;
+    auto sigma = [&](int k) { return k <= sv.size() ? sv[k - 1] : 0.0; };
+    auto ratio = [&](int k) { return sigma(k) / std::max(sigma(k + 1), floor); };
+    result.gap = ratio(result.rank);
+    double best = -1.0;
+    for (int k = 1; k <= std::min<int>(result.unknowns, static_cast<int>(sv.size())); ++k)
+      if (ratio(k) > best) {
+        best = ratio(k);
+        result.largestGapRank = k;
+      }
+  }
+  result.dof = result.unknowns - result.rank;
+  return result;
+}
+
+DofResult layerDof(const PolygonMesh& base, int layers, const DofOptions& options, const std::string& file) {
+  if (layers < 1) throw std::invalid_argument("layerDof: layers must be >= 1");
+  const std::string what = "layers (L=" + std::to_string(layers) + ")";
+  validateQuads(base, file);
+  const int n = base.numVertices();
+  checkInput(options, 3LL * n * layers, file, what);
+  PolygonMesh mesh = base;
+  normalize(base.vertices, mesh.vertices); // unit-free from here on
+  const CyclidicCas cas = baseCas(mesh, options, file);
+  const MeshTopology topo(cas.mesh, file);
+
+  // Layer k (k = 0 is the base) at distance k * spacing along the CAS normals: an exact 3D circular net.
+  const double edge = meanEdgeLength(cas.mesh, topo);
+  std::vector<Eigen::Vector3d> points = cas.mesh.vertices;
+  for (int k = 1; k <= layers; ++k) {
+    const CyclidicCas layer = offsetCas(cas, k * options.layerSpacing * edge);
+    points.insert(points.end(), layer.mesh.vertices.begin(), layer.mesh.vertices.end());
+  }
+  if (options.inversion) {
+    for (auto& p : points) {
+      if ((p - options.inversion->centre).norm() < 1e-3)
+        throw std::invalid_argument("layerDof: the inversion centre lies on the net");
+      p = options.inversion->apply(p);
+    }
+    normalize(std::vector<Eigen::Vector3d>(points.begin(), points.begin() + n), points);
+  }
+  std::vector<double> coords = flatten(points);
+
+  // The circularity constraints of the layers; nodes below `firstUnknown` are fixed.
+  auto node = [&](int k, int v) { return k * n + v; };
+  auto buildSystem = [&](DenseSystem& system, int firstUnknown) {
+    if (firstUnknown == 0)
+      for (const auto& f : cas.mesh.faces) addConcyclicQuad(system, coords, {f[0], f[1], f[2], f[3]}, 0);
+    for (int k = 1; k <= layers; ++k) {
+      for (int e = 0; e < topo.numEdges(); ++e) {
+        const int v = topo.origin(2 * e), w = topo.target(2 * e);
+        addConcyclicQuad(system, coords, {node(k - 1, v), node(k - 1, w), node(k, w), node(k, v)}, firstUnknown);
+      }
+      for (const auto& f : cas.mesh.faces)
+        addConcyclicQuad(system, coords, {node(k, f[0]), node(k, f[1]), node(k, f[2]), node(k, f[3])}, firstUnknown);
+    }
+  };
+  if (options.genericBase) {
+    // Walk the whole 3D net (base and layers) along the set of 3D circular nets.
+    DenseSystem whole(3 * n * (layers + 1));
+    buildSystem(whole, 0);
+    if (whole.maxResidual() > 1e-12) projectOntoConstraints(whole, coords.data());
+    const double step = options.genericStep > 0.0 ? options.genericStep : 0.05;
+    walkOnConstraints(whole, options.threshold, step * edge, options.seed + 1, coords.data());
+  }
+  DenseSystem system(3 * n * layers);
+  buildSystem(system, n);
+  // The offsets are exact wherever the CAS normals close up; project otherwise (the residual is reported).
+  if (system.maxResidual() > 1e-12) projectOntoConstraints(system, coords.data() + 3 * n);
+  if (options.genericStep > 0.0)
+    walkOnConstraints(system, options.threshold, options.genericStep * edge, options.seed, coords.data() + 3 * n);
+  return measure(system, options.threshold, what);
+}
+
+DofResult cyclidicCasDof(const PolygonMesh& mesh, const DofOptions& options, const std::string& file) {
+  const std::string what = "cyclidic CAS frames (paper 6)";
+  validateQuads(mesh, file);
+  checkInput(options, 3LL * mesh.numVertices(), file, what);
+  const CyclidicCas cas = baseCas(mesh, options, file);
+  const MeshTopology topo(cas.mesh, file);
+  std::vector<Eigen::Vector3d> points = cas.mesh.vertices;
+  normalize(cas.mesh.vertices, points);
+
+  std::vector<double> omega(3 * mesh.numVertices(), 0.0);
+  DenseSystem system(static_cast<int>(omega.size()));
+  for (int e = 0; e < topo.numEdges(); ++e) {
+    const int h = 2 * e, v = topo.origin(h), w = topo.target(h);
+    const int axis = labelAxis(cas.labels[h]);
+    Eigen::Matrix3d flip = Eigen::Matrix3d::Identity();
+    flip(axis, axis) = -1.0;
+    const Eigen::Vector3d d = (points[v] - points[w]).normalized();
+    auto* functor = new FrameTransportResidual;
+    functor->reflection = Eigen::Matrix3d::Identity() - 2.0 * d * d.transpose();
+    functor->source = cas.frames[v] * flip;
+    const Frame carried = transportFrame(points[v], points[w], cas.frames[v], axis);
+    functor->target = cas.frames[w] * nearestSignedPermutation(cas.frames[w].transpose() * carried);
+    system.add(new ceres::AutoDiffCostFunction<FrameTransportResidual, 3, 3, 3>(functor),
+               {&omega[3 * v], &omega[3 * w]}, {3 * v, 3 * w});
+  }
+  if (options.genericStep > 0.0)
+    walkOnConstraints(system, options.threshold, options.genericStep, options.seed, omega.data());
+  return measure(system, options.threshold, what);
+}
+
+DofResult orthogonalCasDof(const PolygonMesh& mesh, const DofOptions& options, const std::string& file) {
+  const std::string what = "orthogonal quad CAS edge vectors (paper 6)";
+  validateQuads(mesh, file);
+  {
+    PolygonMesh oriented = mesh;
+    if (!orientFacesConsistently(oriented)) throw InputError(file, "the mesh is not orientable");
+    const MeshTopology topo(oriented, file);
+    checkInput(options, 2LL * topo.numHalfedges(), file, what);
+    if (!topo.singularQuadVertices().empty())
+      throw InputError(file,
+                       "vertex " + std::to_string(topo.singularQuadVertices()[0]) +
+                           " is singular: an orthogonal quad CAS needs valence 4 inside and 2 or 3 on the boundary "
+                           "(consecutive edges of other valences cannot all meet at right angles in one plane)");
+  }
+  const CyclidicCas cas = baseCas(mesh, options, file);
+  const MeshTopology topo(cas.mesh, file);
+  std::vector<Eigen::Vector3d> points = cas.mesh.vertices;
+  normalize(cas.mesh.vertices, points);
+
+  // The edge vectors of the cyclidic CAS: a point of the orthogonal-CAS constraint set.
+  std::vector<UnitChart> chart(topo.numHalfedges());
+  for (int e = 0; e < topo.numEdges(); ++e) {
+    chart[2 * e] = UnitChart(cas.edges[e].avw);
+    chart[2 * e + 1] = UnitChart(cas.edges[e].awv);
+  }
+  std::vector<double> s(2 * topo.numHalfedges(), 0.0);
+  DenseSystem system(static_cast<int>(s.size()));
+  auto pair = [&](auto* functor, int h, int g) {
+    using F = std::remove_pointer_t<decltype(functor)>;
+    constexpr int kResiduals = std::is_same_v<F, OrthogonalityResidual> ? 1 : 2;
+    system.add(new ceres::AutoDiffCostFunction<F, kResiduals, 2, 2>(functor), {&s[2 * h], &s[2 * g]}, {2 * h, 2 * g});
+  };
+  for (int e = 0; e < topo.numEdges(); ++e) {
+    const int h = 2 * e, v = topo.origin(h), w = topo.target(h);
+    pair(new ConsistencyResidual{chart[h], chart[h + 1], points[v] - points[w]}, h, h + 1);
+  }
+  // One right angle per face corner: h and the next outgoing halfedge counter-clockwise share face(h).
+  for (int h = 0; h < topo.numHalfedges(); ++h)
+    if (topo.face(h) >= 0) pair(new OrthogonalityResidual{chart[h], chart[topo.ccw(h)]}, h, topo.ccw(h));
+  for (const FlowLine& line : topo.flowLines()) {
+    const int count = static_cast<int>(line.halfedges.size());
+    for (int i = 0; i + 1 < count + (line.closed ? 1 : 0); ++i) {
+      const int in = topo.twin(line.halfedges[i]), out = line.halfedges[(i + 1) % count];
+      pair(new SmoothnessResidual{chart[in], chart[out]}, in, out);
+    }
+  }
+  for (int v = 0; v < topo.numVertices(); ++v) {
+    const auto& fan = topo.fan(v);
+    for (size_t j = 2; j < fan.size(); ++j) {
+      auto* functor = new CoplanarityResidual{chart[fan[0]], chart[fan[1]], chart[fan[j]]};
+      system.add(new ceres::AutoDiffCostFunction<CoplanarityResidual, 1, 2, 2, 2>(functor),
+                 {&s[2 * fan[0]], &s[2 * fan[1]], &s[2 * fan[j]]}, {2 * fan[0], 2 * fan[1], 2 * fan[j]});
+    }
+  }
+  if (options.genericStep > 0.0)
+    walkOnConstraints(system, options.threshold, options.genericStep, options.seed, s.data());
+  return measure(system, options.threshold, what);
+}
+
+std::optional<GridShape> detectGrid(const PolygonMesh& input) {
+  PolygonMesh mesh = input;
+  try {
+    validateQuads(mesh, "");
+    if (!orientFacesConsistently(mesh)) return std::nullopt;
+    const MeshTopology topo(mesh);
+    if (topo.numComponents() != 1 || topo.eulerCharacteristic() != 1 || !topo.singularQuadVertices().empty())
+      return std::nullopt;
+    const auto loops = topo.boundaryLoops();
+    if (loops.size() != 1) return std::nullopt;
+    const auto& loop = loops[0];
+    std::vector<int> corners;
+    for (size_t i = 0; i < loop.size(); ++i)
+      if (topo.valence(loop[i]) == 2) corners.push_back(static_cast<int>(i));
+    if (corners.size() != 4) return std::nullopt;
+    const int size = static_cast<int>(loop.size());
+    int side[4];
+    for (int i = 0; i < 4; ++i) side[i] = ((corners[(i + 1) % 4] - corners[i]) % size + size) % size;
+    if (side[0] != side[2] || side[1] != side[3]) return std::nullopt;
+    return GridShape{std::min(side[0], side[1]), std::max(side[0], side[1])};
+  } catch (const InputError&) {
+    return std::nullopt;
+  }
+}
+
+} // namespace dupin
