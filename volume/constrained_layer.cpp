@@ -228,6 +228,17 @@ LayerSolveResult solveLayer(const PolygonMesh& baseMesh, const MeshTopology& top
         else a = m1;
       }
       best = 0.5 * (a + b);
+      // A flat minimum (bounds that a constant offset meets): take the middle of the flat range.
+      const double flat = cost(best) + 1e-24 * n;
+      double first = INFINITY, last = -INFINITY;
+      for (int i = 0; i <= 200; ++i) {
+        const double d = lo + (hi - lo) * i / 200.0;
+        if (cost(d) <= flat) {
+          first = std::min(first, d);
+          last = std::max(last, d);
+        }
+      }
+      if (first < last) best = 0.5 * (first + last);
       for (int v = 0; v < n; ++v) {
         const Eigen::Vector3d dir = initial[v] - base[v];
         const double len = dir.norm();
@@ -242,9 +253,11 @@ LayerSolveResult solveLayer(const PolygonMesh& baseMesh, const MeshTopology& top
     lo.log = options.log;
     const LayerSolveResult cauchy = solveGridLayer(base, *grid, start, wish, lo);
     cauchyIterations = cauchy.iterations;
-    logMessage(options.log, LogLevel::Info,
-               "layer solve: Cauchy data fit, rms thickness error " + std::to_string(cauchy.rmsThicknessError) +
-                   ", circularity " + std::to_string(cauchy.maxCircularity));
+    std::ostringstream line;
+    line.precision(3);
+    line << "layer solve: Cauchy data fit (" << cauchy.iterations << " iterations), rms thickness error "
+         << cauchy.rmsThicknessError << ", circularity " << cauchy.maxCircularity;
+    logMessage(options.log, LogLevel::Debug, line.str());
     if (cauchy.maxCircularity <= options.tolerance) {
       // Exact by construction (Miquel closure): nothing to project.
       LayerSolveResult r = cauchy;

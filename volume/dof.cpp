@@ -5,18 +5,18 @@
 #include "mesh/mesh_topology.h"
 #include "volume/miquel.h"
 
-#include <Eigen/QR>
 #include <Eigen/SVD>
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/rotation.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <memory>
 #include <random>
-#include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 namespace dupin {
 
@@ -271,7 +271,7 @@ void checkInput(const DofOptions& options, long long unknowns, const std::string
   if (unknowns > options.maxUnknowns) {
     throw InputError(file, what + " has " + std::to_string(unknowns) + " unknowns; the dense SVD accepts at most " +
                                std::to_string(options.maxUnknowns) +
-                               " (about a 14x14 grid for one layer): use a smaller mesh or fewer layers");
+                               " (one layer over a 24x24 grid has 1875): use a smaller mesh or fewer layers");
   }
 }
 
@@ -496,7 +496,7 @@ DofResult layerDof(const PolygonMesh& base, int layers, const DofOptions& option
 }
 
 DofResult cyclidicCasDof(const PolygonMesh& mesh, const DofOptions& options, const std::string& file) {
-  const std::string what = "cyclidic CAS frames (paper 6)";
+  const std::string what = "cyclidic CAS frames (paper sec. 6)";
   validateQuads(mesh, file);
   checkInput(options, 3LL * mesh.numVertices(), file, what);
   const CyclidicCas cas = baseCas(mesh, options, file);
@@ -526,7 +526,7 @@ DofResult cyclidicCasDof(const PolygonMesh& mesh, const DofOptions& options, con
 }
 
 DofResult orthogonalCasDof(const PolygonMesh& mesh, const DofOptions& options, const std::string& file) {
-  const std::string what = "orthogonal quad CAS edge vectors (paper 6)";
+  const std::string what = "orthogonal CAS edge vectors (paper sec. 6)";
   validateQuads(mesh, file);
   {
     PolygonMesh oriented = mesh;
@@ -552,23 +552,23 @@ DofResult orthogonalCasDof(const PolygonMesh& mesh, const DofOptions& options, c
   }
   std::vector<double> s(2 * topo.numHalfedges(), 0.0);
   DenseSystem system(static_cast<int>(s.size()));
-  auto pair = [&](auto* functor, int h, int g) {
+  auto addPair = [&](auto* functor, int h, int g) {
     using F = std::remove_pointer_t<decltype(functor)>;
     constexpr int kResiduals = std::is_same_v<F, OrthogonalityResidual> ? 1 : 2;
     system.add(new ceres::AutoDiffCostFunction<F, kResiduals, 2, 2>(functor), {&s[2 * h], &s[2 * g]}, {2 * h, 2 * g});
   };
   for (int e = 0; e < topo.numEdges(); ++e) {
     const int h = 2 * e, v = topo.origin(h), w = topo.target(h);
-    pair(new ConsistencyResidual{chart[h], chart[h + 1], points[v] - points[w]}, h, h + 1);
+    addPair(new ConsistencyResidual{chart[h], chart[h + 1], points[v] - points[w]}, h, h + 1);
   }
   // One right angle per face corner: h and the next outgoing halfedge counter-clockwise share face(h).
   for (int h = 0; h < topo.numHalfedges(); ++h)
-    if (topo.face(h) >= 0) pair(new OrthogonalityResidual{chart[h], chart[topo.ccw(h)]}, h, topo.ccw(h));
+    if (topo.face(h) >= 0) addPair(new OrthogonalityResidual{chart[h], chart[topo.ccw(h)]}, h, topo.ccw(h));
   for (const FlowLine& line : topo.flowLines()) {
     const int count = static_cast<int>(line.halfedges.size());
     for (int i = 0; i + 1 < count + (line.closed ? 1 : 0); ++i) {
       const int in = topo.twin(line.halfedges[i]), out = line.halfedges[(i + 1) % count];
-      pair(new SmoothnessResidual{chart[in], chart[out]}, in, out);
+      addPair(new SmoothnessResidual{chart[in], chart[out]}, in, out);
     }
   }
   for (int v = 0; v < topo.numVertices(); ++v) {

@@ -61,6 +61,12 @@ def circle_distance(a, b, c, d):
     u, v = sub(b, a), sub(c, a)
     w = cross(u, v)
     w2 = dot(w, w)
+    span2 = max(dot(u, u), dot(v, v))
+    if w2 <= 1e-18 * span2 * span2:  # collinear: the straight line is the limit of a circle
+        e = u if dot(u, u) >= dot(v, v) else v
+        q = sub(d, a)
+        t = dot(q, e) / dot(e, e)
+        return norm([q[k] - t * e[k] for k in range(3)])
     t = cross([dot(u, u) * vv - dot(v, v) * uu for uu, vv in zip(u, v)], w)
     centre = [a[k] + t[k] / (2 * w2) for k in range(3)]
     r = norm(sub(a, centre))
@@ -241,6 +247,141 @@ class DupinCli(unittest.TestCase):
             with self.subTest(args=args):
                 outdir = args[args.index("-o") + 1] if "-o" in args else None
                 self.check_refused(args, keyword, outdir)
+
+
+class DupinVolumeCli(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="dupin_vol_")
+        net = os.path.join(cls.tmp, "roof.obj")
+        run("generate", "dome", "--rows", 5, "--cols", 7, "--invert", "13,-21,17,25", "-o", net)
+        run("cas", net, "-o", cls.tmp, "--no-vtk")
+        cls.cas = os.path.join(cls.tmp, "cas.json")
+        cls.design = os.path.join(cls.tmp, "design.json")
+        with open(cls.design, "w") as f:
+            json.dump({"layers": [{"thickness": "0.25 + 0.02*h"}, {"min": 0.2, "max": 0.3}, {"thickness": 0.15}]}, f)
+        cls.out = os.path.join(cls.tmp, "vol")
+        run("volume", cls.cas, "--design", cls.design, "-o", cls.out)
+        with open(os.path.join(cls.out, "volume.json")) as f:
+            cls.doc = json.load(f)
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def test_structure_and_metrics(self):
+        d = self.doc
+        nv = 6 * 8
+        self.assertEqual(d["num_layers"], 3)
+        self.assertEqual(len(d["vertices"]), 4 * nv)
+        self.assertEqual(len(d["layers"]), 4)
+        self.assertEqual(len(d["cells"]), 3 * 5 * 7)
+        self.assertEqual(len(d["frames"]), 4 * nv)
+        m = d["metrics"]
+        self.assertLess(m["max_face_circularity"], 1e-10)
+        self.assertLess(m["max_cell_orthogonality_error"], 1e-9)
+        for c in d["cells"]:
+            self.assertEqual(len(c["vertices"]), 8)
+            self.assertEqual(len(c["control_points"]), 27)
+            self.assertEqual(len(c["weights"]), 27)
+        # the bounds layer lies within its bounds, the constant layer is exact
+        lay = d["layers"]
+        for v in range(nv):
+            t2 = norm(sub(d["vertices"][lay[2][v]], d["vertices"][lay[1][v]]))
+            self.assertGreaterEqual(t2, 0.2 - 1e-9)
+            self.assertLessEqual(t2, 0.3 + 1e-9)
+            t3 = norm(sub(d["vertices"][lay[3][v]], d["vertices"][lay[2][v]]))
+            self.assertAlmostEqual(t3, 0.15, delta=1e-12)
+        # every face of every cell is circular (independent check)
+        quads = [(0, 1, 2, 3), (4, 5, 6, 7), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6), (3, 0, 4, 7)]
+        diag = m["bounding_box_diagonal"]
+        for c in d["cells"]:
+            p = [d["vertices"][i] for i in c["vertices"]]
+            for q in quads:
+                self.assertLess(circle_distance(p[q[0]], p[q[1]], p[q[2]], p[q[3]]), 1e-10 * diag)
+
+    def test_vtk_bezier_hexahedra_from_the_file_are_triply_orthogonal(self):
+        import vtk
+        grid = vtk.vtkUnstructuredGrid()
+        points = vtk.vtkPoints()
+        points.SetDataTypeToDouble()
+        weights = vtk.vtkDoubleArray()
+        weights.SetName("RationalWeights")
+        degrees = vtk.vtkIntArray()
+        degrees.SetNumberOfComponents(3)
+        degrees.SetName("HigherOrderDegrees")
+        cells = self.doc["cells"][::7]
+        for c in cells:
+            ids = []
+            for x, w in zip(c["control_points"], c["weights"]):
+                ids.append(points.InsertNextPoint(x))
+                weights.InsertNextValue(w)
+            grid.InsertNextCell(79, 27, ids)  # VTK_BEZIER_HEXAHEDRON
+            degrees.InsertNextTuple3(2, 2, 2)
+        grid.SetPoints(points)
+        grid.GetPointData().SetRationalWeights(weights)
+        grid.GetCellData().SetHigherOrderDegrees(degrees)
+        rng = random.Random(3)
+        diag = self.doc["metrics"]["bounding_box_diagonal"]
+        for cid, c in enumerate(cells):
+            cell = grid.GetCell(cid)
+            def at(u, v, s):
+                x = [0.0, 0.0, 0.0]
+                cell.EvaluateLocation(vtk.reference(0), [u, v, s], x, [0.0] * 27)
+                return x
+            # corners are the cell's vertices in VTK hexahedron order
+            corners = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)]
+            for k, uvs in enumerate(corners):
+                self.assertLess(norm(sub(at(*uvs), self.doc["vertices"][c["vertices"][k]])), 1e-9 * diag)
+            for _ in range(3):
+                u, v, s, h = rng.uniform(0.2, 0.8), rng.uniform(0.2, 0.8), rng.uniform(0.2, 0.8), 1e-5
+                fu = sub(at(u + h, v, s), at(u - h, v, s))
+                fv = sub(at(u, v + h, s), at(u, v - h, s))
+                fs = sub(at(u, v, s + h), at(u, v, s - h))
+                for a, b in ((fu, fv), (fu, fs), (fv, fs)):
+                    self.assertLess(abs(dot(a, b)) / (norm(a) * norm(b)), 1e-6)
+                # coordinate lines are circles
+                pts = [at(u, v, t) for t in (0.0, 0.3, 0.6, 1.0)]
+                self.assertLess(circle_distance(*pts), 1e-9 * diag)
+
+    def test_constant_layers_and_round_trip_through_info(self):
+        out = os.path.join(self.tmp, "const")
+        run("volume", self.cas, "--layers", 2, "--thickness", "0.3,0.2", "-o", out)
+        with open(os.path.join(out, "volume.json")) as f:
+            d = json.load(f)
+        self.assertLess(d["metrics"]["max_thickness_error"], 1e-12)
+        p = run("info", os.path.join(out, "volume.json"))
+        self.assertIn("3D cyclidic structure", p.stdout)
+
+    def test_same_run_twice_is_byte_identical(self):
+        out2 = os.path.join(self.tmp, "vol2")
+        run("volume", self.cas, "--design", self.design, "-o", out2)
+        with open(os.path.join(self.out, "volume.json"), "rb") as a, open(os.path.join(out2, "volume.json"), "rb") as b:
+            self.assertEqual(a.read(), b.read())
+
+    def test_bad_volume_inputs(self):
+        def bad(args, keyword):
+            p = run(*args, expect=2)
+            lines = [l for l in p.stderr.splitlines() if l.strip() and not l.startswith("Run with --help")]
+            self.assertEqual(len(lines), 1, p.stderr)
+            self.assertIn(keyword, lines[0])
+        def write(name, text):
+            path = os.path.join(self.tmp, name)
+            with open(path, "w") as f:
+                f.write(text)
+            return path
+        o = os.path.join(self.tmp, "bad_out")
+        bad(["volume", self.cas, "-o", o], "thickness")
+        bad(["volume", self.cas, "--thickness", "-0.1", "-o", o], "positive")
+        bad(["volume", self.cas, "--layers", 3, "--thickness", "0.1,0.2", "-o", o], "one per layer")
+        bad(["volume", self.cas, "--design", write("d1.json", '{"layers": [{"thikness": 0.1}]}'), "-o", o], "thikness")
+        bad(["volume", self.cas, "--design", write("d2.json", '{"layers": [{"thickness": "0.1 + q"}]}'), "-o", o], "q")
+        bad(["volume", self.cas, "--design", write("d3.json", '{"layers": [{"thickness": "0.1 - 0.1*h"}]}'), "-o", o],
+            "non-positive")
+        bad(["volume", self.cas, "--design", write("d4.json", "[1, 2"), "-o", o], "d4.json")
+        bad(["volume", self.cas, "--thickness-field", write("f.txt", "0.1\n0.2\n"), "-o", o], "expected 48 values")
+        bad(["volume", write("notcas.json", '{"format": "x"}'), "--thickness", "0.1", "-o", o], "format")
+        self.assertFalse(os.path.exists(os.path.join(o, "volume.json")))
 
 
 if __name__ == "__main__":

@@ -75,7 +75,7 @@ TEST(DofFromJacobian, RankGapAndKernelOfAKnownMatrix) {
   EXPECT_EQ(zero.dof, 5);
 }
 
-TEST(LayerDof, GridsHaveThreePlusMPlusN) {
+TEST(DofLayer, GridsHaveThreePlusMPlusN) {
   // Paper §5: 3 + m + n (GEOMETRY.md: one free point, one circle parameter per strip along the
   // first row and the first column, Miquel fills in the rest).
   for (int m = 1; m <= 8; ++m)
@@ -85,7 +85,7 @@ TEST(LayerDof, GridsHaveThreePlusMPlusN) {
     for (auto [m, n] : kSizes) expectCount(layerDof(grid(kind, m, n), 1), 3 + m + n, label(toString(kind), m, n));
 }
 
-TEST(LayerDof, MobiusImagesAndGenericPointsGiveTheSameCount) {
+TEST(DofLayer, MobiusImagesAndGenericPointsGiveTheSameCount) {
   // The kernel dimension is Möbius invariant (inversions map circular quads to circular quads, so
   // they map the constraint set and its tangent spaces onto each other); the generic points are
   // random points of the set of next layers near the offsets.
@@ -109,7 +109,7 @@ TEST(LayerDof, MobiusImagesAndGenericPointsGiveTheSameCount) {
   expectCount(layerDof(generateCircularNet(spec), 1), 13, "inverted sphere 4x6");
 }
 
-TEST(LayerDof, TwoLayersDoubleTheCount) {
+TEST(DofLayer, TwoLayersDoubleTheCount) {
   // The Jacobian is block lower triangular, [A1 0; B A2], so dim ker = dim ker A2 + dim{x1 in ker A1 :
   // B x1 in range A2}. Layer 1 is itself a circular m×n grid, and every nearby circular layer 1 (a
   // (3+m+n)-dimensional family) carries a (3+m+n)-dimensional family of second layers, so every
@@ -119,7 +119,7 @@ TEST(LayerDof, TwoLayersDoubleTheCount) {
   expectCount(layerDof(grid(CircularNetKind::Cyclide, 3, 2), 3), 3 * 8, "three layers 3x2");
 }
 
-TEST(LayerDof, SingularVertexOfTheKiteFan) {
+TEST(DofLayer, SingularVertexOfTheKiteFan) {
   // k kites around a valence-k vertex c. Construction of a next layer: c' is free (3); on each of
   // the k spokes (c, mid_i) the new vertex lies on the circle through c, mid_i, c' (1 each); the
   // corner of kite i is the Miquel point of its cube (three circular faces through c), and it
@@ -133,7 +133,7 @@ TEST(LayerDof, SingularVertexOfTheKiteFan) {
   }
 }
 
-TEST(LayerDof, ClosedRingOfRevolution) {
+TEST(DofLayer, ClosedRingOfRevolution) {
   // Cylinder topology, m rows of faces, n faces around. The Miquel count 3V - 2E + F with
   // V = (m+1) n, E = (2m+1) n, F = m n is n: build the layer parallel by parallel; the chain of
   // vertical quads over a closed parallel is a product of Möbius maps w_j -> w_{j+1} (one real
@@ -153,7 +153,7 @@ TEST(LayerDof, ClosedRingOfRevolution) {
     expectCount(layerDof(ring(m, n), 1, genericBase), n, label("generic ring", m, n));
 }
 
-TEST(CyclidicCasDof, OneFramePropagatedGivesThree) {
+TEST(DofCyclidicCas, OneFramePropagatedGivesThree) {
   // Paper §6: one start frame (3 parameters) determines all frames by reflection.
   DofOptions generic;
   generic.genericStep = 0.05;
@@ -170,7 +170,7 @@ TEST(CyclidicCasDof, OneFramePropagatedGivesThree) {
   expectCount(cyclidicCasDof(ring(3, 11)), 1, "ring 3x11");
 }
 
-TEST(OrthogonalCasDof, TwoComponentsMeetAtTheCyclidicCas) {
+TEST(DofOrthogonalCas, TwoComponentsMeetAtTheCyclidicCas) {
   // The paper (§6) counts 4 ("edge vectors in 2 neighbouring vertices determine the remaining").
   // Measured: near the cyclidic CAS the orthogonal quad CAS through a circular m×n grid form two
   // families, the CAS whose row edges are all symmetric (3 + m: one frame per row of vertices, a
@@ -193,7 +193,7 @@ TEST(OrthogonalCasDof, TwoComponentsMeetAtTheCyclidicCas) {
   EXPECT_THROW(orthogonalCasDof(test::kiteFan(5)), InputError);
 }
 
-TEST(Dof, RefusesBadInput) {
+TEST(DofInput, IsRefusedWhenBad) {
   PolygonMesh bent = grid(CircularNetKind::Dome, 3, 3);
   bent.vertices[5] += Eigen::Vector3d(0.0, 0.0, 0.3);
   EXPECT_THROW(layerDof(bent, 1, {}, "bent.obj"), InputError);
@@ -220,7 +220,7 @@ TEST(Dof, RefusesBadInput) {
   EXPECT_THROW(layerDof(triangle, 1), InputError);
 }
 
-TEST(DetectGrid, FindsTopologicalRectanglesOnly) {
+TEST(DofDetectGrid, FindsTopologicalRectanglesOnly) {
   for (auto [m, n] : kSizes) {
     const auto shape = detectGrid(grid(CircularNetKind::Dome, m, n));
     ASSERT_TRUE(shape.has_value()) << label("grid", m, n);

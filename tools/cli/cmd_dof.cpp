@@ -27,6 +27,8 @@ struct DofArgs {
   double spacing = 0.25;
   double generic = 0.0;
   unsigned seed = 1;
+  double tolerance = 1e-9;
+  bool genericBase = false;
   bool json = false;
   bool cas = false;
 };
@@ -34,8 +36,8 @@ struct DofArgs {
 /// One row of the report: the measured result and, where known, the expected count.
 struct Row {
   DofResult result;
-  std::optional<int> expected;
-  std::string formula; ///< e.g. "3+m+n"
+  std::optional<int> expected; ///< a count the measurement must reproduce (warned about otherwise)
+  std::string note;            ///< the formula behind `expected`, or what is known without a number
 };
 
 std::string sci(double x) {
@@ -44,39 +46,62 @@ std::string sci(double x) {
   return buf;
 }
 
-std::vector<Row> runExperiments(const PolygonMesh& mesh, const DofArgs& args, const DofOptions& options) {
+bool isDisk(const MeshTopology& topo) {
+  return topo.numComponents() == 1 && topo.eulerCharacteristic() == 1 && topo.boundaryLoops().size() == 1;
+}
+
+std::vector<Row> runExperiments(const PolygonMesh& mesh, const DofArgs& args, const DofOptions& options,
+                                const LogFn& log) {
+  PolygonMesh oriented = mesh;
+  orientFacesConsistently(oriented);
+  const MeshTopology topo(oriented, args.input);
   const std::optional<GridShape> grid = detectGrid(mesh);
+  const std::string mn = grid ? ", m=" + std::to_string(grid->m) + " n=" + std::to_string(grid->n) : "";
+  const int layers = args.layers;
+  auto times = [&](const std::string& formula) {
+    return layers > 1 ? std::to_string(layers) + "(" + formula + ")" : formula;
+  };
   std::vector<Row> rows;
-  Row layer{layerDof(mesh, args.layers, options, args.input), std::nullopt, ""};
-  const std::string times = args.layers > 1 ? std::to_string(args.layers) : "";
+
+  Row layer{layerDof(mesh, layers, options, args.input), std::nullopt, ""};
   if (grid) {
-    layer.expected = args.layers * (3 + grid->m + grid->n);
-    layer.formula = times + (args.layers > 1 ? "(3+m+n)" : "3+m+n") + ", m=" + std::to_string(grid->m) +
-                    " n=" + std::to_string(grid->n);
+    layer.expected = layers * (3 + grid->m + grid->n);
+    layer.note = times("3+m+n") + mn;
+  } else {
+    // Each cell has exactly 3 Miquel redundancies if nothing else degenerates.
+    const int miquel = layers * (3 * topo.numVertices() - 2 * topo.numEdges() + topo.numFaces());
+    layer.note = std::to_string(miquel) + " = " + times("3V-2E+F") + " if generic";
+    const auto loops = topo.boundaryLoops();
+    if (topo.numComponents() == 1 && topo.eulerCharacteristic() == 0 && loops.size() == 2 &&
+        topo.singularQuadVertices().empty() && topo.numVertices() % loops[0].size() == 0) {
+      const int n = static_cast<int>(loops[0].size()), m = topo.numVertices() / n - 1;
+      layer.note += "; " + std::to_string(layers * (n + m + 1)) + " = " + times("n+m+1") +
+                    " over a ring of revolution (n=" + std::to_string(n) + " m=" + std::to_string(m) + ")";
+    }
   }
   rows.push_back(layer);
-  if (args.cas) {
-    // Paper §6: 3 for a cyclidic CAS (one frame, propagated) on a connected, simply connected
-    // mesh; 4 for an orthogonal quad CAS on a grid.
-    Row cyclidic{cyclidicCasDof(mesh, options, args.input), std::nullopt, ""};
-    if (grid) {
-      cyclidic.expected = 3;
-      cyclidic.formula = "paper 6";
+  if (!args.cas) return rows;
+
+  Row cyclidic{cyclidicCasDof(mesh, options, args.input), std::nullopt, ""};
+  if (isDisk(topo)) {
+    cyclidic.expected = 3;
+    cyclidic.note = "one frame, propagated";
+  }
+  rows.push_back(cyclidic);
+  if (topo.singularQuadVertices().empty()) {
+    Row orthogonal{orthogonalCasDof(mesh, options, args.input), std::nullopt, ""};
+    if (grid && options.genericStep == 0.0) {
+      orthogonal.expected = 3 + grid->m + grid->n;
+      orthogonal.note = "3+m+n at a cyclidic CAS; the paper says 4";
+    } else if (grid) {
+      orthogonal.note = std::to_string(3 + grid->m) + " or " + std::to_string(3 + grid->n) +
+                        " (3+m or 3+n: one family of edges symmetric); the paper says 4";
     }
-    rows.push_back(cyclidic);
-    const MeshTopology topo = [&] {
-      PolygonMesh oriented = mesh;
-      orientFacesConsistently(oriented);
-      return MeshTopology(oriented, args.input);
-    }();
-    if (topo.singularQuadVertices().empty()) {
-      Row orthogonal{orthogonalCasDof(mesh, options, args.input), std::nullopt, ""};
-      if (grid) {
-        orthogonal.expected = 4;
-        orthogonal.formula = "paper 6";
-      }
-      rows.push_back(orthogonal);
-    }
+    rows.push_back(orthogonal);
+  } else {
+    logMessage(log, LogLevel::Info,
+               "orthogonal CAS experiment skipped: " + std::to_string(topo.singularQuadVertices().size()) +
+                   " singular vertices (an orthogonal quad CAS needs valence 4 inside, 2 or 3 on the boundary)");
   }
   return rows;
 }
@@ -93,6 +118,7 @@ nlohmann::json toJson(const Row& row) {
   j["largest_gap_rank"] = row.result.largestGapRank;
   j["residual"] = row.result.residual;
   j["expected"] = row.expected ? nlohmann::json(*row.expected) : nlohmann::json(nullptr);
+  j["note"] = row.note;
   j["singular_values"] = row.result.singularValues;
   return j;
 }
@@ -102,8 +128,9 @@ void printTable(const std::vector<Row>& rows) {
               "gap", "expected");
   for (const Row& row : rows) {
     const DofResult& r = row.result;
-    const std::string expected =
-        row.expected ? std::to_string(*row.expected) + " (" + row.formula + ")" : std::string("-");
+    const std::string expected = row.expected       ? std::to_string(*row.expected) + " (" + row.note + ")"
+                                 : row.note.empty() ? std::string("-")
+                                                    : row.note;
     std::printf("%-44s %8d %9d %6d %5d %9s %9s  %s\n", r.what.c_str(), r.unknowns, r.equations, r.rank, r.dof,
                 sci(r.threshold).c_str(), sci(r.gap).c_str(), expected.c_str());
   }
@@ -138,11 +165,12 @@ CommandRunner registerDof(CLI::App& app, const GlobalOptions& global) {
   auto args = std::make_shared<DofArgs>();
   CLI::App* sub = app.add_subcommand("dof", "Degrees of freedom of next layers (and of interpolating CAS) of a "
                                             "circular quad mesh, from the rank of the constraint Jacobian");
-  sub->footer("The layers start as constant-distance offsets (exact 3D circular nets); the count is the\n"
-              "dimension of the kernel of the circularity constraints' Jacobian there (dense SVD, at most\n"
-              "2000 unknowns). Expected on an m x n grid: 3+m+n per layer (paper 5); with --cas also 3\n"
-              "(cyclidic CAS) and 4 (orthogonal quad CAS) for interpolating the vertices (paper 6).\n"
-              "Example: dupin generate cyclide -m 8 -n 8 -o c.obj && dupin dof c.obj --cas");
+  sub->footer("The layers start as constant-distance offsets (exact 3D circular nets); the count is the dimension\n"
+              "of the kernel of the circularity constraints' Jacobian there (dense SVD, at most 2000 unknowns).\n"
+              "Expected on an m x n grid: 3+m+n per layer (paper sec. 5). With --cas also the interpolating CAS\n"
+              "(paper sec. 6): 3 for cyclidic CAS; for orthogonal quad CAS the paper says 4, measured are 3+m+n at\n"
+              "a cyclidic CAS and 3+m or 3+n at generic points (--generic).\n"
+              "Example: dupin generate cyclide --rows 8 --cols 8 -o c.obj && dupin dof c.obj --cas");
   sub->add_option("mesh", args->input, "Circular quad mesh (OBJ, OFF or PLY)")->required();
   sub->add_option("--layers", args->layers, "Number of stacked layers over the mesh")
       ->capture_default_str()
@@ -158,7 +186,14 @@ CommandRunner registerDof(CLI::App& app, const GlobalOptions& global) {
                   "then project them back onto the constraint set (0 = at the offsets)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
-  sub->add_option("--seed", args->seed, "Random seed for --generic")->capture_default_str();
+  sub->add_flag("--generic-base", args->genericBase,
+                "First move the whole net (base and layers) to a generic nearby 3D circular net, then measure over "
+                "the moved base");
+  sub->add_option("--seed", args->seed, "Random seed for --generic and --generic-base")->capture_default_str();
+  sub->add_option("--tolerance", args->tolerance,
+                  "Largest accepted face circularity, relative to the bounding-box diagonal")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   sub->add_flag("--cas", args->cas, "Also count the interpolating cyclidic and orthogonal quad CAS (paper 6)");
   sub->add_flag("--json", args->json, "Print one JSON object (dof, rank, unknowns, singular_values, ...)");
   return [args, &global]() {
@@ -170,7 +205,9 @@ CommandRunner registerDof(CLI::App& app, const GlobalOptions& global) {
     options.layerSpacing = args->spacing;
     options.genericStep = args->generic;
     options.seed = args->seed;
-    const std::vector<Row> rows = runExperiments(mesh, *args, options);
+    options.genericBase = args->genericBase;
+    options.circularityTolerance = args->tolerance;
+    const std::vector<Row> rows = runExperiments(mesh, *args, options, log);
     warnIfDoubtful(log, rows);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (args->json) {

@@ -7,6 +7,7 @@
 #include "mesh/mesh_topology.h"
 #include "viz/cas_vtk.h"
 #include "volume/library_info.h"
+#include "volume/volume_json.h"
 
 #include <cstdio>
 #include <iostream>
@@ -57,7 +58,15 @@ CommandRunner registerInfo(CLI::App& app, const GlobalOptions& global) {
       std::printf("  %-13s %s\n", "VTK", vtkVersionString().c_str());
       if (file->empty()) return kExitOk;
     }
-    if (endsWith(*file, ".json")) {
+    if (endsWith(*file, "volume.json") || (endsWith(*file, ".json") && file->find("volume") != std::string::npos)) {
+      VolumeStructure vol = readVolumeJson(*file);
+      computeVolumeMetrics(vol);
+      const VolumeMetrics& m = vol.metrics;
+      std::printf("%s\n  3D cyclidic structure: %d layers, %d cells, %d vertices\n", file->c_str(), m.numLayers, m.numCells,
+                  m.numVertices);
+      std::printf("  max face circularity %.3g, holonomy %.3g, cell orthogonality %.3g, volume %.6g\n",
+                  m.maxFaceCircularity, m.maxHolonomy, m.maxCellOrthogonalityError, m.totalVolume);
+    } else if (endsWith(*file, ".json")) {
       const CyclidicCas cas = readCasJson(*file);
       describeMesh(cas.mesh, *file);
       std::printf("  cyclidic CAS: s_cons %.3g, s_symm %.3g, holonomy %.3g\n", cas.metrics.sCons, cas.metrics.sSymm,

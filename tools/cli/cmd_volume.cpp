@@ -247,7 +247,8 @@ CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global) {
         info["method"] = r.method;
         info["parameters"] = r.numParameters;
         info["iterations"] = r.iterations;
-        info["seconds"] = r.seconds;
+        say(global, "layer " + std::to_string(k + 1) + ": solved in " + sci(r.seconds) + " s, " +
+                        std::to_string(r.iterations) + " iterations");
         info["max_circularity"] = r.maxCircularity;
         if (r.maxCircularity > args->tolerance)
           throw ComputationError("layer " + std::to_string(k + 1) + ": could not make every face circular (residual " +

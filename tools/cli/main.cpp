@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   CLI::App app{"dupin - circular arc structures and 3D cyclidic structures for freeform architecture.\n"
                "Run 'dupin COMMAND --help' for the options of a command."};
   app.require_subcommand(1);
+  app.fallthrough(); // --quiet and --verbose also after the command name
   app.set_version_flag("--version", "dupin 0.1.0");
   GlobalOptions global;
   app.add_flag("-q,--quiet", global.quiet, "Print nothing but errors");
