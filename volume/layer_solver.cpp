@@ -266,8 +266,8 @@ LayerSolveResult solveGridLayer(const std::vector<Eigen::Vector3d>& base, const 
   so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   so.max_num_iterations = options.maxIterations;
   // The layer is exact for any parameters; the tolerances only decide when the thickness fit
-  // has stopped improving (relative cost change 1e-10).
-  so.function_tolerance = 1e-10;
+  // has stopped improving (relative cost change below 1e-6 per iteration).
+  so.function_tolerance = 1e-6;
   so.gradient_tolerance = 1e-16;
   so.parameter_tolerance = 1e-12;
   so.num_threads = 1;
