@@ -7,7 +7,8 @@
 /// - cyclidicCasDof(): the frames of a cyclidic CAS interpolating fixed vertices (paper §6,
 ///   "On the approximation problem": 3).
 /// - orthogonalCasDof(): the edge vectors of an orthogonal quadrilateral CAS interpolating fixed
-///   vertices (paper §6: 4).
+///   vertices (paper §6 says 4; measured on m×n grids: 3 + m + n at a cyclidic CAS, 3 + m or 3 + n
+///   at generic points, see orthogonalCasDof()).
 ///
 /// All experiments work in normalized coordinates (the base mesh translated to its centroid and
 /// scaled to bounding-box diagonal 1), so residuals, singular values and thresholds are unit-free.
@@ -30,7 +31,7 @@ struct DofOptions {
   double threshold = 1e-8;
   /// Largest accepted face circularity of the base mesh, relative to its bounding-box diagonal.
   double circularityTolerance = 1e-9;
-  /// Largest number of unknowns; the dense SVD costs O(unknowns^3) time (about 3 s at 2000).
+  /// Largest number of unknowns; the dense SVD costs O(unknowns^3) time (about 5 s at 2000).
   int maxUnknowns = 2000;
   /// layerDof(): layer k is the constant-distance offset at distance k · layerSpacing · (mean edge
   /// length of the base), along the normals of the cyclidic CAS through the base (offsetCas).
@@ -92,11 +93,14 @@ DofResult dofFromJacobian(const Eigen::MatrixXd& jacobian, double threshold);
 /// triangle at the evaluation point). Both vanish iff d lies on the circle through a, b, c, and
 /// their gradients in d (the plane's unit normal, the unit radial direction in the plane) are
 /// independent, so this is a clean codimension-2 formulation wherever a, b, c are not collinear.
-/// Evaluated at the constant-distance offsets (see DofOptions). Generic expectation, if each cell
+/// Evaluated at the constant-distance offsets (see DofOptions); where these are not on the set (CAS
+/// normals that do not close up around a non-contractible loop) they are first projected onto it,
+/// and DofResult::residual tells whether that succeeded. Generic expectation, if each cell
 /// contributes exactly its 3 Miquel redundancies: layers · (3V − 2E + F), = layers · (3 + m + n) on
-/// an m×n grid. Throws InputError(file, reason) for a base mesh that is not a manifold quad mesh,
-/// is not circular within options.circularityTolerance, or gives more than options.maxUnknowns
-/// unknowns; std::invalid_argument for layers < 1 or invalid options.
+/// an m×n grid, 3 + k for k kites around a valence-k vertex, n for a generic ring of n×m faces
+/// (n + m + 1 over a ring of revolution, whose parallels are circles). Throws InputError(file, reason) for a base mesh
+/// that is not a manifold quad mesh, is not circular within options.circularityTolerance, or gives more than
+/// options.maxUnknowns unknowns; std::invalid_argument for layers < 1 or invalid options.
 DofResult layerDof(const PolygonMesh& base, int layers, const DofOptions& options = {}, const std::string& file = "");
 
 /// Dimension of the space of cyclidic CAS interpolating the vertices of the circular quad mesh
@@ -115,8 +119,12 @@ DofResult cyclidicCasDof(const PolygonMesh& mesh, const DofOptions& options = {}
 /// <a_vu, a_vw> = 0 for consecutive halfedges at a vertex sharing a face (1 per face corner);
 /// smooth flow lines, a_vu = −a_vw where a flow line passes straight through v (2 each); common
 /// tangent plane per vertex, det(a_1, a_2, a_j) = 0 for j >= 3 (f_pl without the normal).
-/// Throws InputError as layerDof(), and for meshes with singular vertices (consecutive edges of
-/// a valence-k ≠ 4 vertex cannot all be orthogonal in one tangent plane).
+/// Measured on m×n grids: near the cyclidic CAS the solutions form two families, the CAS whose
+/// edges of one flow-line family are all symmetric (Definition 5): 3 + m and 3 + n. They meet in
+/// the 3-dimensional family of cyclidic CAS, where the kernel is their sum, 3 + m + n (what this
+/// function reports with genericStep = 0); genericStep > 0 lands on one of them. The paper's 4
+/// is reproduced only by the 1×1 grid. Throws InputError as layerDof(), and for meshes with singular vertices
+/// (consecutive edges of a valence-k ≠ 4 vertex cannot all be orthogonal in one tangent plane).
 DofResult orthogonalCasDof(const PolygonMesh& mesh, const DofOptions& options = {}, const std::string& file = "");
 
 /// Face counts of a topological rectangle: a disk-like quad mesh without singular vertices whose

@@ -74,6 +74,7 @@ json volumeToJson(const VolumeStructure& vol, const std::string& source, const j
       jc["orthogonality_error"] = cm.orthogonalityError;
       jc["circularity_error"] = cm.circularity;
       jc["thickness"] = cm.thickness;
+      jc["iso_curve_circularity"] = cm.isoCurveCircularity;
     }
     cells.push_back(std::move(jc));
   }
@@ -87,6 +88,7 @@ json volumeToJson(const VolumeStructure& vol, const std::string& source, const j
                         {"max_holonomy", m.maxHolonomy},
                         {"max_cell_orthogonality_error", m.maxCellOrthogonalityError},
                         {"max_cell_purity_error", m.maxCellPurityError},
+                        {"max_iso_curve_circularity", m.maxIsoCurveCircularity},
                         {"num_umbilic_cells", m.numUmbilicCells},
                         {"total_volume", m.totalVolume},
                         {"min_cell_volume", m.minCellVolume},

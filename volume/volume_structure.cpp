@@ -130,6 +130,7 @@ void computeVolumeMetrics(VolumeStructure& vol, int quadratureOrder, int samples
   m.minCellVolume = INFINITY;
   m.maxCellOrthogonalityError = 0;
   m.maxCellPurityError = 0;
+  m.maxIsoCurveCircularity = 0;
   m.numUmbilicCells = 0;
   const auto& p = vol.vertices;
   for (size_t c = 0; c < vol.cells.size(); ++c) {
@@ -143,6 +144,20 @@ void computeVolumeMetrics(VolumeStructure& vol, int quadratureOrder, int samples
     static constexpr int kFaces[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
     for (const auto& q : kFaces) circ = std::max(circ, concyclicityResidual(p[cv[q[0]]], p[cv[q[1]]], p[cv[q[2]]], p[cv[q[3]]]));
     cm.circularity = m.diagonal > 0 ? circ / m.diagonal : circ;
+    // the three coordinate lines through the centre: a fourth point vs. the circle through three
+    double iso = 0;
+    for (int axis = 0; axis < 3; ++axis) {
+      Eigen::Vector3d q[4];
+      const double ts[4] = {0.0, 0.35, 0.7, 1.0};
+      for (int i = 0; i < 4; ++i) {
+        double a[3] = {0.5, 0.5, 0.5};
+        a[axis] = ts[i];
+        q[i] = cell.point(a[0], a[1], a[2]);
+      }
+      iso = std::max(iso, distanceFromCircleThrough(q[0], q[1], q[3], q[2]));
+    }
+    cm.isoCurveCircularity = m.diagonal > 0 ? iso / m.diagonal : iso;
+    m.maxIsoCurveCircularity = std::max(m.maxIsoCurveCircularity, cm.isoCurveCircularity);
     double t = 0;
     for (int q = 0; q < 4; ++q) t += 0.25 * (p[cv[q + 4]] - p[cv[q]]).norm();
     cm.thickness = t;

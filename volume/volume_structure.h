@@ -17,6 +17,7 @@ struct VolumeMetrics {
   double maxHolonomy = 0.0;              ///< frames carried around every face (0 iff circular)
   double maxCellOrthogonalityError = 0.0; ///< |cos| between coordinate directions at sample points
   double maxCellPurityError = 0.0;
+  double maxIsoCurveCircularity = 0.0;   ///< coordinate lines of the cells vs. circles
   double totalVolume = 0.0;              ///< mesh units^3
   double minCellVolume = 0.0;
   int numUmbilicCells = 0;
@@ -29,6 +30,7 @@ struct CellMetrics {
   double volume = 0.0;
   double orthogonalityError = 0.0;
   double circularity = 0.0; ///< worst of its six faces, relative
+  double isoCurveCircularity = 0.0; ///< coordinate lines through the centre: distance from their circles, relative
   double thickness = 0.0;   ///< mean of the four vertical edges' chords, mesh units
 };
 

@@ -12,6 +12,8 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
+
 using namespace dupin;
 using Eigen::Vector3d;
 
@@ -106,4 +108,39 @@ TEST(VolumeStructure, CellsOfAVariableLayerStayExactAndNeighboursShareFaces) {
 TEST(VolumeStructure, RefusesLayersOnTheWrongSide) {
   const CyclidicCas cas = sampleCas(CircularNetKind::Dome, false);
   EXPECT_THROW(buildVolumeStructure(cas, constantOffsetLayers(cas, {-0.2})), InputError);
+}
+
+TEST(VolumeStructure, SphericalCoordinateBlocksPropagateConsistentlyIn3D) {
+  // Layers taken from an exact 3D circular net (a spherical block and its Möbius image) over the
+  // CAS of its bottom layer: frames close up around every face, cells are exact.
+  for (bool invert : {false, true}) {
+    SphericalBlockSpec spec;
+    spec.cellsI = 4;
+    spec.cellsJ = 5;
+    spec.cellsK = 3;
+    if (invert) spec.inversion = SphereInversion{Vector3d(3, -4, 25), 14};
+    const HexNet net = generateSphericalBlock(spec);
+    auto layerOf = [&](int k) {
+      std::vector<Vector3d> pts;
+      for (int j = 0; j < net.nj; ++j)
+        for (int i = 0; i < net.ni; ++i) pts.push_back(net.vertices[net.index(i, j, k)]);
+      return pts;
+    };
+    PolygonMesh base;
+    base.vertices = layerOf(0);
+    for (int j = 0; j + 1 < net.nj; ++j)
+      for (int i = 0; i + 1 < net.ni; ++i) {
+        const int a = i + net.ni * j;
+        base.faces.push_back({a, a + 1, a + 1 + net.ni, a + net.ni});
+        if (net.reversed) std::reverse(base.faces.back().begin(), base.faces.back().end());
+      }
+    const CyclidicCas cas = buildCyclidicCas(base, CasOptions{});
+    VolumeStructure vol = buildVolumeStructure(cas, {layerOf(1), layerOf(2), layerOf(3)});
+    computeVolumeMetrics(vol, 4, 3);
+    SCOPED_TRACE(invert ? "inverted" : "plain");
+    EXPECT_LE(vol.metrics.maxHolonomy, 1e-12);
+    EXPECT_LE(vol.metrics.maxFaceCircularity, 1e-13);
+    EXPECT_LE(vol.metrics.maxCellOrthogonalityError, 1e-9);
+    EXPECT_LE(vol.metrics.maxIsoCurveCircularity, 1e-11);
+  }
 }

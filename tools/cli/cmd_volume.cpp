@@ -256,11 +256,18 @@ CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global) {
         layer = r.layer;
       }
       double lmax = 0, lsum = 0;
+      int worst = 0;
       for (int v = 0; v < n; ++v) {
         const double e = std::abs(target.residual(v, (layer[v] - below.vertices[v]).norm()));
+        if (e > lmax) worst = v;
         lmax = std::max(lmax, e);
         lsum += e * e;
       }
+      if (lmax > 0.01 * mean)
+        logMessage(log, LogLevel::Warning,
+                   "layer " + std::to_string(k + 1) + ": the wish cannot be met exactly by a circular layer: error " +
+                       sci(lmax) + " at vertex " + std::to_string(worst) + " (thickness there " +
+                       sci((layer[worst] - below.vertices[worst]).norm()) + ")");
       info["max_thickness_error"] = lmax;
       info["rms_thickness_error"] = std::sqrt(lsum / n);
       maxErr = std::max(maxErr, lmax);
@@ -285,6 +292,7 @@ CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global) {
       std::printf("  %-30s %s\n", "max face circularity", sci(m.maxFaceCircularity).c_str());
       std::printf("  %-30s %s\n", "max holonomy (all faces)", sci(m.maxHolonomy).c_str());
       std::printf("  %-30s %s\n", "max cell orthogonality error", sci(m.maxCellOrthogonalityError).c_str());
+      std::printf("  %-30s %s\n", "max iso-curve circularity", sci(m.maxIsoCurveCircularity).c_str());
       std::printf("  %-30s %s (min cell %s)\n", "total volume", sci(m.totalVolume).c_str(), sci(m.minCellVolume).c_str());
       std::printf("  %-30s max %s, rms %s\n", "thickness error", sci(m.maxThicknessError).c_str(),
                   sci(m.rmsThicknessError).c_str());
