@@ -1,0 +1,420 @@
+#include "volume/design.h"
+
+#include "common/error.h"
+#include "common/expression.h"
+#include "mesh/mesh_topology.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace dupin {
+
+namespace {
+using nlohmann::json;
+
+std::string sci(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", x);
+  return buf;
+}
+
+[[noreturn]] void bad(const std::string& file, const std::string& key, const std::string& what) {
+  throw InputError(file, "key '" + key + "': " + what);
+}
+
+void allowOnly(const json& obj, const std::set<std::string>& keys, const std::string& file, const std::string& path) {
+  if (!obj.is_object()) bad(file, path, "expected an object");
+  for (auto it = obj.begin(); it != obj.end(); ++it)
+    if (!keys.count(it.key())) {
+      std::string allowed;
+      for (const auto& k : keys) allowed += (allowed.empty() ? "" : ", ") + k;
+      bad(file, (path.empty() ? "" : path + ".") + it.key(), "unknown key (allowed: " + allowed + ")");
+    }
+}
+
+double number(const json& j, const std::string& file, const std::string& key) {
+  if (!j.is_number()) bad(file, key, "expected a number, found " + std::string(j.type_name()));
+  const double x = j.get<double>();
+  if (!std::isfinite(x)) bad(file, key, "not finite");
+  return x;
+}
+
+int integer(const json& j, const std::string& file, const std::string& key) {
+  if (!j.is_number_integer()) bad(file, key, "expected an integer");
+  return j.get<int>();
+}
+
+bool boolean(const json& j, const std::string& file, const std::string& key) {
+  if (!j.is_boolean()) bad(file, key, "expected true or false");
+  return j.get<bool>();
+}
+
+std::vector<double> numbers(const json& j, size_t count, const std::string& file, const std::string& key) {
+  if (!j.is_array() || j.size() != count) bad(file, key, "expected " + std::to_string(count) + " numbers");
+  std::vector<double> out;
+  for (size_t i = 0; i < count; ++i) out.push_back(number(j[i], file, key + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+std::string resolve(const std::string& folder, const std::string& path) {
+  const std::filesystem::path p(path);
+  return p.is_absolute() || folder.empty() ? path : (std::filesystem::path(folder) / p).string();
+}
+} // namespace
+
+std::string LayerWish::describe() const {
+  std::ostringstream s;
+  switch (kind) {
+  case Kind::Constant: s << "constant " << value; break;
+  case Kind::Field: s << "per-vertex field"; break;
+  case Kind::Expression: s << "expression '" << expression << "'"; break;
+  case Kind::Bounds: s << "bounds [" << lower << ", " << upper << "]"; break;
+  }
+  return s.str();
+}
+
+const std::vector<std::string>& thicknessVariables() {
+  static const std::vector<std::string> vars = {"x", "y", "z", "r", "h", "k"};
+  return vars;
+}
+
+std::vector<std::vector<double>> readThicknessField(const std::string& path, int numVertices, int layers) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "cannot open thickness field");
+  std::vector<double> values;
+  std::string text, token;
+  int line = 0;
+  while (std::getline(in, text)) {
+    ++line;
+    const auto hash = text.find('#');
+    if (hash != std::string::npos) text.resize(hash);
+    std::istringstream ls(text);
+    while (ls >> token) {
+      char* end = nullptr;
+      const double v = std::strtod(token.c_str(), &end);
+      if (end == token.c_str() || *end != '\0')
+        throw InputError(path, "line " + std::to_string(line) + ": not a number: '" + token + "'");
+      if (!std::isfinite(v) || !(v > 0))
+        throw InputError(path, "line " + std::to_string(line) + ": thickness must be a positive finite number");
+      values.push_back(v);
+      if (values.size() > static_cast<size_t>(numVertices) * layers) break;
+    }
+  }
+  std::vector<std::vector<double>> out(layers);
+  if (static_cast<int>(values.size()) == numVertices) {
+    for (auto& l : out) l = values;
+  } else if (values.size() == static_cast<size_t>(numVertices) * layers) {
+    for (int v = 0; v < numVertices; ++v)
+      for (int k = 0; k < layers; ++k) out[k].push_back(values[static_cast<size_t>(v) * layers + k]);
+  } else {
+    throw InputError(path, "expected " + std::to_string(numVertices) + " values (one per vertex) or " +
+                               std::to_string(numVertices * layers) + " (one per vertex and layer), found " +
+                               (values.size() > static_cast<size_t>(numVertices) * layers ? "more" : std::to_string(values.size())));
+  }
+  return out;
+}
+
+std::vector<LayerWish> parseLayerWishes(const json& layers, const std::string& file, const std::string& folder,
+                                        int numVertices) {
+  if (!layers.is_array() || layers.empty()) bad(file, "layers", "expected a non-empty array of layer descriptions");
+  std::vector<LayerWish> out;
+  for (size_t k = 0; k < layers.size(); ++k) {
+    const json& l = layers[k];
+    const std::string key = "layers[" + std::to_string(k) + "]";
+    allowOnly(l, {"thickness", "thickness_field", "min", "max"}, file, key);
+    LayerWish w;
+    w.source = file;
+    if (l.contains("thickness")) {
+      const json& t = l["thickness"];
+      if (t.is_number()) {
+        w.value = number(t, file, key + ".thickness");
+        if (!(w.value > 0)) bad(file, key + ".thickness", "must be positive");
+      } else if (t.is_string()) {
+        w.kind = LayerWish::Kind::Expression;
+        w.expression = t.get<std::string>();
+        Expression(w.expression, thicknessVariables(), file + " " + key + ".thickness"); // validate now
+      } else {
+        bad(file, key + ".thickness", "expected a number or an expression string");
+      }
+    } else if (l.contains("thickness_field")) {
+      if (!l["thickness_field"].is_string()) bad(file, key + ".thickness_field", "expected a file name");
+      w.kind = LayerWish::Kind::Field;
+      w.field = readThicknessField(resolve(folder, l["thickness_field"].get<std::string>()), numVertices, 1)[0];
+    } else if (l.contains("min") && l.contains("max")) {
+      w.kind = LayerWish::Kind::Bounds;
+      w.lower = number(l["min"], file, key + ".min");
+      w.upper = number(l["max"], file, key + ".max");
+      if (!(w.lower > 0) || !(w.upper >= w.lower)) bad(file, key, "need 0 < min <= max");
+    } else {
+      bad(file, key, "give 'thickness', 'thickness_field', or both 'min' and 'max'");
+    }
+    out.push_back(std::move(w));
+  }
+  return out;
+}
+
+ThicknessTarget thicknessTargets(const LayerWish& w, const std::vector<Eigen::Vector3d>& below, double zmin, int layer) {
+  const int n = static_cast<int>(below.size());
+  ThicknessTarget target;
+  switch (w.kind) {
+  case LayerWish::Kind::Constant: target.target.assign(n, w.value); break;
+  case LayerWish::Kind::Field: target.target = w.field; break;
+  case LayerWish::Kind::Bounds:
+    target.lower.assign(n, w.lower);
+    target.upper.assign(n, w.upper);
+    break;
+  case LayerWish::Kind::Expression: {
+    const Expression e(w.expression, thicknessVariables(), w.source);
+    for (const auto& p : below) {
+      const double t = e.evaluate({p.x(), p.y(), p.z(), std::hypot(p.x(), p.y()), p.z() - zmin, double(layer)});
+      if (!std::isfinite(t) || !(t > 0))
+        throw InputError(w.source, "layer " + std::to_string(layer + 1) + ": expression '" + w.expression +
+                                       "' gives a non-positive thickness " + sci(t) + " at (" + sci(p.x()) + ", " +
+                                       sci(p.y()) + ", " + sci(p.z()) + ")");
+      target.target.push_back(t);
+    }
+    break;
+  }
+  }
+  if (static_cast<int>(target.target.size()) != n && !target.target.empty())
+    throw InputError(w.source, "thickness field has the wrong number of values");
+  return target;
+}
+
+json LayerReport::toJson() const {
+  return json{{"layer", layer},
+              {"wish", wish},
+              {"method", method},
+              {"parameters", parameters},
+              {"iterations", iterations},
+              {"max_circularity", maxCircularity},
+              {"max_thickness_error", maxThicknessError},
+              {"rms_thickness_error", rmsThicknessError},
+              {"worst_vertex", worstVertex}};
+}
+
+VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<LayerWish>& wishes,
+                                      const StackOptions& options, std::vector<LayerReport>* reports) {
+  const int n = cas.mesh.numVertices();
+  const MeshTopology topo(cas.mesh);
+  double zmin = INFINITY;
+  for (const auto& p : cas.mesh.vertices) zmin = std::min(zmin, p.z());
+  std::vector<std::vector<Eigen::Vector3d>> layers;
+  PolygonMesh below = cas.mesh;
+  std::vector<Frame> frames = cas.frames;
+  double maxErr = 0, sumSq = 0;
+  for (size_t k = 0; k < wishes.size(); ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const LayerWish& w = wishes[k];
+    const ThicknessTarget target = thicknessTargets(w, below.vertices, zmin, static_cast<int>(k));
+    double mean = 0;
+    for (int v = 0; v < n; ++v)
+      mean += (target.target.empty() ? 0.5 * (target.lower[v] + target.upper[v]) : target.target[v]) / n;
+    std::vector<Eigen::Vector3d> initial(n);
+    for (int v = 0; v < n; ++v) initial[v] = below.vertices[v] + mean * frames[v].col(2);
+    LayerReport rep;
+    rep.layer = static_cast<int>(k) + 1;
+    rep.wish = w.describe();
+    std::vector<Eigen::Vector3d> layer;
+    if (w.kind == LayerWish::Kind::Constant) {
+      layer = initial; // exact constant-distance offset of the layer below
+      rep.method = "constant-distance offset (exact)";
+    } else {
+      logMessage(options.log, LogLevel::Info, "layer " + std::to_string(k + 1) + ": solving for " + w.describe());
+      ConstrainedLayerOptions lo;
+      lo.tolerance = options.tolerance;
+      lo.log = options.log;
+      const LayerSolveResult r = solveLayer(below, topo, initial, target, lo);
+      rep.method = r.method;
+      rep.parameters = r.numParameters;
+      rep.iterations = r.iterations;
+      rep.maxCircularity = r.maxCircularity;
+      if (r.maxCircularity > options.tolerance)
+        throw ComputationError("layer " + std::to_string(k + 1) + ": could not make every face circular (residual " +
+                               sci(r.maxCircularity) + " > tolerance " + sci(options.tolerance) + ")");
+      layer = r.layer;
+    }
+    double lsum = 0;
+    for (int v = 0; v < n; ++v) {
+      const double e = std::abs(target.residual(v, (layer[v] - below.vertices[v]).norm()));
+      if (e > rep.maxThicknessError) rep.worstVertex = v;
+      rep.maxThicknessError = std::max(rep.maxThicknessError, e);
+      lsum += e * e;
+    }
+    rep.rmsThicknessError = std::sqrt(lsum / n);
+    rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    maxErr = std::max(maxErr, rep.maxThicknessError);
+    sumSq += lsum;
+    logMessage(options.log, LogLevel::Info,
+               "layer " + std::to_string(k + 1) + ": " + rep.method + ", thickness error max " +
+                   sci(rep.maxThicknessError) + ", rms " + sci(rep.rmsThicknessError) + " (" + sci(rep.seconds) + " s)");
+    if (rep.maxThicknessError > 0.01 * mean)
+      logMessage(options.log, LogLevel::Warning,
+                 "layer " + std::to_string(k + 1) + ": the wish cannot be met exactly by a circular layer: error " +
+                     sci(rep.maxThicknessError) + " at vertex " + std::to_string(rep.worstVertex));
+    if (reports) reports->push_back(rep);
+    for (int v = 0; v < n; ++v) frames[v] = transportFrame(below.vertices[v], layer[v], frames[v], 2);
+    below.vertices = layer;
+    layers.push_back(std::move(layer));
+  }
+  VolumeStructure vol = buildVolumeStructure(cas, layers);
+  computeVolumeMetrics(vol);
+  vol.metrics.maxThicknessError = maxErr;
+  vol.metrics.rmsThicknessError = n && !wishes.empty() ? std::sqrt(sumSq / (static_cast<double>(n) * wishes.size())) : 0.0;
+  return vol;
+}
+
+CircularNetSpec circularNetSpecFromJson(const json& r, const std::string& file, const std::string& prefix) {
+  allowOnly(r,
+            {"kind", "rows", "cols", "azimuth", "closed", "radius", "height", "polar", "waist_radius", "waist_height",
+             "shape", "z_range", "major_radius", "minor_radius", "tube", "mobius", "invert"},
+            file, prefix);
+  auto key = [&](const char* k) { return prefix + "." + k; };
+  constexpr double kDeg = M_PI / 180.0;
+  CircularNetSpec s;
+  if (!r.contains("kind") || !r["kind"].is_string()) bad(file, key("kind"), "expected one of dome, hyperboloid, torus, cyclide, sphere");
+  try {
+    s.kind = circularNetKindFromString(r["kind"].get<std::string>());
+  } catch (const std::invalid_argument& e) {
+    bad(file, key("kind"), e.what());
+  }
+  if (r.contains("rows")) s.m = integer(r["rows"], file, key("rows"));
+  if (r.contains("cols")) s.n = integer(r["cols"], file, key("cols"));
+  if (r.contains("azimuth")) {
+    const auto a = numbers(r["azimuth"], 2, file, key("azimuth"));
+    s.azimuth = {a[0] * kDeg, a[1] * kDeg};
+  }
+  if (r.contains("closed")) s.closed = boolean(r["closed"], file, key("closed"));
+  const bool sphere = s.kind == CircularNetKind::Sphere;
+  if (r.contains("radius")) {
+    const double v = number(r["radius"], file, key("radius"));
+    if (sphere) s.sphere.radius = v;
+    else {
+      s.dome.radius = v;
+      if (!r.contains("height")) s.dome.height = v;
+    }
+  }
+  if (r.contains("height")) s.dome.height = number(r["height"], file, key("height"));
+  if (r.contains("polar")) {
+    const auto a = numbers(r["polar"], 2, file, key("polar"));
+    (sphere ? s.sphere.polar : s.dome.polar) = {a[0] * kDeg, a[1] * kDeg};
+  }
+  if (r.contains("waist_radius")) s.hyperboloid.waistRadius = number(r["waist_radius"], file, key("waist_radius"));
+  if (r.contains("waist_height")) s.hyperboloid.waistHeight = number(r["waist_height"], file, key("waist_height"));
+  if (r.contains("shape")) s.hyperboloid.shape = number(r["shape"], file, key("shape"));
+  if (r.contains("z_range")) {
+    const auto a = numbers(r["z_range"], 2, file, key("z_range"));
+    s.hyperboloid.height = {a[0], a[1]};
+  }
+  if (r.contains("major_radius")) s.torus.majorRadius = number(r["major_radius"], file, key("major_radius"));
+  if (r.contains("minor_radius")) s.torus.minorRadius = number(r["minor_radius"], file, key("minor_radius"));
+  if (r.contains("tube")) {
+    const auto a = numbers(r["tube"], 2, file, key("tube"));
+    s.torus.tube = {a[0] * kDeg, a[1] * kDeg};
+  }
+  if (r.contains("mobius")) {
+    const auto a = numbers(r["mobius"], 4, file, key("mobius"));
+    s.cyclide.mobius = SphereInversion{Eigen::Vector3d(a[0], a[1], a[2]), a[3]};
+  }
+  if (r.contains("invert")) {
+    const auto a = numbers(r["invert"], 4, file, key("invert"));
+    s.inversion = SphereInversion{Eigen::Vector3d(a[0], a[1], a[2]), a[3]};
+  }
+  const std::string problem = s.validate();
+  if (!problem.empty()) bad(file, prefix, problem);
+  return s;
+}
+
+Design readDesign(const std::string& path, bool requireBase) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "cannot open design file");
+  json doc;
+  try {
+    doc = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw InputError(path, std::string("invalid JSON: ") + e.what());
+  }
+  Design d;
+  d.file = path;
+  d.folder = std::filesystem::path(path).parent_path().string();
+  allowOnly(doc, {"name", "base", "cas", "layers", "solver", "outputs"}, path, "");
+  if (doc.contains("name")) {
+    if (!doc["name"].is_string()) bad(path, "name", "expected a string");
+    d.name = doc["name"].get<std::string>();
+  }
+  if (!doc.contains("base") && requireBase) bad(path, "base", "missing (give {\"mesh\": FILE} or {\"generate\": {...}})");
+  const json& base = doc.contains("base") ? doc["base"] : json::object({{"mesh", ""}});
+  allowOnly(base, {"mesh", "generate"}, path, "base");
+  if (base.contains("mesh") == base.contains("generate")) bad(path, "base", "give exactly one of 'mesh' and 'generate'");
+  if (base.contains("mesh")) {
+    if (!base["mesh"].is_string()) bad(path, "base.mesh", "expected a file name");
+    d.meshPath = resolve(d.folder, base["mesh"].get<std::string>());
+  } else {
+    d.generate = circularNetSpecFromJson(base["generate"], path, "base.generate");
+  }
+  if (doc.contains("cas")) {
+    allowOnly(doc["cas"], {"tolerance"}, path, "cas");
+    if (doc["cas"].contains("tolerance")) {
+      d.casTolerance = number(doc["cas"]["tolerance"], path, "cas.tolerance");
+      if (!(d.casTolerance > 0 && d.casTolerance < 1)) bad(path, "cas.tolerance", "must be in (0, 1)");
+    }
+  }
+  if (!doc.contains("layers")) bad(path, "layers", "missing");
+  d.layersJson = doc["layers"];
+  if (!d.layersJson.is_array() || d.layersJson.empty()) bad(path, "layers", "expected a non-empty array");
+  if (doc.contains("solver")) {
+    allowOnly(doc["solver"], {"tolerance"}, path, "solver");
+    if (doc["solver"].contains("tolerance")) {
+      d.solveTolerance = number(doc["solver"]["tolerance"], path, "solver.tolerance");
+      if (!(d.solveTolerance >= 1e-16 && d.solveTolerance <= 1e-3)) bad(path, "solver.tolerance", "must be in [1e-16, 1e-3]");
+    }
+  }
+  if (doc.contains("outputs")) {
+    const json& o = doc["outputs"];
+    allowOnly(o, {"cas", "vtk", "vdb", "tets", "png"}, path, "outputs");
+    auto section = [&](const char* name, bool& enabled, const std::set<std::string>& keys) -> const json* {
+      if (!o.contains(name)) return nullptr;
+      const json& s = o[name];
+      if (s.is_boolean()) {
+        enabled = s.get<bool>();
+        return nullptr;
+      }
+      allowOnly(s, keys, path, std::string("outputs.") + name);
+      enabled = true;
+      return &s;
+    };
+    section("cas", d.outputs.cas, {});
+    if (const json* s = section("vtk", d.outputs.vtk, {"subdivide"}))
+      if (s->contains("subdivide")) {
+        d.outputs.subdivide = integer((*s)["subdivide"], path, "outputs.vtk.subdivide");
+        if (d.outputs.subdivide < 0 || d.outputs.subdivide > 16) bad(path, "outputs.vtk.subdivide", "must be in 0..16");
+      }
+    if (const json* s = section("vdb", d.outputs.vdb, {"voxel"}))
+      if (s->contains("voxel")) {
+        d.outputs.voxel = number((*s)["voxel"], path, "outputs.vdb.voxel");
+        if (!(d.outputs.voxel > 0)) bad(path, "outputs.vdb.voxel", "must be positive");
+      }
+    if (const json* s = section("tets", d.outputs.tets, {"switches", "max_volume"})) {
+      if (s->contains("switches")) {
+        if (!(*s)["switches"].is_string()) bad(path, "outputs.tets.switches", "expected a string of TetGen switches");
+        d.outputs.tetSwitches = (*s)["switches"].get<std::string>();
+      }
+      if (s->contains("max_volume")) d.outputs.tetMaxVolume = number((*s)["max_volume"], path, "outputs.tets.max_volume");
+    }
+    if (const json* s = section("png", d.outputs.png, {"size"}))
+      if (s->contains("size")) {
+        const auto sz = numbers((*s)["size"], 2, path, "outputs.png.size");
+        if (sz[0] < 64 || sz[1] < 64 || sz[0] > 8192 || sz[1] > 8192) bad(path, "outputs.png.size", "must be within 64..8192");
+        d.outputs.pngWidth = static_cast<int>(sz[0]);
+        d.outputs.pngHeight = static_cast<int>(sz[1]);
+      }
+  }
+  return d;
+}
+
+} // namespace dupin
