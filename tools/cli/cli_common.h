@@ -40,5 +40,6 @@ CommandRunner registerCas(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerInfo(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerDof(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global);
+CommandRunner registerShell(CLI::App& app, const GlobalOptions& global);
 
 } // namespace dupin::cli

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
     CommandRunner run = reg(app, global);
     runners[app.get_subcommands({})[before]] = std::move(run);
   };
+  add(registerShell);
   add(registerGenerate);
   add(registerCas);
   add(registerInfo);

@@ -1,21 +1,21 @@
 #!/usr/bin/env bash
-# The demo job: an exact circular net for a freeform-looking roof (a Möbius image of a dome),
-# turned into a cyclidic CAS with two constant-distance offset layers.
+# The demo job: `dupin shell` on the bundled default design (data/designs/default.json), a
+# multilayer roof over a Möbius image of a dome. Renders need a display: without one the job runs
+# under xvfb-run.
 set -euo pipefail
 build=${1:-build}
 out=${2:-out/demo}
 dupin="$build/tools/dupin"
-mkdir -p "$out"
-"$dupin" generate dome --rows 16 --cols 32 --invert 13,-21,17,25 -o "$out/roof.obj"
-"$dupin" cas "$out/roof.obj" -o "$out" --offsets 0.25,0.5
+run=()
+if [ -z "${DISPLAY:-}" ] && command -v xvfb-run >/dev/null 2>&1; then
+  run=(xvfb-run -a -s "-screen 0 1280x1024x24")
+fi
+"${run[@]}" "$dupin" shell data/designs/default.json -o "$out"
 cat <<TXT
 
-The demo wrote its files to $out/:
-  roof.obj                 the circular quad mesh (vertices of the CAS)
-  cas.json                 the cyclidic CAS: frames, arcs, exact patches, metrics (docs/cas-json.md)
-  cas_patches.vtu          exact rational Bezier patches       } open in ParaView; set
-  cas_arcs.vtu             the circular arcs                   } "Nonlinear Subdivision Level"
-  cas_nodes.vtu            node frames (e1, e2, normal)        } to 3 or more
-  cas_offset1.*, cas_offset2.*  the same at offsets 0.25 m and 0.5 m
-Look at it: paraview $out/cas_patches.vtu $out/cas_arcs.vtu
+The demo wrote its files to $out/ (see README.md, "What the demo writes"):
+  cas.json, volume.json      the cyclidic CAS and the 3D cyclidic structure (docs/cas-json.md, docs/volume-json.md)
+  cells.vtu, layers.vtm      exact Bezier cells and per-layer patches/arcs/frames for ParaView
+  shell.vdb, shell.png       level sets of the shell and each layer; a picture
+Look at it: paraview $out/cells.vtu $out/layers.vtm   (Properties > Nonlinear Subdivision Level >= 2)
 TXT

@@ -1,0 +1,160 @@
+// dupin shell DESIGN.json -o OUTDIR: the main job. Design -> cyclidic CAS -> 3D cyclidic structure
+// -> exports, with a progress display and a closing summary.
+#include "cli/cli_common.h"
+#include "cli/shell_outputs.h"
+
+#include "cas/cas_json.h"
+#include "common/error.h"
+#include "mesh/circular_nets.h"
+#include "mesh/polygon_mesh.h"
+#include "viz/cas_vtk.h"
+#include "volume/design.h"
+#include "volume/volume_json.h"
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+namespace dupin::cli {
+
+namespace {
+struct ShellArgs {
+  std::string design, outdir;
+  double voxel = 0.0;
+  bool noVdb = false, noTets = false, noPng = false;
+};
+
+std::string sci(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", x);
+  return buf;
+}
+
+/// Stage timer printing "[k/n] what ... s".
+class Stages {
+public:
+  Stages(const GlobalOptions& g, int total) : g_(g), total_(total) {}
+  void begin(const std::string& what) {
+    what_ = what;
+    ++index_;
+    t0_ = std::chrono::steady_clock::now();
+    if (!g_.quiet) {
+      std::printf("[%d/%d] %s ...\n", index_, total_, what.c_str());
+      std::fflush(stdout);
+    }
+  }
+  void end(const std::string& note = "") {
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    times_.emplace_back(what_, s);
+    if (!g_.quiet && !note.empty()) std::printf("      %s\n", note.c_str());
+  }
+  const std::vector<std::pair<std::string, double>>& times() const { return times_; }
+
+private:
+  const GlobalOptions& g_;
+  int total_, index_ = 0;
+  std::string what_;
+  std::chrono::steady_clock::time_point t0_;
+  std::vector<std::pair<std::string, double>> times_;
+};
+} // namespace
+
+CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
+  auto args = std::make_shared<ShellArgs>();
+  CLI::App* sub = app.add_subcommand("shell", "The main job: a multilayer cyclidic shell from a design file");
+  sub->footer("Pipeline: base circular mesh (file or generate recipe) -> cyclidic CAS -> layers (3D cyclidic\n"
+              "structure) -> outputs. The design file is documented in docs/design-json.md; an example is\n"
+              "data/designs/default.json (make demo). Rendering needs a display: run under xvfb-run -a.");
+  sub->add_option("design", args->design, "Design file (JSON)")->required()->check(CLI::ExistingFile);
+  sub->add_option("-o,--output", args->outdir, "Output folder")->required();
+  sub->add_option("--voxel", args->voxel, "Voxel size of the level sets (mesh units; overrides the design)")
+      ->check(CLI::PositiveNumber);
+  sub->add_flag("--no-vdb", args->noVdb, "Skip the OpenVDB level sets");
+  sub->add_flag("--no-tets", args->noTets, "Skip the TetGen mesh");
+  sub->add_flag("--no-png", args->noPng, "Skip the picture");
+  return [args, &global]() {
+    const auto start = std::chrono::steady_clock::now();
+    const LogFn log = terminalLogger(global);
+    Design design = readDesign(args->design);
+    if (args->voxel > 0) design.outputs.voxel = args->voxel;
+    if (args->noVdb) design.outputs.vdb = false;
+    if (args->noTets) design.outputs.tets = false;
+    if (args->noPng) design.outputs.png = false;
+    ensureDirectory(args->outdir);
+    Stages stages(global, 4);
+    std::vector<std::string> written;
+
+    stages.begin("base mesh");
+    PolygonMesh mesh;
+    std::string source;
+    if (design.meshPath) {
+      mesh = readMesh(*design.meshPath);
+      source = *design.meshPath;
+    } else {
+      mesh = generateCircularNet(*design.generate);
+      source = design.file + " (generate " + toString(design.generate->kind) + ")";
+    }
+    stages.end(std::to_string(mesh.numVertices()) + " vertices, " + std::to_string(mesh.numFaces()) + " faces from " +
+               source);
+
+    stages.begin("cyclidic CAS");
+    CasOptions casOptions;
+    casOptions.tolerance = design.casTolerance;
+    const CyclidicCas cas = buildCyclidicCas(mesh, casOptions, source, log);
+    stages.end("max face circularity " + sci(cas.metrics.maxCircularity) + ", s_cons " + sci(cas.metrics.sCons) +
+               ", s_symm " + sci(cas.metrics.sSymm) + ", holonomy " + sci(cas.metrics.holonomyFace));
+
+    stages.begin("layers (3D cyclidic structure)");
+    const std::vector<LayerWish> wishes = parseLayerWishes(design.layersJson, design.file, design.folder, mesh.numVertices());
+    StackOptions stack;
+    stack.tolerance = design.solveTolerance;
+    stack.log = log;
+    std::vector<LayerReport> reports;
+    const VolumeStructure vol = buildLayeredStructure(cas, wishes, stack, &reports);
+    stages.end(std::to_string(vol.metrics.numCells) + " cells in " + std::to_string(vol.numLayers) +
+               " layers, max face circularity " + sci(vol.metrics.maxFaceCircularity) + ", cell orthogonality " +
+               sci(vol.metrics.maxCellOrthogonalityError));
+
+    stages.begin("outputs");
+    nlohmann::json solveInfo = nlohmann::json::array();
+    for (const auto& r : reports) solveInfo.push_back(r.toJson());
+    if (design.outputs.cas) {
+      writeCasJson(args->outdir + "/cas.json", cas, source);
+      written.push_back(args->outdir + "/cas.json");
+    }
+    writeVolumeJson(args->outdir + "/volume.json", vol, design.file, solveInfo);
+    written.push_back(args->outdir + "/volume.json");
+    ShellOutputReport extra = writeShellOutputs(args->outdir, design, cas, vol, global, log);
+    for (const auto& f : extra.files) written.push_back(f);
+    stages.end();
+
+    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (!global.quiet) {
+      const VolumeMetrics& m = vol.metrics;
+      std::printf("\nsummary%s\n", design.name.empty() ? "" : (": " + design.name).c_str());
+      std::printf("  %-34s %d vertices, %d faces, %d edges\n", "CAS", cas.metrics.numVertices, cas.metrics.numFaces,
+                  cas.metrics.numEdges);
+      std::printf("  %-34s %d layers, %d cells, %d vertices\n", "3D structure", m.numLayers, m.numCells, m.numVertices);
+      std::printf("  %-34s %s\n", "max face circularity (all faces)", sci(m.maxFaceCircularity).c_str());
+      std::printf("  %-34s %s\n", "max holonomy", sci(m.maxHolonomy).c_str());
+      std::printf("  %-34s %s\n", "max cell orthogonality error", sci(m.maxCellOrthogonalityError).c_str());
+      std::printf("  %-34s %s m^3 (min cell %s)\n", "volume", sci(m.totalVolume).c_str(), sci(m.minCellVolume).c_str());
+      for (const auto& r : reports)
+        std::printf("  layer %-28d %s: thickness %s..%s, error max %s rms %s\n", r.layer, r.wish.c_str(),
+                    sci(m.layerThicknessMin[r.layer - 1]).c_str(), sci(m.layerThicknessMax[r.layer - 1]).c_str(),
+                    sci(r.maxThicknessError).c_str(), sci(r.rmsThicknessError).c_str());
+      for (const auto& line : extra.summary) std::printf("  %s\n", line.c_str());
+      std::printf("  times:");
+      for (const auto& [what, s] : stages.times()) std::printf(" %s %.2f s;", what.c_str(), s);
+      for (const auto& [what, s] : extra.times) std::printf(" %s %.2f s;", what.c_str(), s);
+      std::printf(" total %.2f s\n", total);
+      std::printf("files:\n");
+      for (const auto& f : written) std::printf("  %s\n", f.c_str());
+      std::printf("Open in ParaView: paraview %s/cells.vtu %s/layers.vtm  (set Nonlinear Subdivision Level >= 2)\n",
+                  args->outdir.c_str(), args->outdir.c_str());
+    }
+    return kExitOk;
+  };
+}
+
+} // namespace dupin::cli
