@@ -258,14 +258,26 @@ LayerSolveResult solveLayer(const PolygonMesh& baseMesh, const MeshTopology& top
     line << "layer solve: Cauchy data fit (" << cauchy.iterations << " iterations), rms thickness error "
          << cauchy.rmsThicknessError << ", circularity " << cauchy.maxCircularity;
     logMessage(options.log, LogLevel::Debug, line.str());
-    if (cauchy.maxCircularity <= options.tolerance) {
-      // Exact by construction (Miquel closure): nothing to project.
+    // Exact by construction (Miquel closure) when the construction was stable: accept results at
+    // rounding level; project slightly inexact ones (rounding amplified along the grid) onto the
+    // circular layers; restart badly amplified ones with the constrained solve.
+    constexpr double kRoundingLevel = 1e-13;
+    if (cauchy.maxCircularity <= std::min(kRoundingLevel, options.tolerance)) {
       LayerSolveResult r = cauchy;
       r.converged = true;
       r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       return r;
     }
-    if (cauchy.maxCircularity < 1e-3) start = cauchy.layer; // close: a good start for the projection
+    if (cauchy.maxCircularity < 1e-6) {
+      ConstrainedLayerOptions projectOnly = options;
+      projectOnly.rounds = 0;
+      LayerSolveResult r = solveConstrainedLayer(base, baseMesh.faces, edges, cauchy.layer, wish, projectOnly);
+      r.method = cauchy.method + ", projected onto the circular layers";
+      r.numParameters = cauchy.numParameters;
+      r.iterations += cauchyIterations;
+      r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (r.maxCircularity <= options.tolerance) return r;
+    }
     // The construction is unstable for these data (errors grow along the grid): restart from the
     // better-conditioned constant-offset start with the constrained solve.
     method = "grid Cauchy data unstable here; ";

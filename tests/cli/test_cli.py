@@ -384,6 +384,66 @@ class DupinVolumeCli(unittest.TestCase):
         self.assertFalse(os.path.exists(os.path.join(o, "volume.json")))
 
 
+class DupinShellCli(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="dupin_shell_")
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def design(self, name, doc):
+        path = os.path.join(self.tmp, name)
+        with open(path, "w") as f:
+            json.dump(doc, f)
+        return path
+
+    def test_small_design_end_to_end(self):
+        d = self.design("small.json", {
+            "base": {"generate": {"kind": "cyclide", "rows": 4, "cols": 6}},
+            "layers": [{"thickness": "0.3 + 0.01*h"}, {"thickness": 0.2}],
+            "outputs": {"vdb": False, "png": False, "tets": False}})
+        out = os.path.join(self.tmp, "small")
+        p = run("shell", d, "-o", out)
+        self.assertIn("summary", p.stdout)
+        with open(os.path.join(out, "volume.json")) as f:
+            vol = json.load(f)
+        self.assertEqual(len(vol["cells"]), 2 * 4 * 6)
+        self.assertLess(vol["metrics"]["max_face_circularity"], 1e-10)
+        with open(os.path.join(out, "cas.json")) as f:
+            cas = json.load(f)
+        self.assertEqual(len(cas["faces"]), 24)
+
+    def test_base_mesh_from_file_relative_to_the_design(self):
+        run("generate", "sphere", "--rows", 3, "--cols", 4, "-o", os.path.join(self.tmp, "ball.obj"))
+        d = self.design("from_file.json", {"base": {"mesh": "ball.obj"}, "layers": [{"min": 0.2, "max": 0.4}],
+                                           "outputs": {"vdb": False, "png": False}})
+        run("shell", d, "-o", os.path.join(self.tmp, "ff"))
+        self.assertTrue(os.path.exists(os.path.join(self.tmp, "ff", "volume.json")))
+
+    def test_bad_designs_name_the_key(self):
+        cases = [
+            ({"base": {"generate": {"kind": "dome"}}, "layers": [{"thickness": 0.1}], "output": {}}, "output"),
+            ({"base": {"generate": {"kind": "blob"}}, "layers": [{"thickness": 0.1}]}, "base.generate.kind"),
+            ({"base": {"generate": {"kind": "dome", "rows": "8"}}, "layers": [{"thickness": 0.1}]}, "rows"),
+            ({"base": {"mesh": "missing.obj"}, "layers": [{"thickness": 0.1}]}, "missing.obj"),
+            ({"base": {"generate": {"kind": "dome"}}, "layers": []}, "layers"),
+            ({"base": {"generate": {"kind": "dome"}}, "layers": [{"thickness": -1}]}, "layers[0].thickness"),
+            ({"layers": [{"thickness": 0.1}]}, "base"),
+            ({"base": {"generate": {"kind": "dome"}}, "layers": [{"thickness": 0.1}], "outputs": {"png": {"size": [1, 2]}}},
+             "outputs.png.size"),
+        ]
+        for i, (doc, keyword) in enumerate(cases):
+            with self.subTest(keyword=keyword):
+                out = os.path.join(self.tmp, f"bad{i}")
+                p = run("shell", self.design(f"bad{i}.json", doc), "-o", out, expect=2)
+                lines = [l for l in p.stderr.splitlines() if l.strip()]
+                self.assertEqual(len(lines), 1, p.stderr)
+                self.assertIn(keyword, lines[0])
+                self.assertFalse(os.path.exists(os.path.join(out, "volume.json")))
+
+
 if __name__ == "__main__":
     DUPIN, DATA = sys.argv[1], sys.argv[2]
     unittest.main(argv=[sys.argv[0], "-v"])
