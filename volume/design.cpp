@@ -2,6 +2,7 @@
 
 #include "common/error.h"
 #include "common/expression.h"
+#include "common/json_file.h"
 #include "mesh/mesh_topology.h"
 
 #include <chrono>
@@ -331,14 +332,7 @@ CircularNetSpec circularNetSpecFromJson(const json& r, const std::string& file, 
 }
 
 Design readDesign(const std::string& path, bool requireBase) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot open design file");
-  json doc;
-  try {
-    doc = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError(path, std::string("invalid JSON: ") + e.what());
-  }
+  const json doc = readJsonFile(path);
   Design d;
   d.file = path;
   d.folder = std::filesystem::path(path).parent_path().string();

@@ -3,9 +3,9 @@
 #include "cas/cas_json.h"
 #include "common/atomic_file.h"
 #include "common/error.h"
+#include "common/json_file.h"
 
 #include <cmath>
-#include <fstream>
 
 namespace dupin {
 
@@ -161,14 +161,7 @@ VolumeStructure volumeFromJson(const json& doc, const std::string& name) {
 }
 
 VolumeStructure readVolumeJson(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot open file");
-  json doc;
-  try {
-    doc = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError(path, std::string("invalid JSON: ") + e.what());
-  }
+  const json doc = readJsonFile(path);
   return volumeFromJson(doc, path);
 }
 

@@ -2,10 +2,10 @@
 
 #include "common/atomic_file.h"
 #include "common/error.h"
+#include "common/json_file.h"
 #include "mesh/mesh_topology.h"
 
 #include <cmath>
-#include <fstream>
 
 namespace dupin {
 
@@ -179,14 +179,7 @@ CyclidicCas casFromJson(const json& doc, const std::string& name) {
 }
 
 CyclidicCas readCasJson(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot open file");
-  json doc;
-  try {
-    doc = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError(path, std::string("invalid JSON: ") + e.what());
-  }
+  const json doc = readJsonFile(path);
   return casFromJson(doc, path);
 }
 

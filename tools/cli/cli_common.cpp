@@ -2,6 +2,7 @@
 
 #include "common/error.h"
 
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 
@@ -20,6 +21,12 @@ void ensureDirectory(const std::string& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir)) throw OutputError(dir, "cannot create output folder: " + ec.message());
+}
+
+std::string sci(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", x);
+  return buf;
 }
 
 void say(const GlobalOptions& options, const std::string& line) {

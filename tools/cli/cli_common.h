@@ -32,6 +32,9 @@ LogFn terminalLogger(const GlobalOptions& options);
 /// Creates OUTDIR (and parents); throws OutputError if it cannot.
 void ensureDirectory(const std::string& dir);
 
+/// A number in short scientific form for tables ("%.3g").
+std::string sci(double x);
+
 /// Prints a line to stdout unless quiet.
 void say(const GlobalOptions& options, const std::string& line);
 
@@ -41,5 +44,6 @@ CommandRunner registerInfo(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerDof(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerShell(CLI::App& app, const GlobalOptions& global);
+CommandRunner registerRender(CLI::App& app, const GlobalOptions& global);
 
 } // namespace dupin::cli

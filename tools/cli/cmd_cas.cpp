@@ -22,12 +22,6 @@ struct CasArgs {
   bool noVtk = false;
 };
 
-std::string sci(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2e", x);
-  return buf;
-}
-
 void printMetrics(const GlobalOptions& g, const CasMetrics& m, const HolonomyReport& h) {
   if (g.quiet) return;
   std::ostringstream t;

@@ -24,12 +24,6 @@ struct ShellArgs {
   bool noVdb = false, noTets = false, noPng = false;
 };
 
-std::string sci(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", x);
-  return buf;
-}
-
 /// Stage timer printing "[k/n] what ... s".
 class Stages {
 public:

@@ -28,12 +28,6 @@ struct VolumeArgs {
   double tolerance = 1e-10;
 };
 
-std::string sci(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", x);
-  return buf;
-}
-
 /// Per-vertex numbers from a text file: N values (every layer) or N lines of L values.
 } // namespace
 
