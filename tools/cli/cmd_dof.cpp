@@ -40,11 +40,6 @@ struct Row {
   std::string note;            ///< the formula behind `expected`, or what is known without a number
 };
 
-std::string sci(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2e", x);
-  return buf;
-}
 
 bool isDisk(const MeshTopology& topo) {
   return topo.numComponents() == 1 && topo.eulerCharacteristic() == 1 && topo.boundaryLoops().size() == 1;
