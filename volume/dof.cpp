@@ -306,35 +306,46 @@ double meanEdgeLength(const PolygonMesh& mesh, const MeshTopology& topo) {
 }
 
 /// Moves the unknowns `x` (the storage `system` reads) onto the zero set of `system` by
-/// Levenberg–Marquardt steps with the damping mu = |r| of Fan and Yuan, which converge quadratically
-/// also to non-isolated zeros where the Jacobian is rank deficient (as here: redundant
-/// constraints). Keeps the best point; returns its largest absolute residual.
+/// Levenberg–Marquardt steps (damping divided by 10 after a successful step, multiplied by 10 after
+/// a failed one, never below (1e-8 sigma_max)^2 so that the numerically zero singular values of the
+/// redundant constraints are not inverted). Stops at a largest residual of 1e-14, or below 1e-11
+/// when a step gains less than a factor 2. Returns the largest absolute residual at the end.
 double projectOntoConstraints(const DenseSystem& system, double* x) {
   const int n = system.unknowns();
-  Eigen::VectorXd r;
+  Eigen::Map<Eigen::VectorXd> xs(x, n);
+  Eigen::VectorXd r, trial;
   Eigen::MatrixXd jac;
   system.evaluate(&r, nullptr);
-  double best = r.size() ? r.cwiseAbs().maxCoeff() : 0.0;
-  Eigen::VectorXd bestX = Eigen::Map<Eigen::VectorXd>(x, n);
-  for (int step = 0; step < 40 && best > 1e-14; ++step) {
+  double mu = -1.0;
+  for (int svds = 0; svds < 30 && r.cwiseAbs().maxCoeff() > 1e-14; ++svds) {
     system.evaluate(&r, &jac);
     const Eigen::BDCSVD<Eigen::MatrixXd> svd(jac, Eigen::ComputeThinU | Eigen::ComputeThinV);
-    const double mu = r.norm();
     const Eigen::VectorXd& sigma = svd.singularValues();
-    const Eigen::VectorXd coefficients =
-        (sigma.array() / (sigma.array().square() + mu)).matrix().cwiseProduct(svd.matrixU().transpose() * r);
-    Eigen::Map<Eigen::VectorXd>(x, n) -= svd.matrixV() * coefficients;
-    system.evaluate(&r, nullptr);
-    const double now = r.cwiseAbs().maxCoeff();
-    if (now < best) {
-      best = now;
-      bestX = Eigen::Map<Eigen::VectorXd>(x, n);
-    } else if (step > 10) {
+    if (sigma.size() == 0 || sigma[0] == 0.0) break;
+    const double muMin = 1e-16 * sigma[0] * sigma[0];
+    if (mu < 0.0) mu = std::max(muMin, 1e-4 * sigma[0] * sigma[0]);
+    const Eigen::VectorXd ur = svd.matrixU().transpose() * r;
+    const Eigen::VectorXd start = xs;
+    bool accepted = false;
+    for (; mu < 1e10 * sigma[0] * sigma[0]; mu *= 10.0) {
+      xs = start - svd.matrixV() * (sigma.array() / (sigma.array().square() + mu)).matrix().cwiseProduct(ur);
+      system.evaluate(&trial, nullptr);
+      if (trial.squaredNorm() < r.squaredNorm()) {
+        accepted = true;
+        mu = std::max(muMin, 0.1 * mu);
+        break;
+      }
+    }
+    if (!accepted) {
+      xs = start;
       break;
     }
+    // Near the rounding floor (about 1e-14 here) further steps only shuffle the last digits.
+    const bool stagnating = trial.squaredNorm() > 0.25 * r.squaredNorm();
+    r = trial;
+    if (stagnating && r.cwiseAbs().maxCoeff() < 1e-11) break;
   }
-  Eigen::Map<Eigen::VectorXd>(x, n) = bestX;
-  return best;
+  return r.size() ? r.cwiseAbs().maxCoeff() : 0.0;
 }
 
 /// Moves the unknowns `x` to a generic point of the zero set of `system` (x must lie on it): three

@@ -2,7 +2,6 @@
 // from the rank of the constraint Jacobian.
 #include "cli/cli_common.h"
 
-#include "common/error.h"
 #include "mesh/mesh_topology.h"
 #include "mesh/polygon_mesh.h"
 #include "volume/dof.h"
@@ -39,7 +38,6 @@ struct Row {
   std::optional<int> expected; ///< a count the measurement must reproduce (warned about otherwise)
   std::string note;            ///< the formula behind `expected`, or what is known without a number
 };
-
 
 bool isDisk(const MeshTopology& topo) {
   return topo.numComponents() == 1 && topo.eulerCharacteristic() == 1 && topo.boundaryLoops().size() == 1;
@@ -88,6 +86,9 @@ std::vector<Row> runExperiments(const PolygonMesh& mesh, const DofArgs& args, co
     if (grid && options.genericStep == 0.0) {
       orthogonal.expected = 3 + grid->m + grid->n;
       orthogonal.note = "3+m+n at a cyclidic CAS; the paper says 4";
+    } else if (grid && grid->m == grid->n) {
+      orthogonal.expected = 3 + grid->m;
+      orthogonal.note = "3+m: one family of edges symmetric; the paper says 4";
     } else if (grid) {
       orthogonal.note = std::to_string(3 + grid->m) + " or " + std::to_string(3 + grid->n) +
                         " (3+m or 3+n: one family of edges symmetric); the paper says 4";
@@ -177,8 +178,9 @@ CommandRunner registerDof(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str()
       ->check(CLI::Range(1e-6, 10.0));
   sub->add_option("--generic", args->generic,
-                  "Measure at a generic point: perturb the layers by this fraction of the mean edge length, "
-                  "then project them back onto the constraint set (0 = at the offsets)")
+                  "Measure at a generic point of the constraint set: three random steps of this size along it "
+                  "(fraction of the mean edge length; radians for the CAS experiments), each projected back "
+                  "(0 = at the offsets and at the cyclidic CAS)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
   sub->add_flag("--generic-base", args->genericBase,
@@ -189,7 +191,7 @@ CommandRunner registerDof(CLI::App& app, const GlobalOptions& global) {
                   "Largest accepted face circularity, relative to the bounding-box diagonal")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
-  sub->add_flag("--cas", args->cas, "Also count the interpolating cyclidic and orthogonal quad CAS (paper 6)");
+  sub->add_flag("--cas", args->cas, "Also count the interpolating cyclidic and orthogonal quad CAS (paper sec. 6)");
   sub->add_flag("--json", args->json, "Print one JSON object (dof, rank, unknowns, singular_values, ...)");
   return [args, &global]() {
     const auto t0 = std::chrono::steady_clock::now();
