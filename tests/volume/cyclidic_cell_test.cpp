@@ -112,7 +112,7 @@ TEST(CyclidicCell, CellsOfSphericalBlocksAreTriplyOrthogonalForAnyStartFrame) {
           cell.evaluate(0, 0, 0, nullptr, &fu, &fv, &fs);
           EXPECT_LE((fu.normalized() - r.col(0)).norm(), 1e-12);
           EXPECT_LE((fs.normalized() - r.col(2)).norm(), 1e-12);
-          (void)c;
+          expectExactCell(cell, c, rng, scale);
         }
       }
   }
