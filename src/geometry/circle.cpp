@@ -19,7 +19,9 @@ std::optional<Circle> circumcircle(const Eigen::Vector3d& a, const Eigen::Vector
   const Eigen::Vector3d w = u.cross(v);
   const double w2 = w.squaredNorm();
   const double longest2 = std::max({u.squaredNorm(), v.squaredNorm(), (c - b).squaredNorm()});
-  if (!(longest2 > 0.0) || w2 <= 1e-28 * longest2 * longest2) return std::nullopt;
+  // Nearly collinear (sin of the flattest angle below ~1e-10): the fitted circle is ill-conditioned
+  // and indistinguishable from the line at these scales; treat it as the straight limit.
+  if (!(longest2 > 0.0) || w2 <= 1e-20 * longest2 * longest2) return std::nullopt;
   Circle circle;
   const Eigen::Vector3d offset = (u.squaredNorm() * v - v.squaredNorm() * u).cross(w) / (2.0 * w2);
   circle.centre = a + offset;

@@ -15,8 +15,9 @@ struct Circle {
   double distance(const Eigen::Vector3d& p) const;
 };
 
-/// The circle through three points; std::nullopt when they are collinear (relative tolerance
-/// 1e-14 on the triangle's area against its longest edge squared) or two coincide.
+/// The circle through three points; std::nullopt when they are (nearly) collinear — twice the
+/// triangle's area below 1e-10 times its longest edge squared, where a fitted circle would be
+/// ill-conditioned and the straight line is the right limit — or two coincide.
 std::optional<Circle> circumcircle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c);
 
 /// Distance of `d` from the circle through a, b, c; for collinear a, b, c from the line through
