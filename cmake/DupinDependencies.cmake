@@ -13,7 +13,8 @@ find_package(Imath REQUIRED CONFIG)
 # Debian's VTK exports a VTK::mpi target whose link interface needs MPI::MPI_C.
 find_package(MPI QUIET COMPONENTS C)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML FiltersCore FiltersGeometry
-             FiltersSources IOImage RenderingCore RenderingOpenGL2 InteractionStyle RenderingFreeType)
+             FiltersSources IOImage RenderingCore RenderingOpenGL2 InteractionStyle RenderingFreeType
+             RenderingAnnotation)
 
 # OpenVDB 10: its FindOpenVDB.cmake wants Boost iostreams development files; link directly.
 find_path(OPENVDB_INCLUDE_DIR openvdb/openvdb.h REQUIRED)

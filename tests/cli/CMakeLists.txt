@@ -3,3 +3,21 @@ find_program(DUPIN_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 add_test(NAME cli_end_to_end COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.py $<TARGET_FILE:dupin>
                                      ${PROJECT_SOURCE_DIR}/data)
 set_tests_properties(cli_end_to_end PROPERTIES LABELS cli TIMEOUT 600)
+
+# VTK files (cells.vtu, cells_linear.vtu, layers.vtm via tests/viz/write_viz) and `dupin render`,
+# read back with python3-vtk9; the renders run under xvfb-run (started by the script).
+find_program(XVFB_RUN xvfb-run)
+find_program(DUPIN_PVBATCH pvbatch)
+# ParaView's Python modules: Debian's python3-paraview conflicts with python3-vtk9 (needed by
+# libvtk9-dev), so tools/scripts/install-deps.sh unpacks it into /opt/dupin/python3-paraview.
+find_path(DUPIN_PARAVIEW_PYTHONPATH paraview/simple.py PATHS /usr/lib/python3/dist-packages
+          /opt/dupin/python3-paraview/usr/lib/python3/dist-packages NO_DEFAULT_PATH)
+set(_dupin_viz_args --dupin $<TARGET_FILE:dupin> --write-viz $<TARGET_FILE:write_viz> --xvfb-run "${XVFB_RUN}"
+                    --pvbatch "${DUPIN_PVBATCH}" --paraview-python "${DUPIN_PARAVIEW_PYTHONPATH}")
+add_test(NAME viz_end_to_end COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_viz.py ${_dupin_viz_args}
+                                     VizFiles VizRender)
+set_tests_properties(viz_end_to_end PROPERTIES LABELS "cli;viz" TIMEOUT 600)
+# ParaView 5.11 (pvbatch, offscreen) opens and renders cells.vtu and layers.vtm; fails without it.
+add_test(NAME pvpython_render COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_viz.py ${_dupin_viz_args}
+                                      ParaViewRender)
+set_tests_properties(pvpython_render PROPERTIES LABELS "cli;viz;paraview" TIMEOUT 300)

@@ -422,6 +422,16 @@ class DupinShellCli(unittest.TestCase):
         run("shell", d, "-o", os.path.join(self.tmp, "ff"))
         self.assertTrue(os.path.exists(os.path.join(self.tmp, "ff", "volume.json")))
 
+    def test_picture_without_a_display_is_refused_before_any_work(self):
+        d = self.design("png.json", {"base": {"generate": {"kind": "dome", "rows": 2, "cols": 3}},
+                                     "layers": [{"thickness": 0.1}], "outputs": {"vdb": False}})
+        out = os.path.join(self.tmp, "png_out")
+        env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
+        p = subprocess.run([DUPIN, "shell", d, "-o", out], capture_output=True, text=True, env=env, timeout=60)
+        self.assertEqual(p.returncode, 2, p.stderr)
+        self.assertIn("xvfb-run", p.stderr)
+        self.assertFalse(os.path.exists(os.path.join(out, "volume.json")))
+
     def test_bad_designs_name_the_key(self):
         cases = [
             ({"base": {"generate": {"kind": "dome"}}, "layers": [{"thickness": 0.1}], "output": {}}, "output"),
@@ -437,7 +447,7 @@ class DupinShellCli(unittest.TestCase):
         for i, (doc, keyword) in enumerate(cases):
             with self.subTest(keyword=keyword):
                 out = os.path.join(self.tmp, f"bad{i}")
-                p = run("shell", self.design(f"bad{i}.json", doc), "-o", out, expect=2)
+                p = run("shell", self.design(f"bad{i}.json", doc), "-o", out, "--no-png", expect=2)
                 lines = [l for l in p.stderr.splitlines() if l.strip()]
                 self.assertEqual(len(lines), 1, p.stderr)
                 self.assertIn(keyword, lines[0])

@@ -74,6 +74,7 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
     if (args->noVdb) design.outputs.vdb = false;
     if (args->noTets) design.outputs.tets = false;
     if (args->noPng) design.outputs.png = false;
+    checkShellOutputsPossible(design);
     ensureDirectory(args->outdir);
     Stages stages(global, 4);
     std::vector<std::string> written;

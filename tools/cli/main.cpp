@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   add(registerInfo);
   add(registerVolume);
   add(registerDof);
+  add(registerRender);
 
   try {
     app.parse(argc, argv);

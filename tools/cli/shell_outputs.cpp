@@ -1,25 +1,71 @@
 #include "cli/shell_outputs.h"
 
+#include "common/error.h"
 #include "viz/cas_vtk.h"
+#include "viz/render.h"
+#include "viz/tets_vtk.h"
+#include "viz/volume_vtk.h"
+#include "volume/level_set.h"
+#include "volume/tet_mesh.h"
 
 #include <chrono>
 
 namespace dupin::cli {
+
+void checkShellOutputsPossible(const Design& design) {
+  if (design.outputs.png && !displayAvailable())
+    throw InputError(design.file, "outputs.png needs a display: run under 'xvfb-run -a dupin shell ...' or pass --no-png");
+}
 
 ShellOutputReport writeShellOutputs(const std::string& outdir, const Design& design, const CyclidicCas& cas,
                                     const VolumeStructure& vol, const GlobalOptions& global, const LogFn& log) {
   ShellOutputReport rep;
   auto timed = [&](const std::string& what, auto&& fn) {
     const auto t0 = std::chrono::steady_clock::now();
+    if (!global.quiet) std::printf("      %s ...\n", what.c_str());
+    std::fflush(stdout);
     fn();
     rep.times.emplace_back(what, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   };
-  (void)global;
-  (void)log;
-  (void)vol;
   if (design.outputs.vtk) {
-    timed("CAS vtk", [&] {
+    timed("VTK", [&] {
       for (const auto& f : writeCasVtk(outdir + "/cas", cas)) rep.files.push_back(f);
+      rep.files.push_back(writeCellsVtu(outdir + "/cells.vtu", vol));
+      if (design.outputs.subdivide > 0)
+        rep.files.push_back(writeLinearCellsVtu(outdir + "/cells_linear.vtu", vol, design.outputs.subdivide));
+      for (const auto& f : writeLayersVtm(outdir + "/layers.vtm", vol)) rep.files.push_back(f);
+    });
+  }
+  if (design.outputs.vdb) {
+    timed("level sets", [&] {
+      LevelSetOptions o;
+      o.voxelSize = design.outputs.voxel > 0 ? design.outputs.voxel : vol.metrics.diagonal / 400.0;
+      const LevelSetSummary s = writeShellLevelSets(outdir + "/shell.vdb", vol, o, log);
+      rep.files.push_back(outdir + "/shell.vdb");
+      rep.summary.push_back("level sets: " + std::to_string(s.grids) + " grids, voxel " + sci(o.voxelSize) + ", " +
+                            std::to_string(s.activeVoxels) + " active voxels, chord error " + sci(s.chordError));
+    });
+  }
+  if (design.outputs.tets) {
+    timed("tetrahedra", [&] {
+      TetMeshOptions o;
+      o.switches = design.outputs.tetSwitches;
+      o.maxVolume = design.outputs.tetMaxVolume;
+      const TetMesh mesh = tetrahedralizeShell(vol, o, log);
+      writeTetsVtu(outdir + "/tets.vtu", mesh);
+      rep.files.push_back(outdir + "/tets.vtu");
+      rep.summary.push_back("tetrahedra: " + std::to_string(mesh.numTets()) + " tets, volume " + sci(tetVolume(mesh)) +
+                            " (cells " + sci(vol.metrics.totalVolume) + "), " + std::to_string(invertedTets(mesh)) +
+                            " inverted");
+    });
+  }
+  if (design.outputs.png) {
+    timed("picture", [&] {
+      RenderOptions o;
+      o.width = design.outputs.pngWidth;
+      o.height = design.outputs.pngHeight;
+      renderToPng(outdir + "/shell.png", volumeScene(vol, design.name.empty() ? design.file : design.name), o);
+      rep.files.push_back(outdir + "/shell.png");
     });
   }
   return rep;

@@ -17,6 +17,9 @@ struct ShellOutputReport {
   std::vector<std::pair<std::string, double>> times;   ///< per output
 };
 
+/// Throws InputError early (before any work) when an output cannot be made, e.g. no display for the PNG.
+void checkShellOutputsPossible(const Design& design);
+
 /// Writes the outputs the design asks for into `outdir` (each file atomically).
 ShellOutputReport writeShellOutputs(const std::string& outdir, const Design& design, const CyclidicCas& cas,
                                     const VolumeStructure& vol, const GlobalOptions& global, const LogFn& log);

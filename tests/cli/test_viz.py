@@ -1,0 +1,641 @@
+#!/usr/bin/python3
+"""End-to-end tests of dupin's VTK files and pictures, read back with independent readers
+(python3-vtk9; ParaView's pvbatch for the ParaView class).
+
+Usage: test_viz.py --dupin DUPIN --write-viz WRITE_VIZ [--xvfb-run XVFB_RUN]
+                   [--pvbatch PVBATCH --paraview-python DIR] [unittest names...]
+A structure is built through the CLI (generate, cas, volume); write_viz (tests/viz) writes
+cells.vtu, cells_linear.vtu and layers.vtm from its volume.json, as `dupin shell` will.
+The ParaView test fails (it is never skipped) when pvbatch, ParaView's Python modules or xvfb-run
+are missing: tools/scripts/install-deps.sh (run by make test) provides them."""
+import argparse
+import json
+import math
+import os
+import random
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+ARGS = None
+TIMINGS = {}
+
+
+def run(*args, expect=0, env=None, timeout=300):
+    p = subprocess.run([*map(str, args)], capture_output=True, text=True, timeout=timeout, env=env)
+    if expect is not None and p.returncode != expect:
+        raise AssertionError(f"{' '.join(map(str, args))}: exit {p.returncode}, expected {expect}\n"
+                             f"stdout: {p.stdout}\nstderr: {p.stderr}")
+    return p
+
+
+def dupin(*args, **kw):
+    return run(ARGS.dupin, *args, **kw)
+
+
+def xvfb(*args, **kw):
+    """Runs a command under a virtual X display (Debian's VTK renders through GLX only)."""
+    return run(ARGS.xvfb_run, "-a", "-s", "-screen 0 1280x1024x24", *args, **kw)
+
+
+def sub(a, b):
+    return [x - y for x, y in zip(a, b)]
+
+
+def dot(a, b):
+    return sum(x * y for x, y in zip(a, b))
+
+
+def norm(a):
+    return math.sqrt(dot(a, a))
+
+
+def cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def circle_distance(a, b, c, d):
+    """Distance of d from the circle through a, b, c (the line if they are collinear)."""
+    u, v = sub(b, a), sub(c, a)
+    w = cross(u, v)
+    w2 = dot(w, w)
+    span2 = max(dot(u, u), dot(v, v))
+    if w2 <= 1e-18 * span2 * span2:
+        e = u if dot(u, u) >= dot(v, v) else v
+        q = sub(d, a)
+        t = dot(q, e) / dot(e, e)
+        return norm([q[k] - t * e[k] for k in range(3)])
+    t = cross([dot(u, u) * vv - dot(v, v) * uu for uu, vv in zip(u, v)], w)
+    centre = [a[k] + t[k] / (2 * w2) for k in range(3)]
+    r = norm(sub(a, centre))
+    n = [x / math.sqrt(w2) for x in w]
+    q = sub(d, centre)
+    h = dot(q, n)
+    return math.hypot(h, norm([q[k] - h * n[k] for k in range(3)]) - r)
+
+
+def bernstein(t):
+    return [(1 - t) ** 2, 2 * t * (1 - t), t * t]
+
+
+# VTK_HEXAHEDRON corner order in parameter space (the order of volume.json cells[].vertices).
+HEX_CORNERS = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)]
+
+
+class Exact:
+    """dupin's exact cell from volume.json (control points and weights in VTK_BEZIER_HEXAHEDRON
+    point order), evaluated here with the rational triquadratic Bernstein formula."""
+
+    def __init__(self, cell):
+        import vtk
+        self.x, self.w = cell["control_points"], cell["weights"]
+        self.index = {(i, j, k): vtk.vtkHigherOrderHexahedron.PointIndexFromIJK(i, j, k, [2, 2, 2])
+                      for i in range(3) for j in range(3) for k in range(3)}
+
+    def point(self, u, v, s):
+        bu, bv, bs = bernstein(u), bernstein(v), bernstein(s)
+        num, den = [0.0, 0.0, 0.0], 0.0
+        for (i, j, k), n in self.index.items():
+            c = self.w[n] * bu[i] * bv[j] * bs[k]
+            den += c
+            for a in range(3):
+                num[a] += c * self.x[n][a]
+        return [x / den for x in num]
+
+    def face_control_points(self, axis, value):
+        return [self.x[n] for ijk, n in self.index.items() if ijk[axis] == 2 * value]
+
+
+def vtk_point(cell, u, v, s=0.0):
+    x = [0.0, 0.0, 0.0]
+    import vtk
+    cell.EvaluateLocation(vtk.reference(0), [u, v, s], x, [0.0] * cell.GetNumberOfPoints())
+    return x
+
+
+def cell_of(grid, cid):
+    """A copy of cell cid (grid.GetCell(cid) returns one object that the next call overwrites)."""
+    import vtk
+    cell = vtk.vtkGenericCell()
+    grid.GetCell(cid, cell)
+    return cell
+
+
+def read_vtu(path):
+    import vtk
+    r = vtk.vtkXMLUnstructuredGridReader()
+    r.SetFileName(path)
+    r.Update()
+    return r.GetOutput()
+
+
+def read_png(path):
+    import vtk
+    from vtk.util.numpy_support import vtk_to_numpy
+    r = vtk.vtkPNGReader()
+    r.SetFileName(path)
+    r.Update()
+    img = r.GetOutput()
+    dims = img.GetDimensions()
+    pixels = vtk_to_numpy(img.GetPointData().GetScalars())
+    return dims, pixels
+
+
+def png_summary(path):
+    """(width, height, distinct colours, fraction of pixels differing from the corner pixel)."""
+    import numpy as np
+    dims, px = read_png(path)
+    px = px[:, :3]
+    colours = len(np.unique(px.view([("", px.dtype)] * 3)))
+    background = px[0]
+    drawn = float(np.mean(np.any(px != background, axis=1)))
+    return dims[0], dims[1], colours, drawn
+
+
+class Structure:
+    """Built once: dome -> CAS -> 2 constant layers -> VTK files."""
+    tmp = None
+
+    @classmethod
+    def build(cls):
+        if cls.tmp:
+            return cls
+        cls.tmp = tempfile.mkdtemp(prefix="dupin_viz_")
+        net = os.path.join(cls.tmp, "roof.obj")
+        dupin("generate", "dome", "--rows", 5, "--cols", 7, "--invert", "13,-21,17,25", "-o", net)
+        cls.cas_dir = os.path.join(cls.tmp, "D")
+        dupin("cas", net, "-o", cls.cas_dir)
+        cls.vol_dir = os.path.join(cls.tmp, "V")
+        dupin("volume", os.path.join(cls.cas_dir, "cas.json"), "--layers", 2, "--thickness", "0.3,0.2", "-o",
+              cls.vol_dir)
+        cls.volume_json = os.path.join(cls.vol_dir, "volume.json")
+        with open(cls.volume_json) as f:
+            cls.doc = json.load(f)
+        cls.out = os.path.join(cls.tmp, "out")
+        t0 = time.time()
+        run(ARGS.write_viz, cls.volume_json, cls.out)
+        TIMINGS["write cells.vtu + cells_linear.vtu + layers.vtm"] = time.time() - t0
+        cls.diag = cls.doc["metrics"]["bounding_box_diagonal"]
+        return cls
+
+    @classmethod
+    def clean(cls):
+        if cls.tmp:
+            shutil.rmtree(cls.tmp, ignore_errors=True)
+            cls.tmp = None
+
+
+CELL_ARRAYS = ("layer", "face", "volume", "orthogonality_error", "circularity_error", "thickness",
+               "iso_curve_circularity", "umbilic")
+
+
+class VizFiles(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        s = Structure.build()
+        cls.s = s
+        cls.doc, cls.diag = s.doc, s.diag
+        cls.grid = read_vtu(os.path.join(s.out, "cells.vtu"))
+        cls.exact = [Exact(c) for c in cls.doc["cells"]]
+
+    def test_cells_are_rational_bezier_hexahedra_with_named_arrays(self):
+        g, cells = self.grid, self.doc["cells"]
+        self.assertEqual(g.GetNumberOfCells(), len(cells))
+        self.assertEqual(len(cells), 2 * 5 * 7)
+        self.assertEqual(g.GetPoints().GetDataType(), 11)  # VTK_DOUBLE
+        weights = g.GetPointData().GetRationalWeights()
+        degrees = g.GetCellData().GetHigherOrderDegrees()
+        self.assertIsNotNone(weights, "RationalWeights must be set as the attribute")
+        self.assertIsNotNone(degrees, "HigherOrderDegrees must be set as the attribute")
+        for name in CELL_ARRAYS:
+            self.assertIsNotNone(g.GetCellData().GetArray(name), name)
+        keys = {"volume": "volume", "orthogonality_error": "orthogonality_error",
+                "circularity_error": "circularity_error", "thickness": "thickness"}
+        for cid, c in enumerate(cells):
+            self.assertEqual(g.GetCellType(cid), 79)  # VTK_BEZIER_HEXAHEDRON
+            self.assertEqual(degrees.GetTuple3(cid), (2.0, 2.0, 2.0))
+            self.assertEqual(g.GetCellData().GetArray("layer").GetValue(cid), c["layer"])
+            self.assertEqual(g.GetCellData().GetArray("face").GetValue(cid), c["face"])
+            for array, key in keys.items():
+                a, b = g.GetCellData().GetArray(array).GetValue(cid), c[key]
+                self.assertLessEqual(abs(a - b), 1e-9 * max(1.0, abs(b)), (array, cid))
+            # the 27 control points and weights are dupin's, in VTK order
+            ids = g.GetCell(cid).GetPointIds()
+            for n in range(27):
+                pid = ids.GetId(n)
+                self.assertLess(norm(sub(g.GetPoint(pid), c["control_points"][n])), 1e-13 * self.diag)
+                self.assertAlmostEqual(weights.GetValue(pid), c["weights"][n], delta=1e-14 * abs(c["weights"][n]))
+
+    def test_vtk_evaluation_matches_the_exact_cells_and_is_triply_orthogonal(self):
+        rng = random.Random(11)
+        worst, worst_cos = 0.0, 0.0
+        for cid, exact in enumerate(self.exact):
+            cell = cell_of(self.grid, cid)
+            for k, uvs in enumerate(HEX_CORNERS):
+                corner = self.doc["vertices"][self.doc["cells"][cid]["vertices"][k]]
+                self.assertLess(norm(sub(vtk_point(cell, *uvs), corner)), 1e-9 * self.diag)
+            for _ in range(4):
+                uvs = [rng.random() for _ in range(3)]
+                d = norm(sub(vtk_point(cell, *uvs), exact.point(*uvs)))
+                worst = max(worst, d)
+            u, v, s, h = rng.uniform(0.1, 0.9), rng.uniform(0.1, 0.9), rng.uniform(0.1, 0.9), 1e-5
+            fu = sub(vtk_point(cell, u + h, v, s), vtk_point(cell, u - h, v, s))
+            fv = sub(vtk_point(cell, u, v + h, s), vtk_point(cell, u, v - h, s))
+            fs = sub(vtk_point(cell, u, v, s + h), vtk_point(cell, u, v, s - h))
+            for a, b in ((fu, fv), (fu, fs), (fv, fs)):
+                worst_cos = max(worst_cos, abs(dot(a, b)) / (norm(a) * norm(b)))
+        self.assertLess(worst, 1e-9 * self.diag)
+        self.assertLess(worst_cos, 1e-6)
+
+    def test_vtk_evaluation_matches_dupins_evaluator_on_the_linear_cells(self):
+        """cells_linear.vtu holds CyclidicCell::point at (i/2, j/2, l/2): dupin's own C++ evaluator."""
+        lin = read_vtu(os.path.join(self.s.out, "cells_linear.vtu"))
+        n = len(self.doc["cells"])
+        self.assertEqual(lin.GetNumberOfCells(), 8 * n)
+        self.assertEqual(lin.GetNumberOfPoints(), 27 * n)  # welded within each cell
+        for name in CELL_ARRAYS + ("cell",):
+            self.assertIsNotNone(lin.GetCellData().GetArray(name), name)
+        parent = lin.GetCellData().GetArray("cell")
+        worst = 0.0
+        for q in range(lin.GetNumberOfCells()):
+            self.assertEqual(lin.GetCellType(q), 12)  # VTK_HEXAHEDRON
+            c = parent.GetValue(q)
+            self.assertEqual(c, q // 8)
+            self.assertEqual(lin.GetCellData().GetArray("layer").GetValue(q), self.doc["cells"][c]["layer"])
+            i, j, l = (q % 8) % 2, ((q % 8) // 2) % 2, (q % 8) // 4
+            cell = cell_of(self.grid, c)
+            ids = cell_of(lin, q).GetPointIds()
+            for m, (dx, dy, dz) in enumerate(HEX_CORNERS):
+                uvs = ((i + dx) / 2, (j + dy) / 2, (l + dz) / 2)
+                worst = max(worst, norm(sub(lin.GetPoint(ids.GetId(m)), vtk_point(cell, *uvs))))
+        self.assertLess(worst, 1e-9 * self.diag)
+
+    def neighbours(self):
+        """Pairs of cells sharing a face: (a, b, shared vertex ids)."""
+        cells = self.doc["cells"]
+        sets = [set(c["vertices"]) for c in cells]
+        for a in range(len(cells)):
+            for b in range(a + 1, len(cells)):
+                common = sets[a] & sets[b]
+                if len(common) == 4:
+                    yield a, b, common
+
+    def face_of(self, cid, common):
+        """(axis, value, {vertex id: (p, q) face parameters}) of the face of cell cid on `common`."""
+        verts = self.doc["cells"][cid]["vertices"]
+        for axis in range(3):
+            for value in (0, 1):
+                corners = {verts[k]: tuple(x for a, x in enumerate(uvs) if a != axis)
+                           for k, uvs in enumerate(HEX_CORNERS) if uvs[axis] == value}
+                if set(corners) == common:
+                    return axis, value, corners
+        raise AssertionError(f"cell {cid} has no face on {common}")
+
+    @staticmethod
+    def lift(axis, value, p, q):
+        x = [p, q]
+        x.insert(axis, float(value))
+        return x
+
+    def project(self, cell, axis, value, target, start):
+        """Gauss-Newton foot point of `target` on the face of a VTK cell; returns the distance."""
+        p, q = start
+        h = 1e-6
+        for _ in range(30):
+            x = vtk_point(cell, *self.lift(axis, value, p, q))
+            r = sub(x, target)
+            xp = sub(vtk_point(cell, *self.lift(axis, value, p + h, q)), x)
+            xq = sub(vtk_point(cell, *self.lift(axis, value, p, q + h)), x)
+            jp, jq = [c / h for c in xp], [c / h for c in xq]
+            a11, a12, a22 = dot(jp, jp), dot(jp, jq), dot(jq, jq)
+            b1, b2 = -dot(jp, r), -dot(jq, r)
+            det = a11 * a22 - a12 * a12
+            dp, dq = (a22 * b1 - a12 * b2) / det, (a11 * b2 - a12 * b1) / det
+            p, q = min(max(p + dp, -0.01), 1.01), min(max(q + dq, -0.01), 1.01)
+            if abs(dp) + abs(dq) < 1e-14:
+                break
+        return norm(sub(vtk_point(cell, *self.lift(axis, value, p, q)), target))
+
+    def test_shared_faces_of_neighbouring_cells_coincide(self):
+        rng = random.Random(5)
+        pairs = list(self.neighbours())
+        # 35 vertical neighbours (one per face) and 58 horizontal per layer on the 5 x 7 grid
+        self.assertEqual(len(pairs), 35 + 2 * (5 * 6 + 4 * 7))
+        worst_geometry, worst_points = 0.0, 0.0
+        for a, b, common in pairs:
+            fa, fb = self.face_of(a, common), self.face_of(b, common)
+            ca, cb = cell_of(self.grid, a), cell_of(self.grid, b)
+            for _ in range(3):
+                p, q = rng.random(), rng.random()
+                x = vtk_point(ca, *self.lift(fa[0], fa[1], p, q))
+                # start on b at the parameters of the bilinear map that matches the corners
+                start = [0.0, 0.0]
+                for vid, (cp, cq) in fa[2].items():
+                    w = (p if cp else 1 - p) * (q if cq else 1 - q)
+                    start = [start[0] + w * fb[2][vid][0], start[1] + w * fb[2][vid][1]]
+                worst_geometry = max(worst_geometry, self.project(cb, fb[0], fb[1], x, start))
+            # the same exact patch: the 9 control points coincide as sets (weights may differ by a
+            # reparametrization)
+            pa = self.exact[a].face_control_points(fa[0], fa[1])
+            pb = self.exact[b].face_control_points(fb[0], fb[1])
+            for x in pa:
+                worst_points = max(worst_points, min(norm(sub(x, y)) for y in pb))
+        self.assertLess(worst_geometry, 1e-9 * self.diag)
+        self.assertLess(worst_points, 1e-9 * self.diag)
+
+    def test_layers_vtm_has_named_blocks_with_exact_patches_arcs_and_frames(self):
+        import vtk
+        r = vtk.vtkXMLMultiBlockDataReader()
+        r.SetFileName(os.path.join(self.s.out, "layers.vtm"))
+        r.Update()
+        root = r.GetOutput()
+        L, F, N = self.doc["num_layers"], len(self.doc["faces"]), len(self.doc["layers"][0])
+        self.assertEqual(root.GetNumberOfBlocks(), L + 2)
+        name = lambda mb, i: mb.GetMetaData(i).Get(vtk.vtkCompositeDataSet.NAME())
+        self.assertEqual([name(root, i) for i in range(L + 2)],
+                         [f"layer_{k}" for k in range(L + 1)] + ["vertical_arcs"])
+        rng = random.Random(2)
+        for k in range(L + 1):
+            layer = root.GetBlock(k)
+            self.assertEqual([name(layer, i) for i in range(layer.GetNumberOfBlocks())], ["patches", "arcs", "nodes"])
+            patches, arcs, nodes = (layer.GetBlock(i) for i in range(3))
+            # patches: rational Bezier quads on the cells' bottom (layer 0) / top faces
+            self.assertEqual(patches.GetNumberOfCells(), F)
+            self.assertIsNotNone(patches.GetPointData().GetRationalWeights())
+            self.assertIsNotNone(patches.GetCellData().GetHigherOrderDegrees())
+            for a in ("face", "cell_below", "circularity", "umbilic"):
+                self.assertIsNotNone(patches.GetCellData().GetArray(a), a)
+            for f in range(0, F, 3):
+                self.assertEqual(patches.GetCellType(f), 77)  # VTK_BEZIER_QUADRILATERAL
+                cid = f if k == 0 else (k - 1) * F + f
+                value = 0 if k == 0 else 1
+                self.assertEqual(patches.GetCellData().GetArray("cell_below").GetValue(f), -1 if k == 0 else cid)
+                for _ in range(2):
+                    u, v = rng.random(), rng.random()
+                    x = vtk_point(cell_of(patches, f), u, v)
+                    self.assertLess(self.project(cell_of(self.grid, cid), 2, value, x, (u, v)),
+                                    1e-9 * self.diag)
+            # nodes: the layer's vertices with their frames
+            self.assertEqual(nodes.GetNumberOfPoints(), N)
+            for a in ("e1", "e2", "normal", "vertex"):
+                self.assertIsNotNone(nodes.GetPointData().GetArray(a), a)
+            for v in range(N):
+                gid = self.doc["layers"][k][v]
+                self.assertEqual(nodes.GetPointData().GetArray("vertex").GetValue(v), gid)
+                self.assertLess(norm(sub(nodes.GetPoint(v), self.doc["vertices"][gid])), 1e-12 * self.diag)
+                for axis, a in enumerate(("e1", "e2", "normal")):
+                    self.assertLess(norm(sub(nodes.GetPointData().GetArray(a).GetTuple3(v),
+                                             self.doc["frames"][gid][axis])), 1e-12)
+            # arcs: rational Bezier curves between the layer's vertices, each on a patch boundary
+            self.assertGreaterEqual(arcs.GetNumberOfCells(), len(self.doc["base_edges"]))
+            self.assertIsNotNone(arcs.GetCellData().GetArray("edge"))
+            self.assertIsNotNone(arcs.GetCellData().GetArray("radius"))
+            ends = {}
+            for c in range(arcs.GetNumberOfCells()):
+                self.assertEqual(arcs.GetCellType(c), 75)  # VTK_BEZIER_CURVE
+                e = arcs.GetCellData().GetArray("edge").GetValue(c)
+                ends.setdefault(e, []).append(c)
+            self.assertEqual(len(ends), len(self.doc["base_edges"]))
+            for e, pieces in list(ends.items())[::4]:
+                p0 = vtk_point(cell_of(arcs, pieces[0]), 0.0, 0)
+                p1 = vtk_point(cell_of(arcs, pieces[-1]), 1.0, 0)
+                be = self.doc["base_edges"][e]
+                ends_ids = {self.doc["layers"][k][be["v"]], self.doc["layers"][k][be["w"]]}
+                got = sorted(min(range(len(self.doc["vertices"])), key=lambda i: norm(sub(self.doc["vertices"][i], p)))
+                             for p in (p0, p1))
+                self.assertEqual(set(got), ends_ids)
+                # the arc lies on the circle of the corresponding cell edge
+                edge = self.edge_curve(k, ends_ids)
+                probe = [edge(t) for t in (0.0, 0.5, 1.0)]
+                dense = [edge(t / 20) for t in range(21)]
+                chord = norm(sub(probe[0], probe[2]))
+                for x in (vtk_point(cell_of(arcs, c), t, 0) for c in pieces for t in (0.3, 0.7)):
+                    self.assertLess(circle_distance(*probe, x), 1e-9 * self.diag)
+                    # on the edge's arc, not on the rest of its circle
+                    self.assertLess(min(norm(sub(x, y)) for y in dense), 0.2 * chord)
+        vertical = root.GetBlock(L + 1)
+        self.assertGreaterEqual(vertical.GetNumberOfCells(), L * N)
+        for a in ("vertex", "layer", "radius", "thickness"):
+            self.assertIsNotNone(vertical.GetCellData().GetArray(a), a)
+        for c in range(0, vertical.GetNumberOfCells(), 5):
+            self.assertEqual(vertical.GetCellType(c), 75)
+            v = vertical.GetCellData().GetArray("vertex").GetValue(c)
+            k = vertical.GetCellData().GetArray("layer").GetValue(c)
+            probe = self.vertical_circle(k, v)
+            for t in (0.25, 0.5, 0.75):
+                self.assertLess(circle_distance(*probe, vtk_point(cell_of(vertical, c), t, 0)), 1e-9 * self.diag)
+            lay = self.doc["layers"]
+            chord = norm(sub(self.doc["vertices"][lay[k + 1][v]], self.doc["vertices"][lay[k][v]]))
+            self.assertAlmostEqual(vertical.GetCellData().GetArray("thickness").GetValue(c), chord, delta=1e-12)
+
+    def edge_curve(self, k, ends_ids):
+        """The cell edge between two vertices of vertex layer k, as t -> VTK's point of the cell."""
+        for cid, c in enumerate(self.doc["cells"]):
+            if c["layer"] not in (k, k - 1):
+                continue
+            for a in range(8):
+                for b in range(8):
+                    if {c["vertices"][a], c["vertices"][b]} == ends_ids and a < b:
+                        pa, pb = HEX_CORNERS[a], HEX_CORNERS[b]
+                        if sum(x != y for x, y in zip(pa, pb)) != 1:
+                            continue
+                        cell = cell_of(self.grid, cid)
+                        return lambda t: vtk_point(cell, *[x + t * (y - x) for x, y in zip(pa, pb)])
+        raise AssertionError(f"no cell edge between {ends_ids}")
+
+    def vertical_circle(self, k, v):
+        """Three points of a vertical cell edge from vertex v of layer k to layer k + 1."""
+        lower = self.doc["layers"][k][v]
+        for cid, c in enumerate(self.doc["cells"]):
+            if c["layer"] == k and lower in c["vertices"][:4]:
+                pa = HEX_CORNERS[c["vertices"].index(lower)]
+                cell = cell_of(self.grid, cid)
+                return [vtk_point(cell, pa[0], pa[1], t) for t in (0.0, 0.5, 1.0)]
+        raise AssertionError(f"no cell above vertex {v} of layer {k}")
+
+    def test_vtm_is_written_atomically_over_an_old_one(self):
+        out = self.s.out
+        before = sorted(os.listdir(out))
+        run(ARGS.write_viz, self.s.volume_json, out)  # again, over the existing files
+        self.assertEqual(sorted(os.listdir(out)), before)  # no temporary or old folder left
+        self.assertEqual(sorted(os.listdir(out)), ["cells.vtu", "cells_linear.vtu", "layers", "layers.vtm"])
+        with open(os.path.join(out, "layers.vtm")) as f:
+            text = f.read()
+        for piece in sorted(os.listdir(os.path.join(out, "layers"))):
+            self.assertIn(f'file="layers/{piece}"', text)
+
+
+class VizRender(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        if not ARGS.xvfb_run:
+            raise unittest.SkipTest("xvfb-run not found")
+        cls.s = Structure.build()
+
+    def render(self, source, png, *extra):
+        t0 = time.time()
+        p = xvfb(ARGS.dupin, "render", source, "-o", png, *extra)
+        TIMINGS[f"render {os.path.basename(source)} {' '.join(extra)}".strip()] = time.time() - t0
+        return p
+
+    def check_picture(self, png, width, height, least=0.05):
+        w, h, colours, drawn = png_summary(png)
+        self.assertEqual((w, h), (width, height))
+        self.assertGreater(colours, 50, "a blank or flat picture")
+        self.assertGreater(drawn, least, "almost nothing drawn")
+        self.assertLess(drawn, 0.95, "no background visible: camera too close?")
+
+    def test_render_volume_json(self):
+        png = os.path.join(self.s.tmp, "volume.png")
+        p = self.render(self.s.volume_json, png, "--size", "800x600")
+        self.assertIn("wrote", p.stdout)
+        self.check_picture(png, 800, 600)
+        png2 = os.path.join(self.s.tmp, "volume_orth.png")
+        self.render(self.s.volume_json, png2, "--size", "640x480", "--metric", "orthogonality_error")
+        self.check_picture(png2, 640, 480)
+
+    def test_render_cas_json_and_vtk_files(self):
+        for source in (os.path.join(self.s.cas_dir, "cas.json"), os.path.join(self.s.out, "cells.vtu"),
+                       os.path.join(self.s.out, "cells_linear.vtu"), os.path.join(self.s.out, "layers.vtm"),
+                       os.path.join(self.s.cas_dir, "cas_arcs.vtu")):
+            with self.subTest(source=source):
+                png = os.path.join(self.s.tmp, os.path.basename(source) + ".png")
+                self.render(source, png, "--size", "640x480")
+                self.check_picture(png, 640, 480, least=0.01 if source.endswith("arcs.vtu") else 0.05)
+
+    def test_render_refusals(self):
+        png = os.path.join(self.s.tmp, "refused.png")
+        env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
+        p = dupin("render", self.s.volume_json, "-o", png, expect=3, env=env)
+        self.assertIn("xvfb-run", p.stderr)
+        p = xvfb(ARGS.dupin, "render", self.s.volume_json, "-o", png, "--metric", "nonsense", expect=2)
+        self.assertIn("nonsense", p.stderr)
+        self.assertIn("orthogonality_error", p.stderr)  # lists what is available
+        p = dupin("render", self.s.volume_json, "-o", png, "--size", "12by4", expect=2)
+        self.assertIn("--size", p.stderr)
+        p = dupin("render", os.path.join(self.s.tmp, "roof.obj"), "-o", png, expect=2)
+        self.assertIn("roof.obj", p.stderr)
+        self.assertFalse(os.path.exists(png))
+        self.assertEqual([f for f in os.listdir(self.s.tmp) if ".tmp-" in f], [])
+
+
+PV_SCRIPT = r'''
+import json, sys
+from paraview.simple import *
+from paraview import servermanager
+from vtkmodules.vtkCommonDataModel import vtkCompositeDataSet
+cells_path, layers_path, png, volume_json = sys.argv[1:5]
+cells = XMLUnstructuredGridReader(FileName=[cells_path])
+layers = XMLMultiBlockDataReader(FileName=[layers_path])
+view = CreateView("RenderView")
+view.ViewSize = [800, 600]
+view.OrientationAxesVisibility = 0
+d1 = Show(cells, view)
+d1.NonlinearSubdivisionLevel = 2
+ColorBy(d1, ("CELLS", "layer"))
+d2 = Show(layers, view)
+d2.NonlinearSubdivisionLevel = 2
+view.ResetCamera()
+Render(view)
+SaveScreenshot(png, view, ImageResolution=[800, 600])
+grid = servermanager.Fetch(cells)
+mb = servermanager.Fetch(layers)
+doc = json.load(open(volume_json))
+def bern(t): return [(1 - t) ** 2, 2 * t * (1 - t), t * t]
+from vtkmodules.vtkCommonDataModel import vtkHigherOrderHexahedron
+from vtkmodules.vtkCommonCore import reference
+worst = 0.0
+for cid in range(0, grid.GetNumberOfCells(), 7):
+    c = doc["cells"][cid]
+    cell = grid.GetCell(cid)
+    for uvs in ((0.3, 0.6, 0.2), (0.9, 0.1, 0.5)):
+        num, den = [0.0] * 3, 0.0
+        for i in range(3):
+            for j in range(3):
+                for k in range(3):
+                    n = vtkHigherOrderHexahedron.PointIndexFromIJK(i, j, k, [2, 2, 2])
+                    w = c["weights"][n] * bern(uvs[0])[i] * bern(uvs[1])[j] * bern(uvs[2])[k]
+                    den += w
+                    num = [a + w * b for a, b in zip(num, c["control_points"][n])]
+        x = [0.0] * 3
+        cell.EvaluateLocation(reference(0), list(uvs), x, [0.0] * 27)
+        worst = max(worst, sum((a - b / den) ** 2 for a, b in zip(x, num)) ** 0.5)
+print("RESULT " + json.dumps({
+    "cells": grid.GetNumberOfCells(),
+    "types": sorted({grid.GetCellType(i) for i in range(grid.GetNumberOfCells())}),
+    "arrays": [grid.GetCellData().GetArrayName(i) for i in range(grid.GetCellData().GetNumberOfArrays())],
+    "blocks": [mb.GetMetaData(i).Get(vtkCompositeDataSet.NAME()) for i in range(mb.GetNumberOfBlocks())],
+    "worst": worst,
+}))
+'''
+
+
+class ParaViewRender(unittest.TestCase):
+    """ParaView 5.11 (pvbatch, offscreen under xvfb-run) opens cells.vtu and layers.vtm and renders them."""
+
+    @classmethod
+    def setUpClass(cls):
+        if not (ARGS.pvbatch and ARGS.xvfb_run and ARGS.paraview_python):
+            raise unittest.SkipTest("pvbatch, ParaView's Python modules or xvfb-run not found")
+        cls.s = Structure.build()
+
+    def test_pvbatch_opens_and_renders_the_files(self):
+        script = os.path.join(self.s.tmp, "pv_render.py")
+        with open(script, "w") as f:
+            f.write(PV_SCRIPT)
+        png = os.path.join(self.s.tmp, "paraview.png")
+        env = dict(os.environ)
+        env["PYTHONPATH"] = ARGS.paraview_python + (":" + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+        t0 = time.time()
+        p = xvfb(ARGS.pvbatch, script, os.path.join(self.s.out, "cells.vtu"), os.path.join(self.s.out, "layers.vtm"),
+                 png, self.s.volume_json, env=env, timeout=280)
+        TIMINGS["pvbatch open + render"] = time.time() - t0
+        lines = [l for l in p.stdout.splitlines() if l.startswith("RESULT ")]
+        self.assertEqual(len(lines), 1, p.stdout + p.stderr)
+        r = json.loads(lines[0][len("RESULT "):])
+        self.assertEqual(r["cells"], 70)
+        self.assertEqual(r["types"], [79])
+        for name in CELL_ARRAYS:
+            self.assertIn(name, r["arrays"])
+        self.assertEqual(r["blocks"], ["layer_0", "layer_1", "layer_2", "vertical_arcs"])
+        self.assertLess(r["worst"], 1e-9 * self.s.diag)  # ParaView's VTK evaluates the exact cells
+        w, h, colours, drawn = png_summary(png)
+        self.assertEqual((w, h), (800, 600))
+        self.assertGreater(colours, 50)
+        self.assertGreater(drawn, 0.05)
+
+
+def main():
+    global ARGS
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--dupin", required=True)
+    parser.add_argument("--write-viz", required=True)
+    parser.add_argument("--xvfb-run", default="")
+    parser.add_argument("--pvbatch", default="")
+    parser.add_argument("--paraview-python", default="")
+    parser.add_argument("tests", nargs="*")
+    ARGS = parser.parse_args()
+    for attr in ("xvfb_run", "pvbatch"):
+        value = getattr(ARGS, attr)
+        if value and not os.path.exists(value):
+            setattr(ARGS, attr, "")
+    if ARGS.paraview_python and not os.path.exists(os.path.join(ARGS.paraview_python, "paraview", "simple.py")):
+        ARGS.paraview_python = ""
+    if ARGS.tests == ["ParaViewRender"] and not (ARGS.pvbatch and ARGS.paraview_python and ARGS.xvfb_run):
+        print("FAILED: pvbatch, ParaView's Python modules (paraview.simple) or xvfb-run missing; "
+              "tools/scripts/install-deps.sh provides them")
+        return 1
+    try:
+        program = unittest.main(argv=[sys.argv[0], "-v", *ARGS.tests], exit=False)
+    finally:
+        Structure.clean()
+        for what, secs in TIMINGS.items():
+            print(f"timing: {what}: {secs:.2f} s")
+    return 0 if program.result.wasSuccessful() else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,3 @@
+# Helper program for tests/cli/test_viz.py: writes the VTK files of a volume.json.
+add_executable(write_viz write_viz_main.cpp)
+target_link_libraries(write_viz PRIVATE dupin::volume dupin::viz dupin_build_options)

@@ -1,0 +1,681 @@
+#include "viz/render.h"
+
+#include "common/atomic_file.h"
+#include "common/error.h"
+#include "geometry/circle.h"
+#include "mesh/mesh_topology.h"
+#include "mesh/polygon_mesh.h"
+#include "viz/volume_vtk.h"
+#include "viz/vtk_util.h"
+
+#include <vtkActor.h>
+#include <vtkAppendPolyData.h>
+#include <vtkCallbackCommand.h>
+#include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkCellType.h>
+#include <vtkColorTransferFunction.h>
+#include <vtkCompositeDataIterator.h>
+#include <vtkDataSetSurfaceFilter.h>
+#include <vtkGlyph3D.h>
+#include <vtkLookupTable.h>
+#include <vtkMultiBlockDataSet.h>
+#include <vtkPNGWriter.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkScalarBarActor.h>
+#include <vtkSphereSource.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
+#include <vtkTubeFilter.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkVariant.h>
+#include <vtkWindowToImageFilter.h>
+#include <vtkXMLMultiBlockDataReader.h>
+#include <vtkXMLUnstructuredGridReader.h>
+
+#include <X11/Xlib.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <stdexcept>
+
+namespace dupin {
+
+/// The drawn geometry: polygons with cell arrays, polylines, vertices; plus the preferred view.
+struct RenderScene::Data {
+  std::string title;
+  std::vector<std::string> notes;
+  std::vector<std::string> metrics;
+  std::string defaultMetric;
+  vtkSmartPointer<vtkPolyData> surfaces, arcs, nodes; // each may be empty, never null
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  double azimuthDeg = -60.0, elevationDeg = 28.0;
+  double shortestArc = 0.0; // chord of the shortest drawn arc (0 = unknown)
+};
+
+namespace {
+std::string sci(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2g", x);
+  return buf;
+}
+
+vtkSmartPointer<vtkPolyData> emptyPolyData() {
+  auto p = vtkSmartPointer<vtkPolyData>::New();
+  auto pts = vtkSmartPointer<vtkPoints>::New();
+  pts->SetDataTypeToDouble();
+  p->SetPoints(pts);
+  return p;
+}
+
+/// Silences VTK's own messages (library code never prints) and records whether an error occurred.
+class VtkErrorTrap {
+public:
+  VtkErrorTrap() : previous_(vtkObject::GetGlobalWarningDisplay()) {
+    vtkObject::GlobalWarningDisplayOff();
+    callback_ = vtkSmartPointer<vtkCallbackCommand>::New();
+    callback_->SetClientData(this);
+    callback_->SetCallback([](vtkObject*, unsigned long, void* self, void* data) {
+      auto* trap = static_cast<VtkErrorTrap*>(self);
+      trap->failed_ = true;
+      if (data && trap->message_.empty()) trap->message_ = static_cast<const char*>(data);
+    });
+  }
+  ~VtkErrorTrap() { vtkObject::SetGlobalWarningDisplay(previous_); }
+  VtkErrorTrap(const VtkErrorTrap&) = delete;
+  VtkErrorTrap& operator=(const VtkErrorTrap&) = delete;
+  void watch(vtkObject* object) { object->AddObserver(vtkCommand::ErrorEvent, callback_); }
+  bool failed() const { return failed_; }
+  const std::string& message() const { return message_; }
+
+private:
+  int previous_;
+  vtkSmartPointer<vtkCallbackCommand> callback_;
+  bool failed_ = false;
+  std::string message_;
+};
+
+/// The cells of `poly` of one kind (0 = vertices, 1 = lines, 2 = polygons) with their cell data.
+/// vtkPolyData numbers its cells vertices first, then lines, polygons, strips.
+vtkSmartPointer<vtkPolyData> polySubset(vtkPolyData* poly, int kind) {
+  auto out = vtkSmartPointer<vtkPolyData>::New();
+  out->SetPoints(poly->GetPoints());
+  out->GetPointData()->ShallowCopy(poly->GetPointData());
+  const vtkIdType nv = poly->GetNumberOfVerts(), nl = poly->GetNumberOfLines(), np = poly->GetNumberOfPolys();
+  vtkIdType first = 0, count = nv;
+  if (kind == 0) {
+    out->SetVerts(poly->GetVerts());
+  } else if (kind == 1) {
+    out->SetLines(poly->GetLines());
+    first = nv;
+    count = nl;
+  } else {
+    out->SetPolys(poly->GetPolys());
+    first = nv + nl;
+    count = np;
+  }
+  vtkCellData* in = poly->GetCellData();
+  vtkCellData* cd = out->GetCellData();
+  cd->CopyAllocate(in, count);
+  for (vtkIdType i = 0; i < count; ++i) cd->CopyData(in, first + i, i);
+  return out;
+}
+
+/// Display geometry of a grid of (Bezier) cells: their surface, subdivided.
+vtkSmartPointer<vtkPolyData> surfaceOf(vtkUnstructuredGrid* grid, int subdivisionLevel) {
+  auto filter = vtkSmartPointer<vtkDataSetSurfaceFilter>::New();
+  filter->SetInputData(grid);
+  filter->SetNonlinearSubdivisionLevel(std::max(0, subdivisionLevel));
+  filter->Update();
+  auto out = vtkSmartPointer<vtkPolyData>::New();
+  out->ShallowCopy(filter->GetOutput());
+  return out;
+}
+
+vtkSmartPointer<vtkPolyData> arcLines(const std::vector<CircularArc>& arcs, int subdivisionLevel) {
+  if (arcs.empty()) return emptyPolyData();
+  auto grid = bezierArcGrid(arcs, nullptr);
+  return polySubset(surfaceOf(grid, subdivisionLevel + 1), 1);
+}
+
+vtkSmartPointer<vtkPolyData> pointCloud(const std::vector<Eigen::Vector3d>& points) {
+  auto poly = emptyPolyData();
+  auto verts = vtkSmartPointer<vtkCellArray>::New();
+  for (const auto& p : points) {
+    const vtkIdType id = poly->GetPoints()->InsertNextPoint(p.data());
+    verts->InsertNextCell(1, &id);
+  }
+  poly->SetVerts(verts);
+  return poly;
+}
+
+double shortestChord(const std::vector<CircularArc>& arcs) {
+  double s = 0;
+  for (const auto& a : arcs)
+    if (a.chordLength() > 0 && (s == 0 || a.chordLength() < s)) s = a.chordLength();
+  return s;
+}
+
+/// 4-point Gauss-Legendre area of a patch (mesh units^2).
+double patchArea(const CyclidePatch& patch) {
+  static const double x[4] = {0.0694318442029737, 0.3300094782075719, 0.6699905217924281, 0.9305681557970263};
+  static const double w[4] = {0.1739274225687269, 0.3260725774312731, 0.3260725774312731, 0.1739274225687269};
+  double area = 0;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      Eigen::Vector3d p, fu, fv;
+      patch.evaluate(x[i], x[j], &p, &fu, &fv);
+      area += w[i] * w[j] * fu.cross(fv).norm();
+    }
+  return area;
+}
+
+/// One-component cell arrays of the surfaces (the colourable metrics), skipping VTK's own.
+std::vector<std::string> colourableArrays(vtkPolyData* surfaces) {
+  std::vector<std::string> names;
+  vtkCellData* cd = surfaces->GetCellData();
+  for (int i = 0; i < cd->GetNumberOfArrays(); ++i) {
+    vtkDataArray* a = cd->GetArray(i);
+    if (!a || !a->GetName() || a->GetNumberOfComponents() != 1) continue;
+    const std::string name = a->GetName();
+    if (name == "HigherOrderDegrees" || name.rfind("vtk", 0) == 0) continue;
+    names.push_back(name);
+  }
+  return names;
+}
+
+Eigen::Vector3d meanNormal(const std::vector<Frame>& frames) {
+  Eigen::Vector3d up = Eigen::Vector3d::Zero();
+  for (const Frame& f : frames) up += f.col(2);
+  // A closed or twisted surface has no mean normal: look from above the z axis then.
+  if (frames.empty() || up.norm() < 0.2 * static_cast<double>(frames.size())) return Eigen::Vector3d::UnitZ();
+  return up.normalized();
+}
+
+/// Unit vectors a, b completing `up` to a right-handed basis; a is as close to +x as possible.
+void horizontalBasis(const Eigen::Vector3d& up, Eigen::Vector3d* a, Eigen::Vector3d* b) {
+  Eigen::Vector3d x = Eigen::Vector3d::UnitX() - up.x() * up;
+  if (x.norm() < 1e-3) x = Eigen::Vector3d::UnitY() - up.y() * up;
+  *a = x.normalized();
+  *b = up.cross(*a);
+}
+
+std::shared_ptr<RenderScene::Data> newData() {
+  auto d = std::make_shared<RenderScene::Data>();
+  d->surfaces = emptyPolyData();
+  d->arcs = emptyPolyData();
+  d->nodes = emptyPolyData();
+  return d;
+}
+
+void sceneBounds(const RenderScene::Data& d, double b[6]) {
+  b[0] = b[2] = b[4] = INFINITY;
+  b[1] = b[3] = b[5] = -INFINITY;
+  for (vtkPolyData* p : {d.surfaces.Get(), d.arcs.Get(), d.nodes.Get()}) {
+    if (!p || p->GetNumberOfPoints() == 0 || p->GetNumberOfCells() == 0) continue;
+    double q[6];
+    p->GetBounds(q);
+    for (int i = 0; i < 3; ++i) {
+      b[2 * i] = std::min(b[2 * i], q[2 * i]);
+      b[2 * i + 1] = std::max(b[2 * i + 1], q[2 * i + 1]);
+    }
+  }
+  if (!(b[0] <= b[1]))
+    for (int i = 0; i < 6; ++i) b[i] = 0.0;
+}
+
+/// A connection to the X server named by DISPLAY (null if unset or unreachable), closed on destruction.
+struct XConnection {
+  Display* display = nullptr;
+  XConnection() {
+    const char* name = std::getenv("DISPLAY");
+    if (name && *name) display = XOpenDisplay(nullptr);
+  }
+  ~XConnection() {
+    if (display) XCloseDisplay(display);
+  }
+  XConnection(const XConnection&) = delete;
+  XConnection& operator=(const XConnection&) = delete;
+};
+
+/// Colours for integer labels (layers): a qualitative palette (Tableau 10).
+constexpr double kPalette[10][3] = {
+    {0.306, 0.475, 0.655}, {0.949, 0.557, 0.169}, {0.349, 0.631, 0.310}, {0.882, 0.341, 0.349}, {0.463, 0.718, 0.698},
+    {0.929, 0.788, 0.282}, {0.690, 0.478, 0.631}, {1.000, 0.616, 0.655}, {0.612, 0.459, 0.373}, {0.729, 0.690, 0.675}};
+
+vtkSmartPointer<vtkScalarsToColors> colourMap(vtkDataArray* array, double range[2]) {
+  array->GetRange(range);
+  const bool integer = array->GetDataType() == VTK_INT || array->GetDataType() == VTK_ID_TYPE ||
+                       array->GetDataType() == VTK_LONG || array->GetDataType() == VTK_CHAR;
+  if (integer && range[1] - range[0] < 10) {
+    // Few labels (layers, flags): one colour and one annotated swatch each.
+    const int lo = static_cast<int>(range[0]), n = static_cast<int>(range[1] - range[0]) + 1;
+    auto lut = vtkSmartPointer<vtkLookupTable>::New();
+    lut->IndexedLookupOn();
+    lut->SetNumberOfTableValues(n);
+    for (int i = 0; i < n; ++i) {
+      lut->SetTableValue(i, kPalette[i][0], kPalette[i][1], kPalette[i][2], 1.0);
+      lut->SetAnnotation(vtkVariant(lo + i), std::to_string(lo + i));
+    }
+    return lut;
+  }
+  if (!(range[1] > range[0])) { // a constant field still gets a readable bar
+    const double pad = std::max(std::abs(range[0]) * 1e-3, 1e-300);
+    range[0] -= pad;
+    range[1] += pad;
+  }
+  // Diverging cool-to-warm (Moreland), as ParaView's default.
+  auto ctf = vtkSmartPointer<vtkColorTransferFunction>::New();
+  ctf->SetColorSpaceToDiverging();
+  ctf->AddRGBPoint(range[0], 0.230, 0.299, 0.754);
+  ctf->AddRGBPoint(range[1], 0.706, 0.016, 0.150);
+  return ctf;
+}
+} // namespace
+
+RenderScene::RenderScene() : data_(newData()) {}
+RenderScene::RenderScene(std::shared_ptr<const Data> data) : data_(data ? std::move(data) : newData()) {}
+const std::string& RenderScene::title() const {
+  return data_->title;
+}
+const std::vector<std::string>& RenderScene::notes() const {
+  return data_->notes;
+}
+const std::vector<std::string>& RenderScene::metrics() const {
+  return data_->metrics;
+}
+const std::string& RenderScene::defaultMetric() const {
+  return data_->defaultMetric;
+}
+std::array<double, 6> RenderScene::bounds() const {
+  std::array<double, 6> b{};
+  sceneBounds(*data_, b.data());
+  return b;
+}
+int RenderScene::numSurfaceCells() const {
+  return static_cast<int>(data_->surfaces->GetNumberOfCells());
+}
+int RenderScene::numArcs() const {
+  return static_cast<int>(data_->arcs->GetNumberOfCells());
+}
+int RenderScene::numNodes() const {
+  return static_cast<int>(data_->nodes->GetNumberOfCells());
+}
+
+RenderScene casScene(const CyclidicCas& cas, const std::string& name, int subdivisionLevel) {
+  auto d = newData();
+  const VtkErrorTrap quiet;
+  if (!cas.patches.empty()) {
+    auto grid = bezierPatchGrid(cas.patches);
+    auto face = namedIntArray("face"), umbilic = namedIntArray("umbilic");
+    auto circ = namedDoubleArray("circularity"), area = namedDoubleArray("area");
+    const double diag = cas.metrics.diagonal > 0 ? cas.metrics.diagonal : boundingBoxDiagonal(cas.mesh.vertices);
+    for (size_t f = 0; f < cas.patches.size(); ++f) {
+      const auto& q = cas.mesh.faces[f];
+      const auto& p = cas.mesh.vertices;
+      const double r = q.size() == 4 ? concyclicityResidual(p[q[0]], p[q[1]], p[q[2]], p[q[3]]) : 0.0;
+      face->InsertNextValue(static_cast<int>(f));
+      circ->InsertNextValue(diag > 0 ? r / diag : r);
+      umbilic->InsertNextValue(cas.patches[f].usedUmbilicFallback() ? 1 : 0);
+      area->InsertNextValue(patchArea(cas.patches[f]));
+    }
+    for (vtkDataArray* a : {static_cast<vtkDataArray*>(area), static_cast<vtkDataArray*>(circ),
+                            static_cast<vtkDataArray*>(face), static_cast<vtkDataArray*>(umbilic)})
+      grid->GetCellData()->AddArray(a);
+    d->surfaces = polySubset(surfaceOf(grid, subdivisionLevel), 2);
+    d->metrics = colourableArrays(d->surfaces);
+    d->defaultMetric = "area";
+  }
+  std::vector<CircularArc> arcs;
+  for (const CasEdge& e : cas.edges) arcs.emplace_back(cas.mesh.vertices[e.v], cas.mesh.vertices[e.w], e.avw);
+  d->arcs = arcLines(arcs, subdivisionLevel);
+  d->shortestArc = shortestChord(arcs);
+  d->nodes = pointCloud(cas.mesh.vertices);
+  d->up = meanNormal(cas.frames);
+  d->title = name;
+  d->notes.push_back("cyclidic CAS: " + std::to_string(cas.mesh.numVertices()) + " nodes, " +
+                     std::to_string(cas.edges.size()) + " arcs, " + std::to_string(cas.mesh.numFaces()) + " patches");
+  d->notes.push_back("max face circularity " + sci(cas.metrics.maxCircularity) + ", holonomy " +
+                     sci(cas.holonomy.maxFace) + ", " + std::to_string(cas.metrics.numSingularVertices) +
+                     " singular vertices");
+  return RenderScene(d);
+}
+
+RenderScene volumeScene(const VolumeStructure& vol, const std::string& name, const CutAway& cut, int subdivisionLevel) {
+  if (vol.cells.empty() || vol.cellMetrics.size() != vol.cells.size())
+    throw std::invalid_argument("volumeScene: needs the cells and computeVolumeMetrics()");
+  auto d = newData();
+  const VtkErrorTrap quiet;
+  d->up = meanNormal(vol.base.frames);
+  d->azimuthDeg = cut.azimuthDeg;
+  Eigen::Vector3d a, b;
+  horizontalBasis(d->up, &a, &b);
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const auto& p : vol.vertices) centre += p / static_cast<double>(vol.vertices.size());
+  const int nf = vol.numBaseFaces();
+  // Keep the cells outside the wedge; the wedge widens with the layer so that each layer shows.
+  std::vector<int> kept;
+  for (size_t c = 0; c < vol.cells.size(); ++c) {
+    const int layer = static_cast<int>(c) / nf;
+    bool keep = true;
+    if (cut.enabled) {
+      const Eigen::Vector3d x = vol.cells[c].point(0.5, 0.5, 0.5) - centre;
+      const double phi = std::atan2(x.dot(b), x.dot(a)) * 180.0 / M_PI;
+      const double diff = std::remainder(phi - cut.azimuthDeg, 360.0);
+      keep = std::abs(diff) > 0.5 * (cut.baseAngleDeg + cut.stepAngleDeg * layer);
+    }
+    if (keep) kept.push_back(static_cast<int>(c));
+  }
+  if (kept.empty()) // the wedge took everything (a tiny structure): show it whole
+    for (size_t c = 0; c < vol.cells.size(); ++c) kept.push_back(static_cast<int>(c));
+  std::vector<const CyclidicCell*> cells;
+  for (int c : kept) cells.push_back(&vol.cells[c]);
+  auto grid = bezierHexGrid(cells);
+  addVolumeCellData(grid, vol, kept);
+  d->surfaces = polySubset(surfaceOf(grid, subdivisionLevel), 2);
+  d->metrics = colourableArrays(d->surfaces);
+  d->defaultMetric = "layer";
+
+  // The arcs of the kept cells: horizontal edges of their bottom and top faces, and verticals.
+  const MeshTopology topo(vol.base.mesh);
+  std::set<std::pair<int, int>> horizontal, vertical; // (vertex layer, edge), (cell layer, vertex)
+  for (int c : kept) {
+    const int layer = c / nf, f = c % nf;
+    int h = topo.faceHalfedge(f);
+    for (int s = 0; s < 4; ++s, h = topo.next(h)) {
+      horizontal.insert({layer, topo.edge(h)});
+      horizontal.insert({layer + 1, topo.edge(h)});
+      vertical.insert({layer, topo.origin(h)});
+    }
+  }
+  std::vector<std::vector<CircularArc>> byLayer(vol.numLayers + 1), verticalByLayer(vol.numLayers);
+  std::vector<CircularArc> arcs;
+  for (const auto& [layer, e] : horizontal) {
+    if (byLayer[layer].empty()) byLayer[layer] = layerArcs(vol, layer);
+    arcs.push_back(byLayer[layer][e]);
+  }
+  for (const auto& [layer, v] : vertical) {
+    if (verticalByLayer[layer].empty()) verticalByLayer[layer] = verticalArcs(vol, layer);
+    arcs.push_back(verticalByLayer[layer][v]);
+  }
+  d->arcs = arcLines(arcs, subdivisionLevel);
+  d->shortestArc = shortestChord(arcs);
+  std::set<int> nodeIds;
+  for (const auto& [layer, v] : vertical) {
+    nodeIds.insert(vol.vertexIndex(layer, v));
+    nodeIds.insert(vol.vertexIndex(layer + 1, v));
+  }
+  std::vector<Eigen::Vector3d> nodes;
+  for (int i : nodeIds) nodes.push_back(vol.vertices[i]);
+  d->nodes = pointCloud(nodes);
+
+  const VolumeMetrics& m = vol.metrics;
+  d->title = name;
+  d->notes.push_back("3D cyclidic structure: " + std::to_string(vol.numLayers) + " layers, " +
+                     std::to_string(vol.cells.size()) + " cells" +
+                     (kept.size() < vol.cells.size()
+                          ? " (" + std::to_string(vol.cells.size() - kept.size()) + " cut away)"
+                          : std::string()));
+  d->notes.push_back("max face circularity " + sci(m.maxFaceCircularity) + ", orthogonality error " +
+                     sci(m.maxCellOrthogonalityError) + ", volume " + sci(m.totalVolume));
+  return RenderScene(d);
+}
+
+RenderScene fileScene(const std::string& path, int subdivisionLevel) {
+  {
+    std::ifstream probe(path);
+    if (!probe) throw InputError(path, "cannot open file");
+  }
+  const std::string ext = std::filesystem::path(path).extension().string();
+  VtkErrorTrap trap;
+  std::vector<vtkSmartPointer<vtkUnstructuredGrid>> grids;
+  if (ext == ".vtu") {
+    auto reader = vtkSmartPointer<vtkXMLUnstructuredGridReader>::New();
+    trap.watch(reader);
+    if (!reader->CanReadFile(path.c_str())) throw InputError(path, "not a VTK XML unstructured grid file (.vtu)");
+    reader->SetFileName(path.c_str());
+    reader->Update();
+    if (trap.failed() || reader->GetErrorCode() != 0 || !reader->GetOutput())
+      throw InputError(path, "not a readable VTK unstructured grid (.vtu)" +
+                                 (trap.message().empty() ? std::string() : ": " + trap.message()));
+    grids.emplace_back(reader->GetOutput());
+  } else if (ext == ".vtm") {
+    auto reader = vtkSmartPointer<vtkXMLMultiBlockDataReader>::New();
+    trap.watch(reader);
+    if (!reader->CanReadFile(path.c_str())) throw InputError(path, "not a VTK XML multiblock file (.vtm)");
+    reader->SetFileName(path.c_str());
+    reader->Update();
+    auto* mb = vtkMultiBlockDataSet::SafeDownCast(reader->GetOutputDataObject(0));
+    if (trap.failed() || reader->GetErrorCode() != 0 || !mb)
+      throw InputError(path, "not a readable VTK multiblock file (.vtm)");
+    auto it = vtkSmartPointer<vtkCompositeDataIterator>::Take(mb->NewIterator());
+    for (it->InitTraversal(); !it->IsDoneWithTraversal(); it->GoToNextItem())
+      if (auto* g = vtkUnstructuredGrid::SafeDownCast(it->GetCurrentDataObject())) grids.emplace_back(g);
+  } else {
+    throw InputError(path, "cannot render '" + ext + "' files (expected .vtu or .vtm)");
+  }
+  auto d = newData();
+  auto surfaces = vtkSmartPointer<vtkAppendPolyData>::New(), arcs = vtkSmartPointer<vtkAppendPolyData>::New(),
+       nodes = vtkSmartPointer<vtkAppendPolyData>::New();
+  vtkIdType numCells = 0;
+  std::set<int> types;
+  for (const auto& g : grids) {
+    numCells += g->GetNumberOfCells();
+    for (vtkIdType c = 0; c < g->GetNumberOfCells(); ++c) types.insert(g->GetCellType(c));
+    const auto surface = surfaceOf(g, subdivisionLevel);
+    if (surface->GetNumberOfPolys() > 0) surfaces->AddInputData(polySubset(surface, 2));
+    if (surface->GetNumberOfLines() > 0) arcs->AddInputData(polySubset(surface, 1));
+    if (surface->GetNumberOfVerts() > 0) nodes->AddInputData(polySubset(surface, 0));
+  }
+  if (numCells == 0) throw InputError(path, "the file holds no cells to draw");
+  for (auto [append, target] : {std::make_pair(surfaces.Get(), &d->surfaces), std::make_pair(arcs.Get(), &d->arcs),
+                                std::make_pair(nodes.Get(), &d->nodes)})
+    if (append->GetNumberOfInputConnections(0) > 0) {
+      append->Update();
+      target->TakeReference(vtkPolyData::New());
+      (*target)->ShallowCopy(append->GetOutput());
+    }
+  d->metrics = colourableArrays(d->surfaces);
+  for (const char* preferred : {"layer", "area", "circularity", "circularity_error"})
+    if (d->defaultMetric.empty() && std::count(d->metrics.begin(), d->metrics.end(), preferred))
+      d->defaultMetric = preferred;
+  if (d->defaultMetric.empty() && !d->metrics.empty()) d->defaultMetric = d->metrics.front();
+  d->title = std::filesystem::path(path).filename().string();
+  std::string kinds;
+  for (int t : types) {
+    const char* n = t == VTK_BEZIER_HEXAHEDRON      ? "Bezier hexahedra"
+                    : t == VTK_BEZIER_QUADRILATERAL ? "Bezier quads"
+                    : t == VTK_BEZIER_CURVE         ? "Bezier curves"
+                    : t == VTK_HEXAHEDRON           ? "hexahedra"
+                    : t == VTK_VERTEX               ? "vertices"
+                                                    : nullptr;
+    kinds += (kinds.empty() ? "" : ", ") + (n ? std::string(n) : "cell type " + std::to_string(t));
+  }
+  d->notes.push_back(std::to_string(numCells) + " cells (" + kinds + ")");
+  return RenderScene(d);
+}
+
+bool displayAvailable() {
+  return XConnection().display != nullptr;
+}
+
+void renderToPng(const std::string& pngPath, const RenderScene& scene, const RenderOptions& options) {
+  if (options.width <= 0 || options.height <= 0 || options.width > 16384 || options.height > 16384)
+    throw InputError("<arguments>", "image size must be between 1x1 and 16384x16384 pixels");
+  const RenderScene::Data& d = scene.data();
+  const std::string metric = options.metric.empty() ? d.defaultMetric : options.metric;
+  if (!options.metric.empty() && !std::count(d.metrics.begin(), d.metrics.end(), metric)) {
+    std::string known;
+    for (const auto& m : d.metrics) known += (known.empty() ? "" : ", ") + m;
+    throw InputError("<arguments>", "--metric " + metric +
+                                        ": not in this scene (available: " + (known.empty() ? "none" : known) + ")");
+  }
+  // Debian's VTK renders through GLX only; without a display it aborts the process. The
+  // connection opened for the check is handed to VTK and closed only after the window is gone:
+  // closing the last client of an X server resets it, and VTK's own connection made during the
+  // reset fails (VTK aborts then).
+  const XConnection x;
+  if (!x.display)
+    throw ComputationError(
+        std::string("rendering needs an X display, and ") +
+        (std::getenv("DISPLAY") && *std::getenv("DISPLAY") ? "DISPLAY cannot be opened" : "DISPLAY is not set") +
+        ": run under a virtual one, e.g. 'xvfb-run -a dupin render ...'");
+  VtkErrorTrap trap;
+  double b[6];
+  sceneBounds(d, b);
+  const Eigen::Vector3d lo(b[0], b[2], b[4]), hi(b[1], b[3], b[5]);
+  const Eigen::Vector3d centre = 0.5 * (lo + hi);
+  const double diag = std::max((hi - lo).norm(), 1e-12);
+
+  auto renderer = vtkSmartPointer<vtkRenderer>::New();
+  renderer->SetBackground(options.background[0], options.background[1], options.background[2]);
+  renderer->UseFXAAOn();
+
+  if (d.surfaces->GetNumberOfCells() > 0) {
+    auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+    mapper->SetInputData(d.surfaces);
+    auto actor = vtkSmartPointer<vtkActor>::New();
+    actor->SetMapper(mapper);
+    actor->GetProperty()->SetAmbient(0.15);
+    actor->GetProperty()->SetDiffuse(0.8);
+    actor->GetProperty()->SetSpecular(0.15);
+    vtkDataArray* array = metric.empty() ? nullptr : d.surfaces->GetCellData()->GetArray(metric.c_str());
+    if (array) {
+      double range[2];
+      auto colours = colourMap(array, range);
+      mapper->SetScalarModeToUseCellFieldData();
+      mapper->SelectColorArray(metric.c_str());
+      mapper->SetLookupTable(colours);
+      mapper->SetScalarRange(range);
+      mapper->ScalarVisibilityOn();
+      if (options.showScalarBar) {
+        auto bar = vtkSmartPointer<vtkScalarBarActor>::New();
+        bar->SetLookupTable(colours);
+        bar->SetTitle(metric.c_str());
+        bar->SetNumberOfLabels(5);
+        bar->SetLabelFormat(range[1] - range[0] < 1e-3 || std::abs(range[1]) >= 1e4 ? "%.2e" : "%.3g");
+        bar->SetPosition(0.89, 0.12);
+        bar->SetWidth(0.09);
+        bar->SetHeight(0.72);
+        bar->UnconstrainedFontSizeOn();
+        for (vtkTextProperty* t :
+             {bar->GetTitleTextProperty(), bar->GetLabelTextProperty(), bar->GetAnnotationTextProperty()}) {
+          t->SetColor(0.1, 0.1, 0.1);
+          t->SetFontSize(std::max(10, options.height / 55));
+          t->ShadowOff();
+          t->ItalicOff();
+        }
+        renderer->AddActor2D(bar);
+      }
+    } else {
+      mapper->ScalarVisibilityOff();
+      actor->GetProperty()->SetColor(0.80, 0.78, 0.72);
+    }
+    renderer->AddActor(actor);
+  }
+  // Tubes and spheres sized from the diagonal, but thin enough for the shortest arc.
+  double tube = options.tubeRadius > 0 ? options.tubeRadius * diag : 0.0015 * diag;
+  double sphere = options.nodeRadius > 0 ? options.nodeRadius * diag : 0.004 * diag;
+  if (d.shortestArc > 0 && options.tubeRadius <= 0) tube = std::min(tube, d.shortestArc / 6);
+  if (d.shortestArc > 0 && options.nodeRadius <= 0) sphere = std::min(sphere, d.shortestArc / 4);
+  if (d.arcs->GetNumberOfCells() > 0) {
+    auto tubes = vtkSmartPointer<vtkTubeFilter>::New();
+    tubes->SetInputData(d.arcs);
+    tubes->SetRadius(tube);
+    tubes->SetNumberOfSides(12);
+    tubes->CappingOn();
+    auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+    mapper->SetInputConnection(tubes->GetOutputPort());
+    mapper->ScalarVisibilityOff();
+    auto actor = vtkSmartPointer<vtkActor>::New();
+    actor->SetMapper(mapper);
+    actor->GetProperty()->SetColor(0.16, 0.17, 0.22);
+    actor->GetProperty()->SetSpecular(0.3);
+    renderer->AddActor(actor);
+  }
+  if (d.nodes->GetNumberOfCells() > 0) {
+    auto ball = vtkSmartPointer<vtkSphereSource>::New();
+    ball->SetRadius(sphere);
+    ball->SetThetaResolution(16);
+    ball->SetPhiResolution(12);
+    auto glyphs = vtkSmartPointer<vtkGlyph3D>::New();
+    glyphs->SetInputData(d.nodes);
+    glyphs->SetSourceConnection(ball->GetOutputPort());
+    glyphs->ScalingOff();
+    glyphs->OrientOff();
+    auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+    mapper->SetInputConnection(glyphs->GetOutputPort());
+    mapper->ScalarVisibilityOff();
+    auto actor = vtkSmartPointer<vtkActor>::New();
+    actor->SetMapper(mapper);
+    actor->GetProperty()->SetColor(0.72, 0.16, 0.12);
+    renderer->AddActor(actor);
+  }
+  if (options.showTitle) {
+    std::string text = d.title;
+    for (const auto& n : d.notes) text += "\n" + n;
+    auto title = vtkSmartPointer<vtkTextActor>::New();
+    title->SetInput(text.c_str());
+    title->GetTextProperty()->SetColor(0.1, 0.1, 0.1);
+    title->GetTextProperty()->SetFontSize(std::max(10, options.height / 48));
+    title->GetTextProperty()->SetVerticalJustificationToTop();
+    title->SetDisplayPosition(options.width / 60, options.height - options.height / 60);
+    renderer->AddActor2D(title);
+  }
+
+  // A 3/4 view: from the preferred azimuth around "up", some degrees above the horizon.
+  Eigen::Vector3d a, bb;
+  horizontalBasis(d.up, &a, &bb);
+  const double az = d.azimuthDeg * M_PI / 180.0, el = d.elevationDeg * M_PI / 180.0;
+  const Eigen::Vector3d dir = std::cos(el) * (std::cos(az) * a + std::sin(az) * bb) + std::sin(el) * d.up;
+  vtkCamera* camera = renderer->GetActiveCamera();
+  camera->SetFocalPoint(centre.data());
+  const Eigen::Vector3d eye = centre + 2.0 * diag * dir;
+  camera->SetPosition(eye.data());
+  camera->SetViewUp(d.up.data());
+  camera->SetViewAngle(30.0);
+  renderer->ResetCamera(b);
+  camera->Zoom(1.35);
+  renderer->ResetCameraClippingRange(b);
+
+  auto window = vtkSmartPointer<vtkRenderWindow>::New();
+  trap.watch(window);
+  window->SetDisplayId(x.display);
+  window->SetOffScreenRendering(1);
+  window->SetSize(options.width, options.height);
+  window->SetMultiSamples(0);
+  window->AddRenderer(renderer);
+  window->Render();
+
+  auto grab = vtkSmartPointer<vtkWindowToImageFilter>::New();
+  grab->SetInput(window);
+  grab->SetInputBufferTypeToRGB();
+  grab->ReadFrontBufferOff();
+  grab->Update();
+  const std::string tmp = temporaryPathFor(pngPath);
+  auto writer = vtkSmartPointer<vtkPNGWriter>::New();
+  trap.watch(writer);
+  writer->SetFileName(tmp.c_str());
+  writer->SetInputConnection(grab->GetOutputPort());
+  writer->Write();
+  if (trap.failed() || writer->GetErrorCode() != 0) {
+    std::remove(tmp.c_str());
+    throw OutputError(pngPath, "could not render or write the picture" +
+                                   (trap.message().empty() ? std::string() : ": " + trap.message()));
+  }
+  commitTemporary(tmp, pngPath);
+}
+
+} // namespace dupin

@@ -1,0 +1,93 @@
+#pragma once
+/// Offscreen pictures of dupin's structures (VTK, OpenGL through X11: run under `xvfb-run -a`
+/// where there is no display). The scene functions turn a structure into what is drawn; one
+/// function renders a scene to a PNG file.
+#include "cas/cyclidic_cas.h"
+#include "volume/volume_structure.h"
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace dupin {
+
+/// What to draw: surfaces (curved cells and patches, subdivided for display), arcs (drawn as
+/// tubes) and nodes (small spheres), a title, and a preferred view. Built by the scene functions
+/// below; the geometry is held as VTK data inside viz/ (opaque here).
+class RenderScene {
+public:
+  struct Data;
+  RenderScene();
+  explicit RenderScene(std::shared_ptr<const Data> data);
+
+  /// First title line (e.g. the file name) and further lines of key figures.
+  const std::string& title() const;
+  const std::vector<std::string>& notes() const;
+  /// Names of the cell arrays the surfaces can be coloured by (RenderOptions::metric), and the default.
+  const std::vector<std::string>& metrics() const;
+  const std::string& defaultMetric() const;
+  /// Axis-aligned bounds (xmin, xmax, ymin, ymax, zmin, zmax) of everything drawn.
+  std::array<double, 6> bounds() const;
+  /// Numbers of drawn surface cells, arc pieces and nodes.
+  int numSurfaceCells() const;
+  int numArcs() const;
+  int numNodes() const;
+
+  const Data& data() const { return *data_; }
+
+private:
+  std::shared_ptr<const Data> data_;
+};
+
+struct RenderOptions {
+  int width = 1600, height = 1200; ///< pixels
+  /// Cell array to colour the surfaces by (one of RenderScene::metrics()); empty = the scene's default.
+  std::string metric;
+  bool showTitle = true;
+  bool showScalarBar = true;
+  /// Tube radius of the arcs and node sphere radius, relative to the bounding-box diagonal
+  /// (0 = automatic: 0.0015 and 0.004, but at most 1/6 of the shortest arc).
+  double tubeRadius = 0.0, nodeRadius = 0.0;
+  std::array<double, 3> background{0.97, 0.97, 0.95}; ///< RGB in [0, 1]
+};
+
+/// How a 3D structure is cut open so that its layers show. The cells whose centres lie in a
+/// wedge around the structure's mean normal (the average of the CAS normals; "up") are removed;
+/// the wedge opens toward the camera and widens with the layer (the top layer loses most), so
+/// every layer and the CAS appear as steps.
+struct CutAway {
+  bool enabled = true;
+  double azimuthDeg = -60.0;  ///< direction of the wedge and of the camera, around "up"
+  double baseAngleDeg = 40.0; ///< full opening of the wedge at the lowest cell layer
+  double stepAngleDeg = 25.0; ///< added per layer above
+};
+
+/// Surfaces: the exact patches (cell data face, circularity, umbilic, area; default "area");
+/// arcs; nodes. Title: `name`, vertices/faces, max face circularity.
+RenderScene casScene(const CyclidicCas& cas, const std::string& name, int subdivisionLevel = 3);
+
+/// Surfaces: the exact cells outside the cut-away (cell data layer, face, volume,
+/// orthogonality_error, circularity_error, thickness; default "layer"); the arcs of the kept
+/// cells (horizontal and vertical). Requires computeVolumeMetrics() (std::invalid_argument).
+RenderScene volumeScene(const VolumeStructure& volume, const std::string& name, const CutAway& cut = {},
+                        int subdivisionLevel = 3);
+
+/// Whatever a .vtu (or .vtm) file holds: 2D/3D cells as surfaces (Bezier cells subdivided), 1D
+/// cells as tubes, vertices as spheres; colourable by any of its 1-component cell arrays.
+/// Throws InputError if the file cannot be read.
+RenderScene fileScene(const std::string& path, int subdivisionLevel = 3);
+
+/// Renders `scene` offscreen and writes a PNG (atomically: temporary file, then rename).
+/// Camera: a 3/4 view from the scene's preferred direction fitting the bounds. Needs an X display
+/// (Debian's VTK renders through GLX and aborts the process without one): throws ComputationError
+/// asking to run under `xvfb-run -a` if DISPLAY is unset or cannot be opened. InputError if
+/// `options.metric` is not one of the scene's metrics or the size is not positive; OutputError if
+/// the file cannot be written.
+void renderToPng(const std::string& pngPath, const RenderScene& scene, const RenderOptions& options = {});
+
+/// True if an X display can be opened (DISPLAY set and reachable). Opens and closes a connection,
+/// which resets an X server that has no other client (harmless, but renderToPng does not need this).
+bool displayAvailable();
+
+} // namespace dupin

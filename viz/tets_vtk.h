@@ -1,0 +1,12 @@
+#pragma once
+/// VTK file of a tetrahedral mesh of the shell.
+#include "volume/tet_mesh.h"
+
+#include <string>
+
+namespace dupin {
+
+/// Writes `path` (.vtu, atomically): one VTK_TETRA per tet, cell data `layer` and `cell`.
+void writeTetsVtu(const std::string& path, const TetMesh& mesh);
+
+} // namespace dupin

@@ -1,0 +1,220 @@
+#include "volume/level_set.h"
+
+#include "common/atomic_file.h"
+#include "common/error.h"
+#include "mesh/mesh_topology.h"
+
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/MeshToVolume.h>
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Geometry>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <sstream>
+
+namespace dupin {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+void initializeOpenVdb() {
+  static std::once_flag once;
+  std::call_once(once, [] { openvdb::initialize(); });
+}
+
+std::string formatNumber(double x) {
+  std::ostringstream s;
+  s.precision(3);
+  s << x;
+  return s.str();
+}
+
+double quadArea(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                const Eigen::Vector3d& d) {
+  return 0.5 * (c - a).cross(d - b).norm();
+}
+
+/// Surface area (mesh units^2) of the boundaries of all grids (the shell and every layer), from the
+/// corner quads of the faces: cheap, before anything is tessellated.
+double estimateGridSurfaceArea(const VolumeStructure& vol) {
+  const PolygonMesh& mesh = vol.base.mesh;
+  const MeshTopology topo(mesh);
+  const auto& p = vol.vertices;
+  std::vector<double> horizontal(vol.numLayers + 1, 0.0), vertical(vol.numLayers, 0.0);
+  for (int l = 0; l <= vol.numLayers; ++l)
+    for (const auto& f : mesh.faces)
+      horizontal[l] += quadArea(p[vol.vertexIndex(l, f[0])], p[vol.vertexIndex(l, f[1])], p[vol.vertexIndex(l, f[2])],
+                                p[vol.vertexIndex(l, f[3])]);
+  for (int e = 0; e < topo.numEdges(); ++e) {
+    if (!topo.isBoundaryEdge(e)) continue;
+    const int a = topo.origin(2 * e), b = topo.target(2 * e);
+    for (int k = 0; k < vol.numLayers; ++k)
+      vertical[k] += quadArea(p[vol.vertexIndex(k, a)], p[vol.vertexIndex(k, b)], p[vol.vertexIndex(k + 1, b)],
+                              p[vol.vertexIndex(k + 1, a)]);
+  }
+  double total = horizontal[0] + horizontal[vol.numLayers]; // the shell
+  for (int k = 0; k < vol.numLayers; ++k) total += vertical[k] + (horizontal[k] + horizontal[k + 1] + vertical[k]);
+  return total;
+}
+
+/// Level set of a closed triangle mesh. The points go to index space in double precision
+/// (relative to the transform's origin, so that far-away coordinates keep float precision).
+openvdb::FloatGrid::Ptr levelSetOfMesh(const TriangleMesh& mesh, const Eigen::Vector3d& origin, double voxel,
+                                       float halfWidth, const openvdb::math::Transform::Ptr& transform) {
+  std::vector<openvdb::Vec3s> points;
+  points.reserve(mesh.vertices.size());
+  for (const auto& v : mesh.vertices) {
+    const Eigen::Vector3d q = (v - origin) / voxel;
+    points.emplace_back(static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z()));
+  }
+  std::vector<openvdb::Vec3I> triangles;
+  triangles.reserve(mesh.triangles.size());
+  for (const auto& t : mesh.triangles) triangles.emplace_back(t[0], t[1], t[2]);
+  // meshToLevelSet() with its default flags, minus its world-to-index conversion in float
+  const openvdb::tools::QuadAndTriangleDataAdapter<openvdb::Vec3s, openvdb::Vec3I> adapter(points, triangles);
+  openvdb::FloatGrid::Ptr grid =
+      openvdb::tools::meshToVolume<openvdb::FloatGrid>(adapter, *transform, halfWidth, halfWidth, 0);
+  grid->setTransform(transform); // share one transform object
+  return grid;
+}
+
+} // namespace
+
+LevelSetSummary writeShellLevelSets(const std::string& path, const VolumeStructure& vol, const LevelSetOptions& options,
+                                    const LogFn& log) {
+  const double voxel = options.voxelSize;
+  if (!(voxel > 0.0) || !std::isfinite(voxel))
+    throw InputError("", "level set voxel size must be a positive number (got " + formatNumber(voxel) + ")");
+  if (!(options.halfWidthVoxels >= 1.0) || !std::isfinite(options.halfWidthVoxels))
+    throw InputError("", "level set half width must be at least 1 voxel");
+  if (!(options.maxChordErrorVoxels > 0.0)) throw InputError("", "level set chord error goal must be positive");
+  if (vol.numLayers < 1 || vol.cells.size() != static_cast<size_t>(vol.numLayers) * vol.numBaseFaces())
+    throw InputError("", "level sets need a structure with cells");
+
+  LevelSetSummary summary;
+  const double area = estimateGridSurfaceArea(vol);
+  summary.estimatedVoxels = area / (voxel * voxel) * 2.0 * options.halfWidthVoxels;
+  if (summary.estimatedVoxels > options.maxVoxels) {
+    const double smallest = voxel * std::sqrt(summary.estimatedVoxels / options.maxVoxels);
+    throw InputError("", "voxel size " + formatNumber(voxel) + " would need about " +
+                             formatNumber(summary.estimatedVoxels) + " narrow-band voxels (limit " +
+                             formatNumber(options.maxVoxels) + "); use a voxel size of at least " +
+                             formatNumber(smallest * 1.001));
+  }
+  double thinnest = INFINITY;
+  for (int k = 0; k < vol.numLayers; ++k)
+    for (int v = 0; v < vol.numBaseVertices(); ++v)
+      thinnest =
+          std::min(thinnest, (vol.vertices[vol.vertexIndex(k + 1, v)] - vol.vertices[vol.vertexIndex(k, v)]).norm());
+  if (thinnest < 2.0 * voxel)
+    logMessage(log, LogLevel::Warning,
+               "level sets: the thinnest layer (" + formatNumber(thinnest) + ") is less than 2 voxels (voxel " +
+                   formatNumber(voxel) + "); its level set will be coarse");
+
+  auto t0 = Clock::now();
+  summary.subdivisions = subdivisionsForChordError(vol, options.maxChordErrorVoxels * voxel, options.maxSubdivisions,
+                                                   &summary.subdivisionsCapped);
+  summary.chordError = chordErrorBound(vol, summary.subdivisions);
+  if (summary.subdivisionsCapped)
+    logMessage(log, LogLevel::Warning,
+               "level sets: subdivisions capped at " + std::to_string(options.maxSubdivisions) + "; chord error " +
+                   formatNumber(summary.chordError / voxel) + " voxels");
+  logMessage(log, LogLevel::Info,
+             "level sets: voxel " + formatNumber(voxel) + ", arcs subdivided " +
+                 std::to_string(summary.subdivisions.horizontal) + " (horizontal) x " +
+                 std::to_string(summary.subdivisions.vertical) +
+                 " (vertical), chord error <= " + formatNumber(summary.chordError / voxel) + " voxels, about " +
+                 formatNumber(summary.estimatedVoxels) + " voxels");
+  summary.tessellationSeconds += since(t0);
+
+  initializeOpenVdb();
+  Eigen::Vector3d lo = vol.vertices[0];
+  for (const auto& v : vol.vertices) lo = lo.cwiseMin(v);
+  const Eigen::Vector3d origin = (lo / voxel).array().floor().matrix() * voxel;
+  const auto transform = openvdb::math::Transform::createLinearTransform(voxel);
+  transform->postTranslate(openvdb::Vec3d(origin.x(), origin.y(), origin.z()));
+  const float halfWidth = static_cast<float>(options.halfWidthVoxels);
+
+  // One grid per solid: g = 0 the shell, g = k layer k (cells of layer k - 1). The grids are
+  // independent; building them concurrently keeps both cores busy through the sequential phases
+  // of meshToVolume (merging the per-thread voxelizations, flood fills).
+  const int numGrids = vol.numLayers + 1;
+  auto layerRange = [&](int g) { return g == 0 ? std::make_pair(0, vol.numLayers) : std::make_pair(g - 1, g); };
+  std::vector<TriangleMesh> meshes(numGrids);
+  t0 = Clock::now();
+  tbb::parallel_for(0, numGrids, [&](int g) {
+    const auto [begin, end] = layerRange(g);
+    meshes[g] = tessellateBoundary(vol, begin, end, summary.subdivisions);
+  });
+  summary.tessellationSeconds += since(t0);
+  for (const auto& m : meshes) summary.triangles += m.numTriangles();
+
+  t0 = Clock::now();
+  std::vector<openvdb::FloatGrid::Ptr> levelSets(numGrids);
+  try {
+    tbb::parallel_for(0, numGrids, [&](int g) {
+      levelSets[g] = levelSetOfMesh(meshes[g], origin, voxel, halfWidth, transform);
+      meshes[g] = TriangleMesh{}; // release early
+    });
+  } catch (const std::bad_alloc&) {
+    throw ComputationError("level sets: out of memory at voxel " + formatNumber(voxel) + " (" +
+                           std::to_string(summary.triangles) + " triangles)");
+  } catch (const openvdb::Exception& e) {
+    throw ComputationError(std::string("level sets: OpenVDB failed: ") + e.what());
+  }
+  summary.meshToVolumeSeconds = since(t0);
+
+  openvdb::GridPtrVec grids;
+  for (int g = 0; g < numGrids; ++g) {
+    const auto [begin, end] = layerRange(g);
+    openvdb::FloatGrid::Ptr grid = levelSets[g];
+    grid->setName(g == 0 ? "shell" : "layer_" + std::to_string(g));
+    grid->setGridClass(openvdb::GRID_LEVEL_SET);
+    grid->setCreator("dupin");
+    grid->insertMeta("dupin_layer_begin", openvdb::Int32Metadata(begin));
+    grid->insertMeta("dupin_layer_end", openvdb::Int32Metadata(end));
+    summary.activeVoxels += static_cast<std::int64_t>(grid->activeVoxelCount());
+    logMessage(log, LogLevel::Debug,
+               "level sets: grid " + grid->getName() + ": " + std::to_string(grid->activeVoxelCount()) +
+                   " active voxels");
+    grids.push_back(grid);
+  }
+  summary.grids = static_cast<int>(grids.size());
+
+  t0 = Clock::now();
+  const std::string temporary = temporaryPathFor(path);
+  try {
+    openvdb::io::File file(temporary);
+    const bool blosc = openvdb::io::Archive::hasBloscCompression();
+    if (!blosc) logMessage(log, LogLevel::Warning, "level sets: this OpenVDB has no BLOSC; using ZIP compression");
+    file.setCompression((blosc ? openvdb::io::COMPRESS_BLOSC : openvdb::io::COMPRESS_ZIP) |
+                        openvdb::io::COMPRESS_ACTIVE_MASK);
+    openvdb::MetaMap meta;
+    meta.insertMeta("creator", openvdb::StringMetadata("dupin"));
+    meta.insertMeta("voxel_size", openvdb::DoubleMetadata(voxel));
+    file.write(grids, meta);
+    file.close();
+  } catch (const openvdb::Exception& e) {
+    std::remove(temporary.c_str());
+    throw OutputError(path, std::string("cannot write the level sets: ") + e.what());
+  } catch (const std::exception& e) {
+    std::remove(temporary.c_str());
+    throw OutputError(path, std::string("cannot write the level sets: ") + e.what());
+  }
+  commitTemporary(temporary, path);
+  summary.writeSeconds = since(t0);
+  logMessage(log, LogLevel::Info,
+             "level sets: wrote " + std::to_string(summary.grids) + " grids, " + std::to_string(summary.activeVoxels) +
+                 " active voxels, " + std::to_string(summary.triangles) + " triangles");
+  return summary;
+}
+
+} // namespace dupin
