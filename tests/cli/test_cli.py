@@ -415,6 +415,21 @@ class DupinShellCli(unittest.TestCase):
             cas = json.load(f)
         self.assertEqual(len(cas["faces"]), 24)
 
+    def test_same_design_twice_gives_identical_files(self):
+        d = self.design("twice.json", {
+            "base": {"generate": {"kind": "dome", "rows": 4, "cols": 5, "height": 6, "invert": [13, -21, 17, 25]}},
+            "layers": [{"thickness": "0.3 + 0.01*h"}, {"min": 0.1, "max": 0.2}],
+            "outputs": {"vtk": {"subdivide": 2}, "vdb": False, "png": False}})
+        outs = [os.path.join(self.tmp, "twice_a"), os.path.join(self.tmp, "twice_b")]
+        for out in outs:
+            run("shell", d, "-o", out)
+        names = ["cas.json", "volume.json", "cells.vtu", "cells_linear.vtu", "layers.vtm", "cas_patches.vtu"]
+        names += [os.path.join("layers", f) for f in sorted(os.listdir(os.path.join(outs[0], "layers")))]
+        self.assertGreater(len(names), 6)
+        for name in names:
+            with open(os.path.join(outs[0], name), "rb") as a, open(os.path.join(outs[1], name), "rb") as b:
+                self.assertEqual(a.read(), b.read(), name)
+
     def test_base_mesh_from_file_relative_to_the_design(self):
         run("generate", "sphere", "--rows", 3, "--cols", 4, "-o", os.path.join(self.tmp, "ball.obj"))
         d = self.design("from_file.json", {"base": {"mesh": "ball.obj"}, "layers": [{"min": 0.2, "max": 0.4}],
