@@ -248,6 +248,19 @@ LayerSolveResult solveLayer(const PolygonMesh& baseMesh, const MeshTopology& top
   }
   std::string method;
   int cauchyIterations = 0;
+  // A layer must stack along the offset directions: its vertical chords may turn away from them
+  // (variable thickness needs some of that) but not slide sideways. The Cauchy family has flat
+  // directions (the start point can slide along the surface) that the thickness fit alone does
+  // not see; a result that slid is rejected and the constrained solve, which moves little, used.
+  auto stacksProperly = [&](const std::vector<Eigen::Vector3d>& layer) {
+    const double cosLimit = std::cos(30.0 * M_PI / 180.0);
+    for (size_t v = 0; v < base.size(); ++v) {
+      const Eigen::Vector3d dir = (initial[v] - base[v]).normalized();
+      const Eigen::Vector3d chord = layer[v] - base[v];
+      if (!(chord.dot(dir) > cosLimit * chord.norm())) return false;
+    }
+    return true;
+  };
   if (const auto grid = detectGrid(topo)) {
     LayerSolveOptions lo;
     lo.log = options.log;
@@ -262,13 +275,15 @@ LayerSolveResult solveLayer(const PolygonMesh& baseMesh, const MeshTopology& top
     // rounding level; project slightly inexact ones (rounding amplified along the grid) onto the
     // circular layers; restart badly amplified ones with the constrained solve.
     constexpr double kRoundingLevel = 1e-13;
-    if (cauchy.maxCircularity <= std::min(kRoundingLevel, options.tolerance)) {
+    const bool cauchyStacks = stacksProperly(cauchy.layer);
+    if (!cauchyStacks) logMessage(options.log, LogLevel::Debug, "layer solve: the Cauchy fit slid sideways; constrained solve");
+    if (cauchyStacks && cauchy.maxCircularity <= std::min(kRoundingLevel, options.tolerance)) {
       LayerSolveResult r = cauchy;
       r.converged = true;
       r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       return r;
     }
-    if (cauchy.maxCircularity < 1e-6) {
+    if (cauchyStacks && cauchy.maxCircularity < 1e-6) {
       ConstrainedLayerOptions projectOnly = options;
       projectOnly.rounds = 0;
       LayerSolveResult r = solveConstrainedLayer(base, baseMesh.faces, edges, cauchy.layer, wish, projectOnly);
@@ -276,14 +291,18 @@ LayerSolveResult solveLayer(const PolygonMesh& baseMesh, const MeshTopology& top
       r.numParameters = cauchy.numParameters;
       r.iterations += cauchyIterations;
       r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (r.maxCircularity <= options.tolerance) return r;
+      if (r.maxCircularity <= options.tolerance && stacksProperly(r.layer)) return r;
     }
-    // The construction is unstable for these data (errors grow along the grid): restart from the
-    // better-conditioned constant-offset start with the constrained solve.
-    method = "grid Cauchy data unstable here; ";
+    // The construction is unstable for these data (errors grow along the grid) or slid: restart from
+    // the constant-offset start with the constrained solve.
+    method = cauchyStacks ? "grid Cauchy data unstable here; " : "grid Cauchy fit slid sideways; ";
   }
   LayerSolveResult r = solveConstrainedLayer(base, baseMesh.faces, edges, start, wish, options);
   r.method = method + r.method;
+  if (!stacksProperly(r.layer)) {
+    r.converged = false;
+    r.message = "the layer slid sideways (a vertical arc turns more than 30 degrees from the offset direction)";
+  }
   r.iterations += cauchyIterations;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;

@@ -238,6 +238,8 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
       if (r.maxCircularity > options.tolerance)
         throw ComputationError("layer " + std::to_string(k + 1) + ": could not make every face circular (residual " +
                                sci(r.maxCircularity) + " > tolerance " + sci(options.tolerance) + ")");
+      if (!r.converged && !r.message.empty() && r.message.find("slid") != std::string::npos)
+        throw ComputationError("layer " + std::to_string(k + 1) + ": " + r.message + "; ask for a smoother thickness");
       layer = r.layer;
     }
     double lsum = 0;
@@ -265,6 +267,14 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
   }
   VolumeStructure vol = buildVolumeStructure(cas, layers);
   computeVolumeMetrics(vol);
+  // Never return an invalid structure: every cell must have positive volume.
+  for (size_t c = 0; c < vol.cellMetrics.size(); ++c)
+    if (!(vol.cellMetrics[c].volume > 0.0)) {
+      const int nf = vol.numBaseFaces();
+      throw ComputationError("layer " + std::to_string(c / nf + 1) + ": cell over face " + std::to_string(c % nf) +
+                             " is inverted (volume " + sci(vol.cellMetrics[c].volume) +
+                             "): the layers fold; ask for thinner or smoother layers");
+    }
   vol.metrics.maxThicknessError = maxErr;
   vol.metrics.rmsThicknessError = n && !wishes.empty() ? std::sqrt(sumSq / (static_cast<double>(n) * wishes.size())) : 0.0;
   return vol;

@@ -106,7 +106,7 @@ public:
     at(ka, 0) = cornerVertex(g[1]);
     at(ka, kb) = cornerVertex(g[2]);
     at(0, kb) = cornerVertex(g[3]);
-    // boundary arcs: (corner from, corner to, parameters of `from`, derivative axis, sign toward `to`)
+    // boundary arcs: (global ids from, to; patch parameters (a, b) of from, then of to; pieces; slots)
     edgePoints(patch, g[0], g[1], 0.0, 0.0, 1.0, 0.0, ka, [&](int t) -> int& { return at(t, 0); });
     edgePoints(patch, g[1], g[2], 1.0, 0.0, 1.0, 1.0, kb, [&](int t) -> int& { return at(ka, t); });
     edgePoints(patch, g[3], g[2], 0.0, 1.0, 1.0, 1.0, ka, [&](int t) -> int& { return at(t, kb); });
