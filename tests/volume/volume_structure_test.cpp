@@ -6,6 +6,7 @@
 #include "support/oracles.h"
 #include "support/random.h"
 #include "volume/layer_solver.h"
+#include "volume/design.h"
 #include "volume/volume_structure.h"
 
 #include <gtest/gtest.h>
@@ -142,5 +143,29 @@ TEST(VolumeStructure, SphericalCoordinateBlocksPropagateConsistentlyIn3D) {
     EXPECT_LE(vol.metrics.maxFaceCircularity, 1e-13);
     EXPECT_LE(vol.metrics.maxCellOrthogonalityError, 1e-9);
     EXPECT_LE(vol.metrics.maxIsoCurveCircularity, 1e-11);
+  }
+}
+
+TEST(VolumeStructure, VariableLayerOverACyclideStacksWithoutFolding) {
+  // Regression: the Cauchy fit once met these thicknesses by sliding the layer sideways, which
+  // inverted cells (found by TetGen). Every cell must have positive volume and every vertical
+  // chord must stay close to the layer normal.
+  CircularNetSpec spec;
+  spec.kind = CircularNetKind::Cyclide;
+  spec.m = 6;
+  spec.n = 8;
+  const CyclidicCas cas = buildCyclidicCas(generateCircularNet(spec), CasOptions{});
+  LayerWish first;
+  first.value = 0.4;
+  LayerWish second;
+  second.kind = LayerWish::Kind::Expression;
+  second.expression = "0.3 + 0.01*h";
+  const VolumeStructure vol = buildLayeredStructure(cas, {first, second}, StackOptions{}, nullptr);
+  EXPECT_GT(vol.metrics.minCellVolume, 0.0);
+  EXPECT_LE(vol.metrics.maxFaceCircularity, 1e-10);
+  const int n = cas.mesh.numVertices();
+  for (int v = 0; v < n; ++v) {
+    const Vector3d chord = vol.vertices[vol.vertexIndex(2, v)] - vol.vertices[vol.vertexIndex(1, v)];
+    EXPECT_GT(chord.normalized().dot(vol.frames[vol.vertexIndex(1, v)].col(2)), std::cos(30.0 * M_PI / 180.0)) << v;
   }
 }
