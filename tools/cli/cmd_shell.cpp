@@ -21,6 +21,7 @@ namespace {
 struct ShellArgs {
   std::string design, outdir;
   double voxel = 0.0;
+  int subdivide = -1;
   bool noVdb = false, noTets = false, noPng = false;
 };
 
@@ -63,6 +64,9 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("-o,--output", args->outdir, "Output folder")->required();
   sub->add_option("--voxel", args->voxel, "Voxel size of the level sets (mesh units; overrides the design)")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--subdivide", args->subdivide,
+                  "Also write cells_linear.vtu: every cell as k^3 linear hexahedra (overrides the design; 0 = no)")
+      ->check(CLI::Range(0, 16));
   sub->add_flag("--no-vdb", args->noVdb, "Skip the OpenVDB level sets");
   sub->add_flag("--no-tets", args->noTets, "Skip the TetGen mesh");
   sub->add_flag("--no-png", args->noPng, "Skip the picture");
@@ -71,6 +75,7 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
     const LogFn log = terminalLogger(global);
     Design design = readDesign(args->design);
     if (args->voxel > 0) design.outputs.voxel = args->voxel;
+    if (args->subdivide >= 0) design.outputs.subdivide = args->subdivide;
     if (args->noVdb) design.outputs.vdb = false;
     if (args->noTets) design.outputs.tets = false;
     if (args->noPng) design.outputs.png = false;
