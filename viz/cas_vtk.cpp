@@ -141,6 +141,8 @@ std::vector<std::string> writeCasVtk(const std::string& prefix, const CyclidicCa
   return written;
 }
 
-std::string vtkVersionString() { return vtkVersion::GetVTKVersion(); }
+std::string vtkVersionString() {
+  return vtkVersion::GetVTKVersion();
+}
 
 } // namespace dupin

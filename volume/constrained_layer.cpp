@@ -48,8 +48,8 @@ struct TopQuad {
   const double* weight;
   template <class T>
   bool operator()(const T* a, const T* b, const T* c, const T* d, T* r) const {
-    quadResiduals<T>(V3<T>(a[0], a[1], a[2]), V3<T>(b[0], b[1], b[2]), V3<T>(c[0], c[1], c[2]),
-                     V3<T>(d[0], d[1], d[2]), L, r);
+    quadResiduals<T>(V3<T>(a[0], a[1], a[2]), V3<T>(b[0], b[1], b[2]), V3<T>(c[0], c[1], c[2]), V3<T>(d[0], d[1], d[2]),
+                     L, r);
     r[0] *= T(*weight);
     r[1] *= T(*weight);
     return true;
@@ -119,7 +119,8 @@ LayerSolveResult solveConstrainedLayer(const std::vector<Eigen::Vector3d>& base,
   for (const auto& f : faces) {
     if (f.size() != 4) continue;
     auto* cost = new ceres::AutoDiffCostFunction<TopQuad, 2, 3, 3, 3, 3>(new TopQuad{L, &weight});
-    constraintIds.push_back(problem.AddResidualBlock(cost, nullptr, &x[3 * f[0]], &x[3 * f[1]], &x[3 * f[2]], &x[3 * f[3]]));
+    constraintIds.push_back(
+        problem.AddResidualBlock(cost, nullptr, &x[3 * f[0]], &x[3 * f[1]], &x[3 * f[2]], &x[3 * f[3]]));
   }
   for (int v = 0; v < n; ++v)
     thicknessIds.push_back(problem.AddResidualBlock(new ThicknessResidual(wish, v, base[v], L), nullptr, &x[3 * v]));
@@ -224,8 +225,10 @@ LayerSolveResult solveLayer(const PolygonMesh& baseMesh, const MeshTopology& top
       double a = std::max(lo, best - (hi - lo) / 200.0), b = std::min(hi, best + (hi - lo) / 200.0);
       for (int it = 0; it < 100; ++it) {
         const double m1 = a + 0.381966 * (b - a), m2 = a + 0.618034 * (b - a);
-        if (cost(m1) <= cost(m2)) b = m2;
-        else a = m1;
+        if (cost(m1) <= cost(m2))
+          b = m2;
+        else
+          a = m1;
       }
       best = 0.5 * (a + b);
       // A flat minimum (bounds that a constant offset meets): take the middle of the flat range.
@@ -276,7 +279,8 @@ LayerSolveResult solveLayer(const PolygonMesh& baseMesh, const MeshTopology& top
     // circular layers; restart badly amplified ones with the constrained solve.
     constexpr double kRoundingLevel = 1e-13;
     const bool cauchyStacks = stacksProperly(cauchy.layer);
-    if (!cauchyStacks) logMessage(options.log, LogLevel::Debug, "layer solve: the Cauchy fit slid sideways; constrained solve");
+    if (!cauchyStacks)
+      logMessage(options.log, LogLevel::Debug, "layer solve: the Cauchy fit slid sideways; constrained solve");
     if (cauchyStacks && cauchy.maxCircularity <= std::min(kRoundingLevel, options.tolerance)) {
       LayerSolveResult r = cauchy;
       r.converged = true;

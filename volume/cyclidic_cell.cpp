@@ -8,8 +8,8 @@
 namespace dupin {
 
 namespace {
-constexpr int kVtkHex2[27] = {0,  8,  1,  11, 24, 9,  3,  10, 2,  16, 22, 17, 20, 26,
-                              21, 19, 23, 18, 4,  12, 5,  15, 25, 13, 7,  14, 6};
+constexpr int kVtkHex2[27] = {0,  8,  1,  11, 24, 9,  3, 10, 2,  16, 22, 17, 20, 26,
+                              21, 19, 23, 18, 4,  12, 5, 15, 25, 13, 7,  14, 6};
 
 inline void bernstein2(double t, double b[3]) {
   const double s = 1.0 - t;
@@ -22,7 +22,9 @@ inline void bernstein2Derivative(double t, double d[3]) {
   d[1] = 2.0 - 4.0 * t;
   d[2] = 2.0 * t;
 }
-inline int bit(int c, int k) { return (c >> k) & 1; }
+inline int bit(int c, int k) {
+  return (c >> k) & 1;
+}
 
 // Gauss-Legendre nodes and weights on [0, 1].
 void gaussLegendre(int n, double* x, double* w) {
@@ -46,7 +48,9 @@ void gaussLegendre(int n, double* x, double* w) {
 }
 } // namespace
 
-int vtkBezierHexIndex(int i, int j, int k) { return kVtkHex2[i + 3 * j + 9 * k]; }
+int vtkBezierHexIndex(int i, int j, int k) {
+  return kVtkHex2[i + 3 * j + 9 * k];
+}
 
 CyclidicCell::CyclidicCell(const std::array<Eigen::Vector3d, 8>& corners, const Eigen::Vector3d& t1,
                            const Eigen::Vector3d& t2, const Eigen::Vector3d& t3)
@@ -90,9 +94,12 @@ CyclidicCell::CyclidicCell(const std::array<Eigen::Vector3d, 8>& corners, const 
             bit(c, 2) + bit(d, 2) != target[2])
           continue;
         if (c == 7 && d == 7) continue;
-        if (c == 7) a += pairTerm(7, d, dir, qWeights_[d]);
-        else if (d == 7) a += pairTerm(c, 7, qWeights_[c], dir);
-        else b += pairTerm(c, d, qWeights_[c], qWeights_[d]);
+        if (c == 7)
+          a += pairTerm(7, d, dir, qWeights_[d]);
+        else if (d == 7)
+          a += pairTerm(c, 7, qWeights_[c], dir);
+        else
+          b += pairTerm(c, d, qWeights_[c], qWeights_[d]);
       }
     if (std::abs(a) > std::abs(bestA)) {
       bestA = a;
@@ -144,8 +151,8 @@ void CyclidicCell::computeBernstein() {
   purityError_ = ref > 0 ? err / ref : 0.0;
 }
 
-void CyclidicCell::evaluate(double u, double v, double s, Eigen::Vector3d* p, Eigen::Vector3d* fu,
-                            Eigen::Vector3d* fv, Eigen::Vector3d* fs) const {
+void CyclidicCell::evaluate(double u, double v, double s, Eigen::Vector3d* p, Eigen::Vector3d* fu, Eigen::Vector3d* fv,
+                            Eigen::Vector3d* fs) const {
   double bu[3], bv[3], bs[3], du[3], dv[3], ds[3];
   bernstein2(u, bu);
   bernstein2(v, bv);
@@ -187,7 +194,8 @@ Eigen::Vector3d CyclidicCell::point(double u, double v, double s) const {
 
 CyclidePatch CyclidicCell::face(int f) const {
   // corner indices (p00, p10, p11, p01) of each face in its own parameters
-  static constexpr int kFace[6][4] = {{0, 2, 6, 4}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 5, 7, 6}};
+  static constexpr int kFace[6][4] = {{0, 2, 6, 4}, {1, 3, 7, 5}, {0, 1, 5, 4},
+                                      {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 5, 7, 6}};
   if (f < 0 || f > 5) throw std::out_of_range("CyclidicCell::face");
   const int* c = kFace[f];
   return CyclidePatch::fromQuaternionWeights(corners_[c[0]], corners_[c[1]], corners_[c[2]], corners_[c[3]],

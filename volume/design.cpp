@@ -71,10 +71,18 @@ std::string resolve(const std::string& folder, const std::string& path) {
 std::string LayerWish::describe() const {
   std::ostringstream s;
   switch (kind) {
-  case Kind::Constant: s << "constant " << value; break;
-  case Kind::Field: s << "per-vertex field"; break;
-  case Kind::Expression: s << "expression '" << expression << "'"; break;
-  case Kind::Bounds: s << "bounds [" << lower << ", " << upper << "]"; break;
+  case Kind::Constant:
+    s << "constant " << value;
+    break;
+  case Kind::Field:
+    s << "per-vertex field";
+    break;
+  case Kind::Expression:
+    s << "expression '" << expression << "'";
+    break;
+  case Kind::Bounds:
+    s << "bounds [" << lower << ", " << upper << "]";
+    break;
   }
   return s.str();
 }
@@ -113,9 +121,10 @@ std::vector<std::vector<double>> readThicknessField(const std::string& path, int
     for (int v = 0; v < numVertices; ++v)
       for (int k = 0; k < layers; ++k) out[k].push_back(values[static_cast<size_t>(v) * layers + k]);
   } else {
-    throw InputError(path, "expected " + std::to_string(numVertices) + " values (one per vertex) or " +
-                               std::to_string(numVertices * layers) + " (one per vertex and layer), found " +
-                               (values.size() > static_cast<size_t>(numVertices) * layers ? "more" : std::to_string(values.size())));
+    throw InputError(
+        path, "expected " + std::to_string(numVertices) + " values (one per vertex) or " +
+                  std::to_string(numVertices * layers) + " (one per vertex and layer), found " +
+                  (values.size() > static_cast<size_t>(numVertices) * layers ? "more" : std::to_string(values.size())));
   }
   return out;
 }
@@ -159,12 +168,17 @@ std::vector<LayerWish> parseLayerWishes(const json& layers, const std::string& f
   return out;
 }
 
-ThicknessTarget thicknessTargets(const LayerWish& w, const std::vector<Eigen::Vector3d>& below, double zmin, int layer) {
+ThicknessTarget thicknessTargets(const LayerWish& w, const std::vector<Eigen::Vector3d>& below, double zmin,
+                                 int layer) {
   const int n = static_cast<int>(below.size());
   ThicknessTarget target;
   switch (w.kind) {
-  case LayerWish::Kind::Constant: target.target.assign(n, w.value); break;
-  case LayerWish::Kind::Field: target.target = w.field; break;
+  case LayerWish::Kind::Constant:
+    target.target.assign(n, w.value);
+    break;
+  case LayerWish::Kind::Field:
+    target.target = w.field;
+    break;
   case LayerWish::Kind::Bounds:
     target.lower.assign(n, w.lower);
     target.upper.assign(n, w.upper);
@@ -255,7 +269,8 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
     sumSq += lsum;
     logMessage(options.log, LogLevel::Info,
                "layer " + std::to_string(k + 1) + ": " + rep.method + ", thickness error max " +
-                   sci(rep.maxThicknessError) + ", rms " + sci(rep.rmsThicknessError) + " (" + sci(rep.seconds) + " s)");
+                   sci(rep.maxThicknessError) + ", rms " + sci(rep.rmsThicknessError) + " (" + sci(rep.seconds) +
+                   " s)");
     if (rep.maxThicknessError > 0.01 * mean)
       logMessage(options.log, LogLevel::Warning,
                  "layer " + std::to_string(k + 1) + ": the wish cannot be met exactly by a circular layer: error " +
@@ -276,7 +291,8 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
                              "): the layers fold; ask for thinner or smoother layers");
     }
   vol.metrics.maxThicknessError = maxErr;
-  vol.metrics.rmsThicknessError = n && !wishes.empty() ? std::sqrt(sumSq / (static_cast<double>(n) * wishes.size())) : 0.0;
+  vol.metrics.rmsThicknessError =
+      n && !wishes.empty() ? std::sqrt(sumSq / (static_cast<double>(n) * wishes.size())) : 0.0;
   return vol;
 }
 
@@ -288,7 +304,8 @@ CircularNetSpec circularNetSpecFromJson(const json& r, const std::string& file, 
   auto key = [&](const char* k) { return prefix + "." + k; };
   constexpr double kDeg = M_PI / 180.0;
   CircularNetSpec s;
-  if (!r.contains("kind") || !r["kind"].is_string()) bad(file, key("kind"), "expected one of dome, hyperboloid, torus, cyclide, sphere");
+  if (!r.contains("kind") || !r["kind"].is_string())
+    bad(file, key("kind"), "expected one of dome, hyperboloid, torus, cyclide, sphere");
   try {
     s.kind = circularNetKindFromString(r["kind"].get<std::string>());
   } catch (const std::invalid_argument& e) {
@@ -304,7 +321,8 @@ CircularNetSpec circularNetSpecFromJson(const json& r, const std::string& file, 
   const bool sphere = s.kind == CircularNetKind::Sphere;
   if (r.contains("radius")) {
     const double v = number(r["radius"], file, key("radius"));
-    if (sphere) s.sphere.radius = v;
+    if (sphere)
+      s.sphere.radius = v;
     else {
       s.dome.radius = v;
       if (!r.contains("height")) s.dome.height = v;
@@ -351,10 +369,12 @@ Design readDesign(const std::string& path, bool requireBase) {
     if (!doc["name"].is_string()) bad(path, "name", "expected a string");
     d.name = doc["name"].get<std::string>();
   }
-  if (!doc.contains("base") && requireBase) bad(path, "base", "missing (give {\"mesh\": FILE} or {\"generate\": {...}})");
+  if (!doc.contains("base") && requireBase)
+    bad(path, "base", "missing (give {\"mesh\": FILE} or {\"generate\": {...}})");
   const json& base = doc.contains("base") ? doc["base"] : json::object({{"mesh", ""}});
   allowOnly(base, {"mesh", "generate"}, path, "base");
-  if (base.contains("mesh") == base.contains("generate")) bad(path, "base", "give exactly one of 'mesh' and 'generate'");
+  if (base.contains("mesh") == base.contains("generate"))
+    bad(path, "base", "give exactly one of 'mesh' and 'generate'");
   if (base.contains("mesh")) {
     if (!base["mesh"].is_string()) bad(path, "base.mesh", "expected a file name");
     d.meshPath = resolve(d.folder, base["mesh"].get<std::string>());
@@ -375,7 +395,8 @@ Design readDesign(const std::string& path, bool requireBase) {
     allowOnly(doc["solver"], {"tolerance"}, path, "solver");
     if (doc["solver"].contains("tolerance")) {
       d.solveTolerance = number(doc["solver"]["tolerance"], path, "solver.tolerance");
-      if (!(d.solveTolerance >= 1e-16 && d.solveTolerance <= 1e-3)) bad(path, "solver.tolerance", "must be in [1e-16, 1e-3]");
+      if (!(d.solveTolerance >= 1e-16 && d.solveTolerance <= 1e-3))
+        bad(path, "solver.tolerance", "must be in [1e-16, 1e-3]");
     }
   }
   if (doc.contains("outputs")) {
@@ -408,12 +429,14 @@ Design readDesign(const std::string& path, bool requireBase) {
         if (!(*s)["switches"].is_string()) bad(path, "outputs.tets.switches", "expected a string of TetGen switches");
         d.outputs.tetSwitches = (*s)["switches"].get<std::string>();
       }
-      if (s->contains("max_volume")) d.outputs.tetMaxVolume = number((*s)["max_volume"], path, "outputs.tets.max_volume");
+      if (s->contains("max_volume"))
+        d.outputs.tetMaxVolume = number((*s)["max_volume"], path, "outputs.tets.max_volume");
     }
     if (const json* s = section("png", d.outputs.png, {"size"}))
       if (s->contains("size")) {
         const auto sz = numbers((*s)["size"], 2, path, "outputs.png.size");
-        if (sz[0] < 64 || sz[1] < 64 || sz[0] > 8192 || sz[1] > 8192) bad(path, "outputs.png.size", "must be within 64..8192");
+        if (sz[0] < 64 || sz[1] < 64 || sz[0] > 8192 || sz[1] > 8192)
+          bad(path, "outputs.png.size", "must be within 64..8192");
         d.outputs.pngWidth = static_cast<int>(sz[0]);
         d.outputs.pngHeight = static_cast<int>(sz[1]);
       }

@@ -34,8 +34,8 @@ const std::vector<std::string>& thicknessVariables();
 std::vector<std::vector<double>> readThicknessField(const std::string& path, int numVertices, int layers);
 
 /// Parses the "layers" array of a design file. Relative field paths are taken from `folder`.
-std::vector<LayerWish> parseLayerWishes(const nlohmann::json& layers, const std::string& file, const std::string& folder,
-                                        int numVertices);
+std::vector<LayerWish> parseLayerWishes(const nlohmann::json& layers, const std::string& file,
+                                        const std::string& folder, int numVertices);
 
 /// The per-vertex wish of layer `layer` (0-based) over the vertices `below`.
 ThicknessTarget thicknessTargets(const LayerWish& wish, const std::vector<Eigen::Vector3d>& below, double zmin,
@@ -72,11 +72,11 @@ CircularNetSpec circularNetSpecFromJson(const nlohmann::json& recipe, const std:
 struct Design {
   std::string file, folder;
   std::string name;
-  std::optional<std::string> meshPath;        ///< base: a circular mesh file
-  std::optional<CircularNetSpec> generate;    ///< or a generate recipe
+  std::optional<std::string> meshPath;     ///< base: a circular mesh file
+  std::optional<CircularNetSpec> generate; ///< or a generate recipe
   double casTolerance = 1e-9;
   std::vector<LayerWish> layers;
-  nlohmann::json layersJson;                  ///< kept for parsing once the vertex count is known
+  nlohmann::json layersJson; ///< kept for parsing once the vertex count is known
   double solveTolerance = 1e-10;
   struct Outputs {
     bool cas = true;

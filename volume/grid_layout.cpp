@@ -48,9 +48,12 @@ std::optional<GridLayout> detectGrid(const MeshTopology& topo) {
     const int v = row[i];
     const auto& fan = topo.fan(v);
     int h = -1;
-    if (i == 0) h = fan[1];
-    else if (i + 1 == row.size()) h = fan[0] == topo.findHalfedge(v, row[i - 1]) ? fan[1] : fan[0];
-    else h = fan.size() == 3 ? fan[1] : -1;
+    if (i == 0)
+      h = fan[1];
+    else if (i + 1 == row.size())
+      h = fan[0] == topo.findHalfedge(v, row[i - 1]) ? fan[1] : fan[0];
+    else
+      h = fan.size() == 3 ? fan[1] : -1;
     if (h < 0) return std::nullopt;
     columns.push_back(walk(topo, h));
     if (columns.back().size() != columns.front().size()) return std::nullopt;

@@ -10,7 +10,7 @@ namespace dupin {
 /// Grid coordinates of a rectangular quad mesh: vertex(i, j) for 0 <= i <= m, 0 <= j <= n.
 /// Face (i, j) has corners (i,j), (i+1,j), (i+1,j+1), (i,j+1) in some rotation/orientation.
 struct GridLayout {
-  int m = 0, n = 0; ///< faces along i and along j
+  int m = 0, n = 0;          ///< faces along i and along j
   std::vector<int> vertexOf; ///< (m+1)(n+1) entries, index i + (m+1) j
   int vertex(int i, int j) const { return vertexOf[i + (m + 1) * j]; }
 };

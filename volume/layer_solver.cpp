@@ -178,7 +178,8 @@ private:
 
 class ProgressCallback : public ceres::IterationCallback {
 public:
-  ProgressCallback(const LogFn& log, double scale) : log_(log), scale_(scale), start_(std::chrono::steady_clock::now()) {}
+  ProgressCallback(const LogFn& log, double scale)
+      : log_(log), scale_(scale), start_(std::chrono::steady_clock::now()) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     if (elapsed > 1.0 || announced_) {
@@ -186,7 +187,8 @@ public:
       std::ostringstream line;
       line.precision(3);
       line << "layer solve: iteration " << s.iteration << ", rms thickness error "
-           << std::sqrt(2 * s.cost / std::max(1, count_)) * scale_ << ", step " << s.step_norm << ", " << elapsed << " s";
+           << std::sqrt(2 * s.cost / std::max(1, count_)) * scale_ << ", step " << s.step_norm << ", " << elapsed
+           << " s";
       logMessage(log_, LogLevel::Info, line.str());
     }
     return ceres::SOLVER_CONTINUE;
@@ -242,9 +244,9 @@ double layerCircularity(const std::vector<Eigen::Vector3d>& base, const std::vec
   const double diag = boundingBoxDiagonal(all);
   double worst = 0;
   for (const auto& f : faces)
-    if (f.size() == 4) worst = std::max(worst, concyclicityResidual(layer[f[0]], layer[f[1]], layer[f[2]], layer[f[3]]));
-  for (const auto& [v, w] : edges)
-    worst = std::max(worst, concyclicityResidual(base[v], base[w], layer[w], layer[v]));
+    if (f.size() == 4)
+      worst = std::max(worst, concyclicityResidual(layer[f[0]], layer[f[1]], layer[f[2]], layer[f[3]]));
+  for (const auto& [v, w] : edges) worst = std::max(worst, concyclicityResidual(base[v], base[w], layer[w], layer[v]));
   return diag > 0 ? worst / diag : worst;
 }
 

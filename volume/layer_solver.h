@@ -72,10 +72,10 @@ namespace dupin {
 
 /// Options of the general (any quad mesh) layer solve.
 struct ConstrainedLayerOptions {
-  int rounds = 6;                ///< penalty rounds; the circularity weight grows x10 per round
-  int iterationsPerRound = 15;   ///< Levenberg–Marquardt iterations per round
-  int polishIterations = 30;     ///< final Gauss–Newton on the circularity constraints alone
-  double tolerance = 1e-10;      ///< required max circularity relative to the bounding-box diagonal
+  int rounds = 6;              ///< penalty rounds; the circularity weight grows x10 per round
+  int iterationsPerRound = 15; ///< Levenberg–Marquardt iterations per round
+  int polishIterations = 30;   ///< final Gauss–Newton on the circularity constraints alone
+  double tolerance = 1e-10;    ///< required max circularity relative to the bounding-box diagonal
   int numThreads = 2;
   LogFn log;
 };

@@ -11,7 +11,9 @@ namespace dupin {
 
 namespace {
 using nlohmann::json;
-json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+json vec(const Eigen::Vector3d& v) {
+  return json::array({v.x(), v.y(), v.z()});
+}
 
 [[noreturn]] void bad(const std::string& name, const std::string& key, const std::string& what) {
   throw InputError(name, "key '" + key + "': " + what);
@@ -100,7 +102,8 @@ json volumeToJson(const VolumeStructure& vol, const std::string& source, const j
   return doc;
 }
 
-void writeVolumeJson(const std::string& path, const VolumeStructure& vol, const std::string& source, const json& extra) {
+void writeVolumeJson(const std::string& path, const VolumeStructure& vol, const std::string& source,
+                     const json& extra) {
   const json doc = volumeToJson(vol, source, extra);
   writeFileAtomically(path, [&](std::ostream& out) { out << doc.dump() << '\n'; });
 }
@@ -108,15 +111,18 @@ void writeVolumeJson(const std::string& path, const VolumeStructure& vol, const 
 VolumeStructure volumeFromJson(const json& doc, const std::string& name) {
   if (!doc.is_object()) throw InputError(name, "not a dupin volume.json file (top level is not an object)");
   const json& format = member(doc, "format", name);
-  if (!format.is_string() || format.get<std::string>() != "dupin.volume") bad(name, "format", "expected \"dupin.volume\"");
+  if (!format.is_string() || format.get<std::string>() != "dupin.volume")
+    bad(name, "format", "expected \"dupin.volume\"");
   const json& version = member(doc, "version", name);
-  if (!version.is_number_integer() || version.get<int>() != kVolumeJsonVersion) bad(name, "version", "unsupported version");
+  if (!version.is_number_integer() || version.get<int>() != kVolumeJsonVersion)
+    bad(name, "version", "unsupported version");
   const json& layers = member(doc, "layers", name);
   if (!layers.is_array() || layers.size() < 2) bad(name, "layers", "expected at least two vertex layers");
   const json& verts = member(doc, "vertices", name);
   if (!verts.is_array()) bad(name, "vertices", "expected an array");
   std::vector<Eigen::Vector3d> all;
-  for (size_t i = 0; i < verts.size(); ++i) all.push_back(vector3(verts[i], name, "vertices[" + std::to_string(i) + "]"));
+  for (size_t i = 0; i < verts.size(); ++i)
+    all.push_back(vector3(verts[i], name, "vertices[" + std::to_string(i) + "]"));
   auto layerVertices = [&](size_t k) {
     const json& idx = layers[k];
     if (!idx.is_array()) bad(name, "layers[" + std::to_string(k) + "]", "expected vertex indices");
@@ -136,7 +142,8 @@ VolumeStructure volumeFromJson(const json& doc, const std::string& name) {
   cas["version"] = kCasJsonVersion;
   json baseVerts = json::array(), baseFrames = json::array();
   for (const auto& i : layers[0]) {
-    if (!i.is_number_integer() || i.get<long long>() < 0 || i.get<size_t>() >= all.size()) bad(name, "layers[0]", "vertex index out of range");
+    if (!i.is_number_integer() || i.get<long long>() < 0 || i.get<size_t>() >= all.size())
+      bad(name, "layers[0]", "vertex index out of range");
     baseVerts.push_back(verts[i.get<size_t>()]);
     baseFrames.push_back(frames[i.get<size_t>()]);
   }
@@ -148,14 +155,16 @@ VolumeStructure volumeFromJson(const json& doc, const std::string& name) {
   std::vector<std::vector<Eigen::Vector3d>> upper;
   for (size_t k = 1; k < layers.size(); ++k) {
     upper.push_back(layerVertices(k));
-    if (upper.back().size() != base.mesh.vertices.size()) bad(name, "layers[" + std::to_string(k) + "]", "wrong length");
+    if (upper.back().size() != base.mesh.vertices.size())
+      bad(name, "layers[" + std::to_string(k) + "]", "wrong length");
   }
   VolumeStructure vol = buildVolumeStructure(base, upper, doc.contains("cells"));
   // the stored frames must be the propagated ones
   for (size_t v = 0; v < vol.frames.size(); ++v) {
     Frame f;
     for (int c = 0; c < 3; ++c) f.col(c) = vector3(frames[v][c], name, "frames[" + std::to_string(v) + "]");
-    if (frameDistance(f, vol.frames[v]) > 1e-9) bad(name, "frames[" + std::to_string(v) + "]", "does not match the frame propagated from the base");
+    if (frameDistance(f, vol.frames[v]) > 1e-9)
+      bad(name, "frames[" + std::to_string(v) + "]", "does not match the frame propagated from the base");
   }
   return vol;
 }

@@ -40,12 +40,14 @@ VolumeStructure buildVolumeStructure(const CyclidicCas& base, const std::vector<
   vol.vertices = base.mesh.vertices;
   vol.frames = base.frames;
   for (int k = 0; k < vol.numLayers; ++k) {
-    if (static_cast<int>(layers[k].size()) != n) throw InputError("", "layer " + std::to_string(k + 1) + " has the wrong number of vertices");
+    if (static_cast<int>(layers[k].size()) != n)
+      throw InputError("", "layer " + std::to_string(k + 1) + " has the wrong number of vertices");
     for (int v = 0; v < n; ++v) {
       const Eigen::Vector3d& p = vol.vertices[vol.vertexIndex(k, v)];
       const Eigen::Vector3d& q = layers[k][v];
       const Frame& f = vol.frames[vol.vertexIndex(k, v)];
-      if (!q.allFinite()) throw InputError("", "layer " + std::to_string(k + 1) + ": vertex " + std::to_string(v) + " is not finite");
+      if (!q.allFinite())
+        throw InputError("", "layer " + std::to_string(k + 1) + ": vertex " + std::to_string(v) + " is not finite");
       if (!((q - p).dot(f.col(2)) > 0.0))
         throw InputError("", "layer " + std::to_string(k + 1) + ": vertex " + std::to_string(v) +
                                  " is not above the layer below along its normal (thickness must be positive)");
@@ -78,9 +80,9 @@ VolumeStructure buildVolumeStructure(const CyclidicCas& base, const std::vector<
                      labelAxis(rotateLabel(l0, s)));
       m.maxHolonomy = std::max(m.maxHolonomy, frameDistance(fr, vol.frames[start]));
       const auto& fv = base.mesh.faces[f];
-      m.maxFaceCircularity =
-          std::max(m.maxFaceCircularity, concyclicityResidual(p[vol.vertexIndex(k, fv[0])], p[vol.vertexIndex(k, fv[1])],
-                                                              p[vol.vertexIndex(k, fv[2])], p[vol.vertexIndex(k, fv[3])]));
+      m.maxFaceCircularity = std::max(m.maxFaceCircularity,
+                                      concyclicityResidual(p[vol.vertexIndex(k, fv[0])], p[vol.vertexIndex(k, fv[1])],
+                                                           p[vol.vertexIndex(k, fv[2])], p[vol.vertexIndex(k, fv[3])]));
     }
   for (int k = 0; k < vol.numLayers; ++k)
     for (int e = 0; e < topo.numEdges(); ++e) {
@@ -141,8 +143,10 @@ void computeVolumeMetrics(VolumeStructure& vol, int quadratureOrder, int samples
     const int k = static_cast<int>(c) / nf, f = static_cast<int>(c) % nf;
     const auto cv = vol.cellVertices(k, f);
     double circ = 0;
-    static constexpr int kFaces[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
-    for (const auto& q : kFaces) circ = std::max(circ, concyclicityResidual(p[cv[q[0]]], p[cv[q[1]]], p[cv[q[2]]], p[cv[q[3]]]));
+    static constexpr int kFaces[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                                         {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+    for (const auto& q : kFaces)
+      circ = std::max(circ, concyclicityResidual(p[cv[q[0]]], p[cv[q[1]]], p[cv[q[2]]], p[cv[q[3]]]));
     cm.circularity = m.diagonal > 0 ? circ / m.diagonal : circ;
     // the three coordinate lines through the centre: a fourth point vs. the circle through three
     double iso = 0;

@@ -12,26 +12,26 @@ namespace dupin {
 /// Measures of a 3D structure; lengths relative to the bounding-box diagonal of all vertices.
 struct VolumeMetrics {
   int numLayers = 0, numVertices = 0, numCells = 0;
-  double diagonal = 0.0;                 ///< mesh units
-  double maxFaceCircularity = 0.0;       ///< every horizontal and vertical face
-  double maxHolonomy = 0.0;              ///< frames carried around every face (0 iff circular)
+  double diagonal = 0.0;                  ///< mesh units
+  double maxFaceCircularity = 0.0;        ///< every horizontal and vertical face
+  double maxHolonomy = 0.0;               ///< frames carried around every face (0 iff circular)
   double maxCellOrthogonalityError = 0.0; ///< |cos| between coordinate directions at sample points
   double maxCellPurityError = 0.0;
-  double maxIsoCurveCircularity = 0.0;   ///< coordinate lines of the cells vs. circles
-  double totalVolume = 0.0;              ///< mesh units^3
+  double maxIsoCurveCircularity = 0.0; ///< coordinate lines of the cells vs. circles
+  double totalVolume = 0.0;            ///< mesh units^3
   double minCellVolume = 0.0;
   int numUmbilicCells = 0;
   std::vector<double> layerThicknessMin, layerThicknessMax; ///< per layer, mesh units
-  double maxThicknessError = 0.0, rmsThicknessError = 0.0;   ///< vs. the requested thickness, mesh units
+  double maxThicknessError = 0.0, rmsThicknessError = 0.0;  ///< vs. the requested thickness, mesh units
 };
 
 /// Per-cell measures (cell data of the VTK output).
 struct CellMetrics {
   double volume = 0.0;
   double orthogonalityError = 0.0;
-  double circularity = 0.0; ///< worst of its six faces, relative
+  double circularity = 0.0;         ///< worst of its six faces, relative
   double isoCurveCircularity = 0.0; ///< coordinate lines through the centre: distance from their circles, relative
-  double thickness = 0.0;   ///< mean of the four vertical edges' chords, mesh units
+  double thickness = 0.0;           ///< mean of the four vertical edges' chords, mesh units
 };
 
 /// A circular hexahedral mesh: layer 0 is the CAS, layer k + 1 lies on the side of the CAS normals.

@@ -12,7 +12,9 @@ namespace dupin {
 namespace {
 using nlohmann::json;
 
-json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+json vec(const Eigen::Vector3d& v) {
+  return json::array({v.x(), v.y(), v.z()});
+}
 
 json metricsJson(const CasMetrics& m) {
   return json{{"num_vertices", m.numVertices},
@@ -75,7 +77,8 @@ json casToJson(const CyclidicCas& cas, const std::string& source) {
   for (const auto& f : cas.frames) frames.push_back(json::array({vec(f.col(0)), vec(f.col(1)), vec(f.col(2))}));
   doc["frames"] = std::move(frames);
   json edges = json::array();
-  for (const auto& e : cas.edges) edges.push_back(json{{"v", e.v}, {"w", e.w}, {"a_vw", vec(e.avw)}, {"a_wv", vec(e.awv)}});
+  for (const auto& e : cas.edges)
+    edges.push_back(json{{"v", e.v}, {"w", e.w}, {"a_vw", vec(e.avw)}, {"a_wv", vec(e.awv)}});
   doc["edges"] = std::move(edges);
   json patches = json::array();
   for (size_t f = 0; f < cas.patches.size(); ++f) {
@@ -105,8 +108,7 @@ void writeCasJson(const std::string& path, const CyclidicCas& cas, const std::st
 CyclidicCas casFromJson(const json& doc, const std::string& name) {
   if (!doc.is_object()) throw InputError(name, "not a dupin cas.json file (top level is not an object)");
   const json& format = member(doc, "format", name, "");
-  if (!format.is_string() || format.get<std::string>() != "dupin.cas")
-    bad(name, "format", "expected \"dupin.cas\"");
+  if (!format.is_string() || format.get<std::string>() != "dupin.cas") bad(name, "format", "expected \"dupin.cas\"");
   const json& version = member(doc, "version", name, "");
   if (!version.is_number_integer() || version.get<int>() != kCasJsonVersion)
     bad(name, "version", "unsupported version (this dupin reads version " + std::to_string(kCasJsonVersion) + ")");
@@ -114,7 +116,8 @@ CyclidicCas casFromJson(const json& doc, const std::string& name) {
   PolygonMesh mesh;
   const json& verts = member(doc, "vertices", name, "");
   if (!verts.is_array() || verts.empty()) bad(name, "vertices", "expected a non-empty array");
-  for (size_t i = 0; i < verts.size(); ++i) mesh.vertices.push_back(vector3(verts[i], name, "vertices[" + std::to_string(i) + "]"));
+  for (size_t i = 0; i < verts.size(); ++i)
+    mesh.vertices.push_back(vector3(verts[i], name, "vertices[" + std::to_string(i) + "]"));
   const json& faces = member(doc, "faces", name, "");
   if (!faces.is_array() || faces.empty()) bad(name, "faces", "expected a non-empty array");
   for (size_t f = 0; f < faces.size(); ++f) {
@@ -168,10 +171,12 @@ CyclidicCas casFromJson(const json& doc, const std::string& name) {
     const json& jw = member(ed, "w", name, path);
     if (!jv.is_number_integer() || !jw.is_number_integer()) bad(name, path, "v and w must be integers");
     const long long v = jv.get<long long>(), w = jw.get<long long>();
-    if (v < 0 || w < 0 || v >= mesh.numVertices() || w >= mesh.numVertices()) bad(name, path, "vertex index out of range");
+    if (v < 0 || w < 0 || v >= mesh.numVertices() || w >= mesh.numVertices())
+      bad(name, path, "vertex index out of range");
     const int h = topo.findHalfedge(static_cast<int>(v), static_cast<int>(w));
     if (h < 0) bad(name, path, "no such edge in the faces");
-    labels[h] = labelOf(static_cast<int>(v), vector3(member(ed, "a_vw", name, path), name, path + ".a_vw"), path + ".a_vw");
+    labels[h] =
+        labelOf(static_cast<int>(v), vector3(member(ed, "a_vw", name, path), name, path + ".a_vw"), path + ".a_vw");
     labels[topo.twin(h)] =
         labelOf(static_cast<int>(w), vector3(member(ed, "a_wv", name, path), name, path + ".a_wv"), path + ".a_wv");
   }

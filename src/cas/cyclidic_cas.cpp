@@ -63,8 +63,10 @@ CasMetrics computeCasMetrics(const CyclidicCas& cas, const MeshTopology& topo) {
     const auto& fan = topo.fan(v);
     for (size_t i = 0; i + 1 < fan.size() + (topo.isBoundaryVertex(v) ? 0 : 1); ++i) {
       const int h = fan[i], g = fan[(i + 1) % fan.size()];
-      const Eigen::Vector3d a = cas.edges[topo.edge(h)].v == v ? cas.edges[topo.edge(h)].avw : cas.edges[topo.edge(h)].awv;
-      const Eigen::Vector3d b = cas.edges[topo.edge(g)].v == v ? cas.edges[topo.edge(g)].avw : cas.edges[topo.edge(g)].awv;
+      const Eigen::Vector3d a =
+          cas.edges[topo.edge(h)].v == v ? cas.edges[topo.edge(h)].avw : cas.edges[topo.edge(h)].awv;
+      const Eigen::Vector3d b =
+          cas.edges[topo.edge(g)].v == v ? cas.edges[topo.edge(g)].avw : cas.edges[topo.edge(g)].awv;
       m.sAng = std::max(m.sAng, std::abs(a.dot(b)));
     }
   }
@@ -160,12 +162,14 @@ CyclidicCas buildCyclidicCas(const PolygonMesh& input, const CasOptions& options
   const auto& h = cas.holonomy;
   if (!h.singular.empty())
     logMessage(log, LogLevel::Warning,
-               std::to_string(h.singular.size()) + " singular vertices (valence != 4): the frames turn by a quarter "
-               "turn around each; " + std::to_string(h.labelSeamEdges) + " edges lie on the seams");
+               std::to_string(h.singular.size()) +
+                   " singular vertices (valence != 4): the frames turn by a quarter "
+                   "turn around each; " +
+                   std::to_string(h.labelSeamEdges) + " edges lie on the seams");
   if (h.maxCycle > 1e-9)
     logMessage(log, LogLevel::Warning,
-               "frames do not close up around a loop through edge " + std::to_string(h.worstCycleEdge) +
-                   " (mismatch " + formatDouble(h.maxCycle) + "): holonomy of a non-contractible loop");
+               "frames do not close up around a loop through edge " + std::to_string(h.worstCycleEdge) + " (mismatch " +
+                   formatDouble(h.maxCycle) + "): holonomy of a non-contractible loop");
   return cas;
 }
 

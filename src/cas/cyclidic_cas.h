@@ -36,17 +36,17 @@ struct CasMetrics {
   double sAng = 0.0;  ///< max |<a_uv, a_uw> - cos 90°| over consecutive edges at a vertex
   double holonomyFace = 0.0, holonomyCycle = 0.0, holonomySingular = 0.0;
   int labelSeamEdges = 0;
-  double maxNormalDeviationDeg = 0.0;  ///< propagated normals vs. the mesh's vertex normals
+  double maxNormalDeviationDeg = 0.0; ///< propagated normals vs. the mesh's vertex normals
   double meanNormalDeviationDeg = 0.0;
-  double maxPatchPurity = 0.0;         ///< max relative real part of the QB patches (exactness check)
+  double maxPatchPurity = 0.0; ///< max relative real part of the QB patches (exactness check)
 };
 
 /// A cyclidic CAS.
 struct CyclidicCas {
   PolygonMesh mesh;
-  std::vector<Frame> frames; ///< per vertex (e1, e2, n)
-  std::vector<std::int8_t> labels; ///< per halfedge of MeshTopology(mesh): which frame axis is a_vw
-  std::vector<CasEdge> edges;      ///< per edge of MeshTopology(mesh)
+  std::vector<Frame> frames;         ///< per vertex (e1, e2, n)
+  std::vector<std::int8_t> labels;   ///< per halfedge of MeshTopology(mesh): which frame axis is a_vw
+  std::vector<CasEdge> edges;        ///< per edge of MeshTopology(mesh)
   std::vector<CyclidePatch> patches; ///< per face; corner (0,0) at faces[f][0], (1,0) at faces[f][1]
   HolonomyReport holonomy;
   CasMetrics metrics;

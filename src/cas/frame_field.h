@@ -13,9 +13,15 @@ namespace dupin {
 /// Signed frame-axis label of a halfedge v -> w: which frame vector at v is the arc's start
 /// tangent a_vw. 0 = +e1, 1 = +e2, 2 = -e1, 3 = -e2. Around a regular vertex the labels of the
 /// counter-clockwise fan are L, L+1, L+2, L+3 (mod 4), so n = e1 x e2 is the mesh normal side.
-inline int labelAxis(int label) { return label & 1; }
-inline double labelSign(int label) { return (label & 2) ? -1.0 : 1.0; }
-inline int rotateLabel(int label, int quarterTurns) { return (((label + quarterTurns) % 4) + 4) % 4; }
+inline int labelAxis(int label) {
+  return label & 1;
+}
+inline double labelSign(int label) {
+  return (label & 2) ? -1.0 : 1.0;
+}
+inline int rotateLabel(int label, int quarterTurns) {
+  return (((label + quarterTurns) % 4) + 4) % 4;
+}
 
 /// Frames per vertex and axis labels per halfedge.
 struct FrameField {

@@ -36,7 +36,10 @@ double distanceFromCircleThrough(const Eigen::Vector3d& a, const Eigen::Vector3d
   // Straight-line limit: distance from the line through the two points farthest apart.
   Eigen::Vector3d p = a, q = b;
   if ((c - a).squaredNorm() > (q - p).squaredNorm()) q = c;
-  if ((c - b).squaredNorm() > (q - p).squaredNorm()) { p = b; q = c; }
+  if ((c - b).squaredNorm() > (q - p).squaredNorm()) {
+    p = b;
+    q = c;
+  }
   const Eigen::Vector3d dir = q - p;
   const double len2 = dir.squaredNorm();
   if (!(len2 > 0.0)) return (d - p).norm();

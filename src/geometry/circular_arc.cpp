@@ -12,7 +12,9 @@ namespace dupin {
 
 namespace {
 /// sin(x)/x, stable at 0.
-double sinc(double x) { return std::abs(x) < 1e-4 ? 1.0 - x * x / 6.0 : std::sin(x) / x; }
+double sinc(double x) {
+  return std::abs(x) < 1e-4 ? 1.0 - x * x / 6.0 : std::sin(x) / x;
+}
 
 Eigen::Vector3d anyPerpendicular(const Eigen::Vector3d& t) {
   const Eigen::Vector3d axis = std::abs(t.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
@@ -44,16 +46,22 @@ CircularArc::CircularArc(const Eigen::Vector3d& start, const Eigen::Vector3d& en
   inward_ = s > 0.0 ? Eigen::Vector3d(perp / s) : Eigen::Vector3d::Zero();
 }
 
-Eigen::Vector3d CircularArc::endTangent() const { return reflectInBisector(start_, end_, tangent_); }
+Eigen::Vector3d CircularArc::endTangent() const {
+  return reflectInBisector(start_, end_, tangent_);
+}
 
-double CircularArc::curvature() const { return 2.0 * std::sin(alpha_) / chord_; }
+double CircularArc::curvature() const {
+  return 2.0 * std::sin(alpha_) / chord_;
+}
 
 double CircularArc::radius() const {
   const double k = curvature();
   return k > 0.0 ? 1.0 / k : std::numeric_limits<double>::infinity();
 }
 
-bool CircularArc::isHalfCircleOrMore() const { return alpha_ >= M_PI / 2; }
+bool CircularArc::isHalfCircleOrMore() const {
+  return alpha_ >= M_PI / 2;
+}
 
 Eigen::Vector3d CircularArc::planeNormal() const {
   const Eigen::Vector3d b = tangent_.cross(end_ - start_);
@@ -83,7 +91,9 @@ Eigen::Vector3d CircularArc::tangentAt(double t) const {
   return std::cos(phi) * tangent_ + std::sin(phi) * inward_;
 }
 
-double CircularArc::length() const { return chord_ / sinc(alpha_); }
+double CircularArc::length() const {
+  return chord_ / sinc(alpha_);
+}
 
 Eigen::Vector3d CircularArc::tangentIntersection() const {
   const double ca = std::cos(alpha_);
@@ -92,7 +102,8 @@ Eigen::Vector3d CircularArc::tangentIntersection() const {
 }
 
 std::vector<RationalQuadratic> CircularArc::toRationalBezier(double maxSweep) const {
-  if (!(maxSweep > 0.0 && maxSweep < M_PI)) throw std::invalid_argument("toRationalBezier: maxSweep must be in (0, pi)");
+  if (!(maxSweep > 0.0 && maxSweep < M_PI))
+    throw std::invalid_argument("toRationalBezier: maxSweep must be in (0, pi)");
   const int pieces = std::max(1, static_cast<int>(std::ceil(sweepAngle() / maxSweep - 1e-12)));
   std::vector<RationalQuadratic> out;
   out.reserve(pieces);

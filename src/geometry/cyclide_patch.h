@@ -77,8 +77,8 @@ private:
   void buildBernstein(const std::array<Eigen::Vector3d, 4>& corners, const Quat& w11Direction, double t);
   double centreOrthogonality() const;
 
-  Eigen::Vector3d origin_;       // p00; control data are stored relative to it
-  std::array<Quat, 4> qWeights_; // QB order 00, 10, 01, 11
+  Eigen::Vector3d origin_;                     // p00; control data are stored relative to it
+  std::array<Quat, 4> qWeights_;               // QB order 00, 10, 01, 11
   std::array<Eigen::Vector3d, 9> homogeneous_; // relative to origin_
   std::array<double, 9> weights_{};
   double purityError_ = 0.0;

@@ -7,7 +7,7 @@
 namespace dupin {
 
 struct Quat {
-  double w = 0.0;                             ///< real part
+  double w = 0.0;                              ///< real part
   Eigen::Vector3d v = Eigen::Vector3d::Zero(); ///< vector part
 
   Quat() = default;
@@ -32,7 +32,9 @@ struct Quat {
   }
 };
 
-inline Quat operator*(double s, const Quat& q) { return q * s; }
+inline Quat operator*(double s, const Quat& q) {
+  return q * s;
+}
 
 /// Edge ratio of the circle from p to q with unit start tangent T at p: lambda = (d.T) - d x T,
 /// d = q - p, normalized to unit length. The linear QB curve with weights (w, lambda * w) is that

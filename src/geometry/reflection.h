@@ -33,7 +33,9 @@ inline Frame transportFrame(const Eigen::Vector3d& v, const Eigen::Vector3d& w, 
 }
 
 /// Largest column-wise distance between two frames.
-inline double frameDistance(const Frame& a, const Frame& b) { return (a - b).colwise().norm().maxCoeff(); }
+inline double frameDistance(const Frame& a, const Frame& b) {
+  return (a - b).colwise().norm().maxCoeff();
+}
 
 /// Closest orthonormal frame (polar factor through SVD); keeps the handedness of `m` when det(m) != 0.
 Frame nearestOrthonormal(const Eigen::Matrix3d& m);

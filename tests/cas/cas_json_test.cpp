@@ -10,7 +10,9 @@
 using namespace dupin;
 
 namespace {
-std::string tempPath(const std::string& name) { return testing::TempDir() + "/" + name; }
+std::string tempPath(const std::string& name) {
+  return testing::TempDir() + "/" + name;
+}
 
 CyclidicCas sampleCas() {
   CircularNetSpec spec;
@@ -57,7 +59,8 @@ TEST(CasJson, RoundTripIsExact) {
 TEST(CasJson, DocumentHasTheDocumentedKeysAndConventions) {
   const CyclidicCas cas = sampleCas();
   const nlohmann::json doc = casToJson(cas);
-  for (const char* key : {"vertices", "faces", "frames", "edges", "patches", "metrics"}) EXPECT_TRUE(doc.contains(key)) << key;
+  for (const char* key : {"vertices", "faces", "frames", "edges", "patches", "metrics"})
+    EXPECT_TRUE(doc.contains(key)) << key;
   const auto& patch = doc["patches"][0];
   const auto& face = doc["faces"][0];
   const auto& cp = patch["control_points"];

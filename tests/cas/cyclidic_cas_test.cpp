@@ -43,10 +43,14 @@ TEST(CyclidicCas, PatchesJoinTheArcsAndEachOther) {
     const int hs[4] = {h0, topo.next(h0), topo.next(topo.next(h0)), topo.prev(h0)};
     auto boundary = [&](int k, double t) -> Vector3d {
       switch (k) {
-      case 0: return p.point(t, 0);
-      case 1: return p.point(1, t);
-      case 2: return p.point(1 - t, 1);
-      default: return p.point(0, 1 - t);
+      case 0:
+        return p.point(t, 0);
+      case 1:
+        return p.point(1, t);
+      case 2:
+        return p.point(1 - t, 1);
+      default:
+        return p.point(0, 1 - t);
       }
     };
     for (int k = 0; k < 4; ++k) {
@@ -73,10 +77,14 @@ TEST(CyclidicCas, PatchesJoinTheArcsAndEachOther) {
     };
     auto uvOf = [](int k, double t) -> std::pair<double, double> {
       switch (k) {
-      case 0: return {t, 0};
-      case 1: return {1, t};
-      case 2: return {1 - t, 1};
-      default: return {0, 1 - t};
+      case 0:
+        return {t, 0};
+      case 1:
+        return {1, t};
+      case 2:
+        return {1 - t, 1};
+      default:
+        return {0, 1 - t};
       }
     };
     const auto [fa, ka] = side(h);

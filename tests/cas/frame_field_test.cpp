@@ -48,7 +48,8 @@ TEST(FrameField, PropagationIsPathIndependent) {
   for (int root : {0, mesh.numVertices() - 1, 17}) {
     const FrameField b = propagateFrames(mesh, topo, {root}, {a.frames[root]});
     for (int v = 0; v < mesh.numVertices(); ++v)
-      EXPECT_LE(frameMismatchModuloTangentPermutation(a.frames[v], b.frames[v]), 1e-12) << "root " << root << " v " << v;
+      EXPECT_LE(frameMismatchModuloTangentPermutation(a.frames[v], b.frames[v]), 1e-12)
+          << "root " << root << " v " << v;
   }
 }
 
@@ -67,8 +68,10 @@ TEST(FrameField, MovingOneVertexBreaksHolonomyAroundIt) {
   for (int f = 0; f < mesh.numFaces(); ++f) {
     const auto& face = mesh.faces[f];
     const bool touches = std::find(face.begin(), face.end(), moved) != face.end();
-    if (touches) EXPECT_GT(h.perFace[f], 1e-5);
-    else EXPECT_LE(h.perFace[f], 1e-12);
+    if (touches)
+      EXPECT_GT(h.perFace[f], 1e-5);
+    else
+      EXPECT_LE(h.perFace[f], 1e-12);
     broken += h.perFace[f] > 1e-5;
   }
   EXPECT_EQ(broken, 4);
@@ -82,7 +85,8 @@ double startFrameObjective(const PolygonMesh& mesh, const MeshTopology& topo, co
   for (int v = 0; v < topo.numVertices(); ++v) {
     j += field.normal(v).dot(normals[v]);
     for (int h : topo.fan(v))
-      j += field.tangent(topo, h).dot((mesh.vertices[topo.target(h)] - mesh.vertices[v]).normalized()) / topo.valence(v);
+      j +=
+          field.tangent(topo, h).dot((mesh.vertices[topo.target(h)] - mesh.vertices[v]).normalized()) / topo.valence(v);
   }
   return j;
 }

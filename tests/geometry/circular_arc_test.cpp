@@ -121,7 +121,8 @@ TEST(CircularArc, RationalBezierIsExactAndSplitsLongArcs) {
 TEST(CircularArc, TangentIntersectionIsEquidistantFromTheEnds) {
   for (const CircularArc& arc : randomArcs(6, 300, 1.4)) {
     const Vector3d s = arc.tangentIntersection();
-    EXPECT_NEAR((s - arc.start()).norm(), (s - arc.end()).norm(), 1e-10 * arc.chordLength() / std::cos(arc.chordAngle()));
+    EXPECT_NEAR((s - arc.start()).norm(), (s - arc.end()).norm(),
+                1e-10 * arc.chordLength() / std::cos(arc.chordAngle()));
     // s lies on the end tangent line too: s - w is parallel to a_wv
     EXPECT_LE((s - arc.end()).normalized().cross(arc.endTangent()).norm(), 1e-9);
   }

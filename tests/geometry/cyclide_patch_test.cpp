@@ -124,7 +124,9 @@ TEST(CyclidePatch, SphericalFacesUseTheOrthogonalityFallback) {
   // Faces of a sphere are umbilic: the centre condition is 0 = 0. Frames rotated about the normal
   // by tiny and large angles must all give exact patches on the sphere (GEOMETRY.md, degenerate case).
   test::Rng rng(24);
-  auto sph = [](double th, double ph) { return Vector3d(std::cos(ph) * std::cos(th), std::cos(ph) * std::sin(th), std::sin(ph)); };
+  auto sph = [](double th, double ph) {
+    return Vector3d(std::cos(ph) * std::cos(th), std::cos(ph) * std::sin(th), std::sin(ph));
+  };
   for (double eps : {0.0, 5e-10, 1e-6, 0.05}) {
     const double th0 = 0.2, th1 = 0.7, ph0 = 0.3, ph1 = 0.9;
     const std::array<Vector3d, 4> c = {sph(th0, ph0), sph(th1, ph0), sph(th1, ph1), sph(th0, ph1)};

@@ -13,8 +13,8 @@ namespace dupin::test {
 /// Every generator kind, with and without a Möbius transformation.
 inline std::vector<CircularNetSpec> oracleSpecs() {
   std::vector<CircularNetSpec> specs;
-  for (auto kind : {CircularNetKind::Dome, CircularNetKind::Hyperboloid, CircularNetKind::Torus, CircularNetKind::Cyclide,
-                    CircularNetKind::Sphere}) {
+  for (auto kind : {CircularNetKind::Dome, CircularNetKind::Hyperboloid, CircularNetKind::Torus,
+                    CircularNetKind::Cyclide, CircularNetKind::Sphere}) {
     CircularNetSpec s;
     s.kind = kind;
     s.m = 6;
@@ -43,7 +43,7 @@ inline PolygonMesh kiteFan(int k, double radius = 2.0) {
     const double a = 2 * M_PI * i / k, b = 2 * M_PI * (i + 1) / k;
     const Eigen::Vector3d ca(radius * std::cos(a), radius * std::sin(a), 0);
     const Eigen::Vector3d cb(radius * std::cos(b), radius * std::sin(b), 0);
-    m.vertices.push_back(ca);             // corner i: index 1 + 2i
+    m.vertices.push_back(ca);              // corner i: index 1 + 2i
     m.vertices.push_back(0.5 * (ca + cb)); // midpoint i: index 2 + 2i
   }
   for (int i = 0; i < k; ++i) {

@@ -141,7 +141,6 @@ TEST(LayerSolver, BoundsAreRespectedWhenFeasible) {
   }
 }
 
-
 TEST(LayerSolver, SingularVerticesAreHandledByTheConstrainedSolve) {
   // A kite fan with a valence-5 vertex is no grid; the general solve keeps every face circular.
   const PolygonMesh base = test::kiteFan(5, 3.0);

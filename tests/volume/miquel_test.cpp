@@ -17,8 +17,8 @@ TEST(Miquel, EighthVertexOfSphericalCoordinateCellsIsRecovered) {
       for (int j = 0; j + 1 < net.nj; ++j)
         for (int i = 0; i + 1 < net.ni; ++i) {
           auto at = [&](int a, int b, int c) { return p[net.index(i + a, j + b, k + c)]; };
-          const Eigen::Vector3d x = miquelPoint(at(0, 0, 0), at(1, 0, 0), at(0, 1, 0), at(0, 0, 1), at(1, 1, 0),
-                                                at(1, 0, 1), at(0, 1, 1));
+          const Eigen::Vector3d x =
+              miquelPoint(at(0, 0, 0), at(1, 0, 0), at(0, 1, 0), at(0, 0, 1), at(1, 1, 0), at(1, 0, 1), at(0, 1, 1));
           EXPECT_LE((x - at(1, 1, 1)).norm(), 1e-11 * diag);
         }
   }

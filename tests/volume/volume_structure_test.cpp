@@ -5,8 +5,8 @@
 #include "support/nets.h"
 #include "support/oracles.h"
 #include "support/random.h"
-#include "volume/layer_solver.h"
 #include "volume/design.h"
+#include "volume/layer_solver.h"
 #include "volume/volume_structure.h"
 
 #include <gtest/gtest.h>

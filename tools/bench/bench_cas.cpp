@@ -14,7 +14,9 @@
 using namespace dupin;
 using Clock = std::chrono::steady_clock;
 
-static double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+static double seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
 
 static double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());

@@ -16,7 +16,9 @@
 using namespace dupin;
 using Clock = std::chrono::steady_clock;
 
-static double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+static double since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 static double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
@@ -70,7 +72,7 @@ int main(int argc, char** argv) {
   }
   std::printf("variable layer over %dx%d (thickness 0.25 + 0.02 h): %.3f s, %d iterations, %s\n", vn, vn,
               median(tSolve), last.iterations, last.method.c_str());
-  std::printf("  max circularity %.2e, thickness error max %.2e rms %.2e\n", last.maxCircularity, last.maxThicknessError,
-              last.rmsThicknessError);
+  std::printf("  max circularity %.2e, thickness error max %.2e rms %.2e\n", last.maxCircularity,
+              last.maxThicknessError, last.rmsThicknessError);
   return sink == 1234.5 ? 1 : 0;
 }

@@ -49,7 +49,9 @@ void printMetrics(const GlobalOptions& g, const CasMetrics& m, const HolonomyRep
   std::cout << t.str();
 }
 
-std::string offsetTag(size_t i) { return "offset" + std::to_string(i + 1); }
+std::string offsetTag(size_t i) {
+  return "offset" + std::to_string(i + 1);
+}
 } // namespace
 
 CommandRunner registerCas(CLI::App& app, const GlobalOptions& global) {

@@ -25,10 +25,14 @@ void describeMesh(const PolygonMesh& mesh, const std::string& file) {
   const MeshTopology topo(mesh, file);
   int quads = 0, tris = 0, hexes = 0, other = 0;
   for (const auto& f : mesh.faces) {
-    if (f.size() == 4) ++quads;
-    else if (f.size() == 3) ++tris;
-    else if (f.size() == 6) ++hexes;
-    else ++other;
+    if (f.size() == 4)
+      ++quads;
+    else if (f.size() == 3)
+      ++tris;
+    else if (f.size() == 6)
+      ++hexes;
+    else
+      ++other;
   }
   const CircularityReport circ = measureCircularity(mesh);
   std::printf("%s\n", file.c_str());
@@ -62,8 +66,8 @@ CommandRunner registerInfo(CLI::App& app, const GlobalOptions& global) {
       VolumeStructure vol = readVolumeJson(*file);
       computeVolumeMetrics(vol);
       const VolumeMetrics& m = vol.metrics;
-      std::printf("%s\n  3D cyclidic structure: %d layers, %d cells, %d vertices\n", file->c_str(), m.numLayers, m.numCells,
-                  m.numVertices);
+      std::printf("%s\n  3D cyclidic structure: %d layers, %d cells, %d vertices\n", file->c_str(), m.numLayers,
+                  m.numCells, m.numVertices);
       std::printf("  max face circularity %.3g, holonomy %.3g, cell orthogonality %.3g, volume %.6g\n",
                   m.maxFaceCircularity, m.maxHolonomy, m.maxCellOrthogonalityError, m.totalVolume);
     } else if (endsWith(*file, ".json")) {

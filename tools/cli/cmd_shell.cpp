@@ -105,7 +105,8 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
                ", s_symm " + sci(cas.metrics.sSymm) + ", holonomy " + sci(cas.metrics.holonomyFace));
 
     stages.begin("layers (3D cyclidic structure)");
-    const std::vector<LayerWish> wishes = parseLayerWishes(design.layersJson, design.file, design.folder, mesh.numVertices());
+    const std::vector<LayerWish> wishes =
+        parseLayerWishes(design.layersJson, design.file, design.folder, mesh.numVertices());
     StackOptions stack;
     stack.tolerance = design.solveTolerance;
     stack.log = log;

@@ -33,21 +33,22 @@ struct VolumeArgs {
 
 CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global) {
   auto args = std::make_shared<VolumeArgs>();
-  CLI::App* sub = app.add_subcommand("volume", "Extend a cyclidic CAS to a 3D cyclidic structure (layers of cyclidic cells)");
-  sub->footer(
-      "Thickness (mesh units, measured as the chord |q_v - p_v| of each vertical arc):\n"
-      "  --thickness 0.3            every layer 0.3 (exact constant-distance offsets)\n"
-      "  --thickness 0.3,0.2,0.4    one value per layer\n"
-      "  --thickness-field F.txt    per-vertex targets: N numbers, or N lines of L numbers\n"
-      "  --design D.json            {\"layers\": [{\"thickness\": 0.3}, {\"thickness\": \"0.2 + 0.01*h\"},\n"
-      "                              {\"min\": 0.2, \"max\": 0.4}, {\"thickness_field\": \"f.txt\"}]}\n"
-      "  expressions may use x, y, z (vertex of the layer below), r = sqrt(x^2+y^2), h = z - min z, k = layer\n"
-      "Variable layers are solved so that every face stays circular (a constraint, checked to --tolerance);\n"
-      "the thickness error is reported. Writes OUTDIR/volume.json (docs/volume-json.md).");
+  CLI::App* sub =
+      app.add_subcommand("volume", "Extend a cyclidic CAS to a 3D cyclidic structure (layers of cyclidic cells)");
+  sub->footer("Thickness (mesh units, measured as the chord |q_v - p_v| of each vertical arc):\n"
+              "  --thickness 0.3            every layer 0.3 (exact constant-distance offsets)\n"
+              "  --thickness 0.3,0.2,0.4    one value per layer\n"
+              "  --thickness-field F.txt    per-vertex targets: N numbers, or N lines of L numbers\n"
+              "  --design D.json            {\"layers\": [{\"thickness\": 0.3}, {\"thickness\": \"0.2 + 0.01*h\"},\n"
+              "                              {\"min\": 0.2, \"max\": 0.4}, {\"thickness_field\": \"f.txt\"}]}\n"
+              "  expressions may use x, y, z (vertex of the layer below), r = sqrt(x^2+y^2), h = z - min z, k = layer\n"
+              "Variable layers are solved so that every face stays circular (a constraint, checked to --tolerance);\n"
+              "the thickness error is reported. Writes OUTDIR/volume.json (docs/volume-json.md).");
   sub->add_option("input", args->input, "cas.json written by 'dupin cas'")->required();
   sub->add_option("-o,--output", args->outdir, "Output folder")->required();
   sub->add_option("--layers", args->layers, "Number of cell layers")->check(CLI::Range(1, 1000));
-  auto* th = sub->add_option("--thickness", args->thickness, "Thickness per layer (one value, or one per layer)")->delimiter(',');
+  auto* th = sub->add_option("--thickness", args->thickness, "Thickness per layer (one value, or one per layer)")
+                 ->delimiter(',');
   auto* tf = sub->add_option("--thickness-field", args->fieldFile, "Per-vertex thickness targets (text file)");
   auto* de = sub->add_option("--design", args->designFile, "Design file with per-layer thickness descriptions");
   th->excludes(tf)->excludes(de);
@@ -105,7 +106,8 @@ CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global) {
       std::printf("  %-30s %s\n", "max holonomy (all faces)", sci(m.maxHolonomy).c_str());
       std::printf("  %-30s %s\n", "max cell orthogonality error", sci(m.maxCellOrthogonalityError).c_str());
       std::printf("  %-30s %s\n", "max iso-curve circularity", sci(m.maxIsoCurveCircularity).c_str());
-      std::printf("  %-30s %s (min cell %s)\n", "total volume", sci(m.totalVolume).c_str(), sci(m.minCellVolume).c_str());
+      std::printf("  %-30s %s (min cell %s)\n", "total volume", sci(m.totalVolume).c_str(),
+                  sci(m.minCellVolume).c_str());
       std::printf("  %-30s max %s, rms %s\n", "thickness error", sci(m.maxThicknessError).c_str(),
                   sci(m.rmsThicknessError).c_str());
       for (int k = 0; k < m.numLayers; ++k)

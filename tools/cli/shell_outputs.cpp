@@ -14,7 +14,8 @@ namespace dupin::cli {
 
 void checkShellOutputsPossible(const Design& design) {
   if (design.outputs.png && !displayAvailable())
-    throw InputError(design.file, "outputs.png needs a display: run under 'xvfb-run -a dupin shell ...' or pass --no-png");
+    throw InputError(design.file,
+                     "outputs.png needs a display: run under 'xvfb-run -a dupin shell ...' or pass --no-png");
 }
 
 ShellOutputReport writeShellOutputs(const std::string& outdir, const Design& design, const CyclidicCas& cas,

@@ -13,8 +13,8 @@ namespace dupin::cli {
 
 struct ShellOutputReport {
   std::vector<std::string> files;
-  std::vector<std::string> summary;                    ///< lines for the closing table
-  std::vector<std::pair<std::string, double>> times;   ///< per output
+  std::vector<std::string> summary;                  ///< lines for the closing table
+  std::vector<std::pair<std::string, double>> times; ///< per output
 };
 
 /// Throws InputError early (before any work) when an output cannot be made, e.g. no display for the PNG.
