@@ -7,4 +7,5 @@ target_link_libraries(dupin_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_js
 add_subdirectory(common)
 add_subdirectory(geometry)
 add_subdirectory(mesh)
+add_subdirectory(surface)
 add_subdirectory(cas)

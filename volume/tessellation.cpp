@@ -306,28 +306,30 @@ int weldCoincidentVertices(TriangleMesh& mesh, double tolerance) {
   int merged = 0;
   if (tolerance > 0.0) {
     // hash grid with cells of size `tolerance`: a partner lies in one of the 27 neighbouring cells
+    using Key = Eigen::Matrix<long long, 3, 1>;
     struct KeyHash {
-      size_t operator()(const Eigen::Vector3i& k) const {
+      size_t operator()(const Key& k) const {
         return static_cast<size_t>(k.x()) * 73856093u ^ static_cast<size_t>(k.y()) * 19349663u ^
                static_cast<size_t>(k.z()) * 83492791u;
       }
     };
     struct KeyEq {
-      bool operator()(const Eigen::Vector3i& a, const Eigen::Vector3i& b) const { return a == b; }
+      bool operator()(const Key& a, const Key& b) const { return a == b; }
     };
-    std::unordered_map<Eigen::Vector3i, std::vector<int>, KeyHash, KeyEq> cells;
+    std::unordered_map<Key, std::vector<int>, KeyHash, KeyEq> cells;
     cells.reserve(n);
     const Eigen::Vector3d origin = n > 0 ? mesh.vertices[0] : Eigen::Vector3d::Zero();
     const double t2 = tolerance * tolerance;
     for (int v = 0; v < n; ++v) {
       const Eigen::Vector3d q = (mesh.vertices[v] - origin) / tolerance;
-      const Eigen::Vector3i key(static_cast<int>(std::floor(q.x())), static_cast<int>(std::floor(q.y())),
-                                static_cast<int>(std::floor(q.z())));
+      // Clamped so that the conversion is defined even for tolerances tiny against the coordinates.
+      auto cell = [](double x) { return static_cast<long long>(std::floor(std::max(-1e15, std::min(1e15, x)))); };
+      const Key key(cell(q.x()), cell(q.y()), cell(q.z()));
       int found = -1;
       for (int dz = -1; dz <= 1 && found < 0; ++dz)
         for (int dy = -1; dy <= 1 && found < 0; ++dy)
           for (int dx = -1; dx <= 1 && found < 0; ++dx) {
-            const auto it = cells.find(key + Eigen::Vector3i(dx, dy, dz));
+            const auto it = cells.find(key + Key(dx, dy, dz));
             if (it == cells.end()) continue;
             for (int w : it->second)
               if ((mesh.vertices[w] - mesh.vertices[v]).squaredNorm() <= t2) {

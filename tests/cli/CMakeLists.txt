@@ -16,8 +16,8 @@ set(_dupin_viz_args --dupin $<TARGET_FILE:dupin> --write-viz $<TARGET_FILE:write
                     --pvbatch "${DUPIN_PVBATCH}" --paraview-python "${DUPIN_PARAVIEW_PYTHONPATH}")
 add_test(NAME viz_end_to_end COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_viz.py ${_dupin_viz_args}
                                      VizFiles VizRender)
-set_tests_properties(viz_end_to_end PROPERTIES LABELS "cli;viz" TIMEOUT 600)
+set_tests_properties(viz_end_to_end PROPERTIES LABELS "cli;viz" TIMEOUT 600 RESOURCE_LOCK xvfb)
 # ParaView 5.11 (pvbatch, offscreen) opens and renders cells.vtu and layers.vtm; fails without it.
 add_test(NAME pvpython_render COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_viz.py ${_dupin_viz_args}
                                       ParaViewRender)
-set_tests_properties(pvpython_render PROPERTIES LABELS "cli;viz;paraview" TIMEOUT 300)
+set_tests_properties(pvpython_render PROPERTIES LABELS "cli;viz;paraview" TIMEOUT 300 RESOURCE_LOCK xvfb)

@@ -45,5 +45,6 @@ CommandRunner registerDof(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerShell(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerRender(CLI::App& app, const GlobalOptions& global);
+CommandRunner registerCircularize(CLI::App& app, const GlobalOptions& global);
 
 } // namespace dupin::cli

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   add(registerVolume);
   add(registerDof);
   add(registerRender);
+  add(registerCircularize);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,149 @@
+// Real scanned meshes from Debian's libcgal-demo (usr/share/doc/libcgal-dev/data.tar.gz), fetched
+// with `apt-get download` into a temporary folder at test time and removed afterwards (never
+// committed). A failed download fails the test: it is not skipped.
+#include "surface/curvature.h"
+#include "surface/reference_surface.h"
+
+#include "mesh/mesh_topology.h"
+#include "mesh/vertex_normals.h"
+#include "support/random.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string>
+
+#include <unistd.h>
+
+namespace dupin {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Downloads libcgal-demo and extracts data/meshes/<name> into a fresh temporary folder.
+class CgalDemoMesh {
+public:
+  explicit CgalDemoMesh(const std::string& name) {
+    dir_ = fs::temp_directory_path() / ("dupin-cgal-demo-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    const std::string log = (dir_ / "fetch.log").string();
+    const std::string command = "cd '" + dir_.string() + "' && apt-get download libcgal-demo >'" + log +
+                                "' 2>&1 && dpkg-deb --fsys-tarfile libcgal-demo_*.deb | tar -xO "
+                                "./usr/share/doc/libcgal-dev/data.tar.gz | tar -xz data/meshes/" +
+                                name + " >>'" + log + "' 2>&1";
+    status_ = std::system(command.c_str());
+    std::ifstream in(log);
+    std::stringstream text;
+    text << in.rdbuf();
+    log_ = text.str();
+    path_ = (dir_ / "data" / "meshes" / name).string();
+  }
+  ~CgalDemoMesh() {
+    std::error_code ignored;
+    fs::remove_all(dir_, ignored);
+  }
+  bool ok() const { return status_ == 0 && fs::exists(path_); }
+  const std::string& path() const { return path_; }
+  const std::string& log() const { return log_; }
+
+private:
+  fs::path dir_;
+  std::string path_, log_;
+  int status_ = -1;
+};
+
+double seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+/// lion-head.off: an 8356-vertex scan used by CGAL's parameterization demos, a disk.
+TEST(CgalDemoMesh, ScannedDiskClosestPointsAndCurvature) {
+  const CgalDemoMesh download("lion-head.off");
+  ASSERT_TRUE(download.ok()) << "could not fetch libcgal-demo (needed for this test):\n" << download.log();
+  const PolygonMesh mesh = readMesh(download.path());
+  ASSERT_GT(mesh.numVertices(), 1000);
+  const MeshTopology topology(mesh, download.path());
+  ASSERT_EQ(topology.eulerCharacteristic(), 1) << "expected a disk";
+  ASSERT_EQ(topology.boundaryLoops().size(), 1u);
+
+  auto start = std::chrono::steady_clock::now();
+  const auto surface = ReferenceSurface::read(download.path());
+  const double build = seconds(start);
+  const double diagonal = surface->diagonal();
+  ASSERT_TRUE(surface->hasBoundary());
+  const std::vector<Eigen::Vector3d> normals = vertexNormals(mesh);
+
+  // Every vertex is its own closest point; points pushed off along the vertex normal come back
+  // to within the pushing distance, and never farther than the nearest vertex (brute force).
+  test::Rng rng(17);
+  start = std::chrono::steady_clock::now();
+  double maxSelf = 0;
+  for (int v = 0; v < mesh.numVertices(); ++v) {
+    const SurfacePoint q = surface->closestPoint(mesh.vertices[v]);
+    maxSelf = std::max(maxSelf, (q.point - mesh.vertices[v]).norm());
+    EXPECT_GT(q.normal.dot(normals[v]), 0.5) << "vertex " << v;
+  }
+  EXPECT_LT(maxSelf, 1e-12 * diagonal);
+  for (int i = 0; i < 300; ++i) {
+    const int v = rng.integer(0, mesh.numVertices() - 1);
+    const Eigen::Vector3d x = mesh.vertices[v] + rng.uniform(-0.02, 0.02) * diagonal * normals[v];
+    const SurfacePoint q = surface->closestPoint(x);
+    ASSERT_TRUE(q.point.allFinite() && q.normal.allFinite());
+    double toVertex = std::numeric_limits<double>::infinity();
+    for (const auto& p : mesh.vertices) toVertex = std::min(toVertex, (x - p).norm());
+    EXPECT_LE((x - q.point).norm(), toVertex + 1e-12 * diagonal);
+    EXPECT_NEAR(q.normal.norm(), 1, 1e-12);
+  }
+  const double queries = seconds(start);
+
+  // Boundary vertices are their own closest boundary points; the tangent runs along the loop.
+  const std::vector<int> loop = topology.boundaryLoops()[0];
+  int forward = 0;
+  for (size_t i = 0; i < loop.size(); ++i) {
+    const Eigen::Vector3d& p = mesh.vertices[loop[i]];
+    const BoundaryPoint b = surface->closestBoundaryPoint(p + Eigen::Vector3d(1e-9, 0, 0) * diagonal);
+    EXPECT_LT((b.point - p).norm(), 1e-8 * diagonal);
+    EXPECT_NEAR(b.tangent.norm(), 1, 1e-12);
+    const Eigen::Vector3d next = mesh.vertices[loop[(i + 1) % loop.size()]] - p;
+    const Eigen::Vector3d previous = p - mesh.vertices[loop[(i + loop.size() - 1) % loop.size()]];
+    forward += b.tangent.dot(next + previous) > 0;
+  }
+  // MeshTopology's loops follow the boundary halfedges (face -1 on the left), i.e. against
+  // the direction with the surface on the left: all tangents point one way along the loop.
+  EXPECT_TRUE(forward == 0 || forward == static_cast<int>(loop.size())) << forward << " of " << loop.size();
+
+  start = std::chrono::steady_clock::now();
+  const auto curvatures = principalCurvatures(mesh);
+  const double fitting = seconds(start);
+  int fitted = 0, umbilic = 0;
+  double kMax = 0;
+  for (int v = 0; v < mesh.numVertices(); ++v) {
+    const PrincipalCurvatures& c = curvatures[v];
+    fitted += c.fitted;
+    umbilic += c.umbilic;
+    ASSERT_TRUE(std::isfinite(c.k1) && std::isfinite(c.k2));
+    ASSERT_GE(c.k1, c.k2);
+    EXPECT_NEAR((c.d1.cross(c.d2) - c.normal).norm(), 0, 1e-9);
+    EXPECT_GT(c.normal.dot(normals[v]), 0) << "vertex " << v;
+    kMax = std::max({kMax, std::abs(c.k1), std::abs(c.k2)});
+  }
+  EXPECT_EQ(fitted, mesh.numVertices());
+  std::printf("[ measure  ] lion-head.off: %d vertices, %d faces, diagonal %.3f; tree %.3f s, %d + 300 closest "
+              "points %.3f s, curvature %.3f s; max |k| · diagonal = %.0f, %d umbilic\n",
+              mesh.numVertices(), mesh.numFaces(), diagonal, build, mesh.numVertices(), queries, fitting,
+              kMax * diagonal, umbilic);
+}
+
+} // namespace
+} // namespace dupin
