@@ -1,5 +1,7 @@
 #include "volume/cyclidic_cell.h"
 
+#include "geometry/bernstein.h"
+
 #include "geometry/reflection.h"
 
 #include <cmath>
@@ -11,17 +13,6 @@ namespace {
 constexpr int kVtkHex2[27] = {0,  8,  1,  11, 24, 9,  3, 10, 2,  16, 22, 17, 20, 26,
                               21, 19, 23, 18, 4,  12, 5, 15, 25, 13, 7,  14, 6};
 
-inline void bernstein2(double t, double b[3]) {
-  const double s = 1.0 - t;
-  b[0] = s * s;
-  b[1] = 2.0 * s * t;
-  b[2] = t * t;
-}
-inline void bernstein2Derivative(double t, double d[3]) {
-  d[0] = -2.0 * (1.0 - t);
-  d[1] = 2.0 - 4.0 * t;
-  d[2] = 2.0 * t;
-}
 inline int bit(int c, int k) {
   return (c >> k) & 1;
 }

@@ -1,5 +1,7 @@
 #include "geometry/cyclide_patch.h"
 
+#include "geometry/bernstein.h"
+
 #include <cmath>
 #include <functional>
 #include <stdexcept>
@@ -11,17 +13,6 @@ namespace {
 constexpr int kCi[4] = {0, 1, 0, 1};
 constexpr int kCj[4] = {0, 0, 1, 1};
 
-inline void bernstein2(double t, double b[3]) {
-  const double s = 1.0 - t;
-  b[0] = s * s;
-  b[1] = 2.0 * s * t;
-  b[2] = t * t;
-}
-inline void bernstein2Derivative(double t, double d[3]) {
-  d[0] = -2.0 * (1.0 - t);
-  d[1] = 2.0 - 4.0 * t;
-  d[2] = 2.0 * t;
-}
 } // namespace
 
 CyclidePatch::CyclidePatch(const Eigen::Vector3d& p00, const Eigen::Vector3d& p10, const Eigen::Vector3d& p11,

@@ -1,7 +1,9 @@
 #pragma once
 /// Analytic oracles for tests: torus patches and their Möbius images with exact tangents.
+#include "geometry/cyclide_patch.h"
 #include "geometry/reflection.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/LU>
 
@@ -75,6 +77,22 @@ double maxDistanceFromCircle(const Container& pts) {
     worst = std::max(worst, std::hypot(h, (q - h * nn).norm() - radius));
   }
   return worst;
+}
+
+/// Distance from x to a patch: Gauss-Newton on |f(u, v) - x|^2 from (u, v) (independent of the
+/// library's evaluation order; converges quadratically near the patch).
+inline double distanceToPatch(const CyclidePatch& p, const Eigen::Vector3d& x, double u, double v) {
+  for (int it = 0; it < 60; ++it) {
+    Eigen::Vector3d y, fu, fv;
+    p.evaluate(u, v, &y, &fu, &fv);
+    Eigen::Matrix<double, 3, 2> j;
+    j << fu, fv;
+    const Eigen::Vector2d step = (j.transpose() * j).ldlt().solve(j.transpose() * (x - y));
+    u += step[0];
+    v += step[1];
+    if (step.norm() < 1e-15) break;
+  }
+  return (p.point(u, v) - x).norm();
 }
 
 } // namespace dupin::test

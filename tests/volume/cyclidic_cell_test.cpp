@@ -41,20 +41,6 @@ Frame roughFrame(const std::array<Vector3d, 8>& c) {
   return f;
 }
 
-double distanceToPatch(const CyclidePatch& p, const Vector3d& x, double u, double v) {
-  for (int it = 0; it < 50; ++it) {
-    Vector3d y, fu, fv;
-    p.evaluate(u, v, &y, &fu, &fv);
-    Eigen::Matrix<double, 3, 2> j;
-    j << fu, fv;
-    const Eigen::Vector2d step = (j.transpose() * j).ldlt().solve(j.transpose() * (x - y));
-    u += step[0];
-    v += step[1];
-    if (step.norm() < 1e-15) break;
-  }
-  return (p.point(u, v) - x).norm();
-}
-
 void expectExactCell(const CyclidicCell& cell, const std::array<Vector3d, 8>& c, test::Rng& rng, double scale) {
   for (int q = 0; q < 8; ++q)
     EXPECT_LE((cell.point(q & 1, (q >> 1) & 1, (q >> 2) & 1) - c[q]).norm(), 1e-12 * scale) << "corner " << q;
@@ -177,6 +163,6 @@ TEST(CyclidicCell, NeighbouringCellsShareTheirFace) {
   test::Rng rng(54);
   for (int s = 0; s < 20; ++s) {
     const double v = rng.uniform(), w = rng.uniform();
-    EXPECT_LE(distanceToPatch(b.face(0), a.point(1, v, w), v, w), 1e-11 * scale);
+    EXPECT_LE(test::distanceToPatch(b.face(0), a.point(1, v, w), v, w), 1e-11 * scale);
   }
 }

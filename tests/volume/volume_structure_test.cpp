@@ -28,20 +28,6 @@ CyclidicCas sampleCas(CircularNetKind kind, bool invert) {
   return buildCyclidicCas(generateCircularNet(spec), CasOptions{});
 }
 
-/// Closest-point distance from x to a patch by Gauss-Newton from (u, v).
-double distanceToPatch(const CyclidePatch& p, const Vector3d& x, double u, double v) {
-  for (int it = 0; it < 60; ++it) {
-    Vector3d y, fu, fv;
-    p.evaluate(u, v, &y, &fu, &fv);
-    Eigen::Matrix<double, 3, 2> j;
-    j << fu, fv;
-    const Eigen::Vector2d step = (j.transpose() * j).ldlt().solve(j.transpose() * (x - y));
-    u += step[0];
-    v += step[1];
-    if (step.norm() < 1e-15) break;
-  }
-  return (p.point(u, v) - x).norm();
-}
 } // namespace
 
 TEST(VolumeStructure, ConstantOffsetsAreExactTriplyOrthogonalStructures) {
@@ -64,7 +50,8 @@ TEST(VolumeStructure, ConstantOffsetsAreExactTriplyOrthogonalStructures) {
       for (int f = 0; f < cas.mesh.numFaces(); f += 5)
         for (int s = 0; s < 4; ++s) {
           const double u = rng.uniform(), v = rng.uniform();
-          EXPECT_LE(distanceToPatch(cas.patches[f], vol.cells[f].point(u, v, 0), u, v), 1e-10 * vol.metrics.diagonal);
+          EXPECT_LE(test::distanceToPatch(cas.patches[f], vol.cells[f].point(u, v, 0), u, v),
+                    1e-10 * vol.metrics.diagonal);
         }
     }
 }
@@ -101,7 +88,7 @@ TEST(VolumeStructure, CellsOfAVariableLayerStayExactAndNeighboursShareFaces) {
       const int faceOfSide[4] = {2, 1, 3, 0}; // side k of the base quad -> CyclidicCell face index
       const CyclidePatch fbPatch = vol.cells[fb].face(faceOfSide[kb]);
       const double init[4][2] = {{1 - t, w}, {1 - t, w}, {t, w}, {t, w}};
-      EXPECT_LE(distanceToPatch(fbPatch, x, init[kb][0], init[kb][1]), 1e-9 * diag) << "edge " << e;
+      EXPECT_LE(test::distanceToPatch(fbPatch, x, init[kb][0], init[kb][1]), 1e-9 * diag) << "edge " << e;
     }
   }
 }
