@@ -33,8 +33,11 @@ constexpr double kSafeguardWeight = 3.0;
 /// A step taken with a trust region at least this large had little Levenberg–Marquardt damping
 /// (Jacobi-scaled diagonal weight <= 1e-3): the model was trusted, so the next round may begin.
 constexpr double kGaussNewtonRadius = 1e3;
-/// Initial trust region radius of phase 2 (see circularize()).
-constexpr double kProximalRadius = 1e12;
+/// Initial trust region radius of phase 2 (see circularize()), and the largest radius allowed at
+/// all: Levenberg–Marquardt then always adds at least 1e-10 of the diagonal to the normal
+/// equations, which keeps them numerically positive definite even when the regularization has
+/// decayed to nothing (a larger radius let CHOLMOD fail on nearly singular systems).
+constexpr double kProximalRadius = 1e10;
 
 // ---------------------------------------------------------------------------------------------
 // Cost functions. Vertices are normalized coordinates; `scale_` = 1 / median edge turns lengths
@@ -52,7 +55,7 @@ public:
     residuals[0] = scale_ * n.dot(d);
     residuals[1] = scale_ * (len - radius);
     if (!jacobians) return true;
-    // A vertex exactly at the centre has no radial direction; any unit vector is a subgradient.
+    // A vertex exactly at the centre has no radial direction (never happens for a real face).
     const Vec3 u = len > 0 ? Vec3(d / len) : Vec3::Zero();
     if (jacobians[0]) {
       Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> j(jacobians[0]);
@@ -377,11 +380,18 @@ public:
   }
   int round = 0;
   int stopAtRound = std::numeric_limits<int>::max(); ///< end the solve when this round begins
+  int proximalFrom = -1; ///< first round of phase 2 (closeness anchored at the phase-1 result), or -1
   bool reached = false;
 
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
     const bool fresh = s.iteration == 0 || s.step_is_successful;
-    if (s.iteration == 0 && !history_.empty()) return ceres::SOLVER_CONTINUE; // the state of the last line
+    // Weights set here are used from the next Jacobian on: the step about to be taken was computed
+    // with the current ones, so the round advances already at iteration 0 (else one step is lost).
+    const bool advance = s.iteration == 0 || (s.step_is_successful && s.trust_region_radius >= kGaussNewtonRadius);
+    if (s.iteration == 0 && !history_.empty()) { // a later solve starts from the state of the last line
+      if (round + 1 < state_.options.maxRounds) setRound(round + 1);
+      return ceres::SOLVER_CONTINUE;
+    }
     if (fresh) {
       const std::vector<Vec3> p = state_.positions(false);
       const CircularityCheck check = measureFaces(p, state_.input.faces, state_.edges, state_.options.tolerance,
@@ -401,8 +411,7 @@ public:
                    (state_.reference ? ", max distance to reference " : ", max move ") + sci(last_.maxDistance) + ", " +
                    sci(last_.seconds) + " s");
     if (reached) return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
-    if ((s.iteration == 0 || (s.step_is_successful && s.trust_region_radius >= kGaussNewtonRadius)) &&
-        round + 1 < state_.options.maxRounds) {
+    if (advance && round + 1 < state_.options.maxRounds) {
       setRound(round + 1);
       if (round >= stopAtRound) return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
     }
@@ -412,7 +421,9 @@ public:
 private:
   void setRound(int r) {
     round = r;
-    const double m = std::pow(state_.options.decay, r);
+    // Phase 1 decays by `decay`, the proximal phase 2 by proximalDecay.
+    const int first = proximalFrom < 0 ? r : std::min(r, proximalFrom);
+    const double m = std::pow(state_.options.decay, first) * std::pow(state_.options.proximalDecay, r - first);
     state_.weights.closeness = state_.options.closenessWeight * m;
     state_.weights.proximity = state_.options.proximityWeight * m;
     state_.weights.fairness = state_.options.fairnessWeight * m;
@@ -441,8 +452,9 @@ std::string CircularizeOptions::validate() const {
   if (!nonNegative(proximityWeight)) return "proximityWeight must be >= 0";
   if (!nonNegative(fairnessWeight)) return "fairnessWeight must be >= 0";
   if (!positive(decay) || decay > 1) return "decay must be in (0, 1]";
+  if (!positive(proximalDecay) || proximalDecay > 1) return "proximalDecay must be in (0, 1]";
   if (maxRounds < 1) return "maxRounds must be >= 1";
-  if (fairnessRounds < 0) return "fairnessRounds must be >= 0";
+  if (fairnessSteps < 0) return "fairnessSteps must be >= 0";
   if (iterations < 1) return "iterations must be >= 1";
   if (threads < 0) return "threads must be >= 0";
   if (!nonNegative(minEdgeFraction) || minEdgeFraction >= 0.5) return "minEdgeFraction must be in [0, 0.5)";
@@ -524,6 +536,7 @@ CircularizeResult circularize(const PolygonMesh& quads, const ReferenceSurface* 
   so.num_threads =
       options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   // The monitor ends the solve at the tolerance; these only stop a solve that cannot improve.
+  so.max_trust_region_radius = kProximalRadius;
   so.function_tolerance = 1e-12;
   so.gradient_tolerance = 1e-16;
   so.parameter_tolerance = 1e-14;
@@ -532,16 +545,19 @@ CircularizeResult circularize(const PolygonMesh& quads, const ReferenceSurface* 
   Monitor monitor(state, log, result.history);
   so.callbacks.push_back(&monitor);
 
-  // Phase 1 with f_Δ for the first fairnessRounds rounds; phase 2 without it (f_Δ couples vertices
+  // Phase 1 with f_Δ for fairnessSteps steps; phase 2 without it (f_Δ couples vertices
   // two apart along flow lines, which makes the Cholesky factor about three times as expensive)
   // and with closeness re-anchored at the phase-1 result, so that the fairing is kept: without
   // f_Δ the closeness term alone decides where vertices settle along the circular meshes.
-  const bool withFairness = options.fairnessWeight > 0 && options.fairnessRounds > 0;
-  const bool twoPhases = withFairness && options.fairnessRounds < options.maxRounds;
+  const bool withFairness = options.fairnessWeight > 0 && options.fairnessSteps > 0;
+  const bool twoPhases = withFairness && options.fairnessSteps + 1 < options.maxRounds;
   std::string lastMessage;
   for (int phase = 0; phase < (twoPhases ? 2 : 1) && !monitor.reached; ++phase) {
     const bool fairness = withFairness && phase == 0;
-    monitor.stopAtRound = twoPhases && phase == 0 ? options.fairnessRounds : std::numeric_limits<int>::max();
+    if (phase == 1) monitor.proximalFrom = monitor.round;
+    // The weights set after step k are in force from step k + 2 on (Ceres evaluated the Jacobian for
+    // step k + 1 before calling back), so phase 1 stops when round fairnessSteps + 1 is set.
+    monitor.stopAtRound = twoPhases && phase == 0 ? options.fairnessSteps + 1 : std::numeric_limits<int>::max();
     const std::unique_ptr<ceres::Problem> problem = state.buildProblem(phase == 0 ? x0 : state.x, fairness);
     so.max_num_iterations = std::max(1, options.iterations - result.iterations);
     ceres::Solver::Summary summary;

@@ -52,17 +52,20 @@ struct CircularizeOptions {
   /// (at 0.3 a net with 1% noise ends closer to the exact net than without) and keeps strongly
   /// perturbed inputs from converging to folded or collapsed faces.
   double fairnessWeight = 0.3;
-  /// f_Δ is used in the first fairnessRounds rounds; then it is dropped (it makes each iteration
-  /// about three times as expensive) and closeness is re-anchored at the vertices reached, so the
-  /// fairing is kept. fairnessRounds >= maxRounds keeps f_Δ throughout.
-  int fairnessRounds = 3;
-  /// Every regularization weight is multiplied by this factor after each round (paper: the
-  /// constraint weights grow ×10 per round; here the regularization shrinks ×decay).
+  /// The schedule (paper §2.1: constraint weights ×10 "in each round of iteration"; here the
+  /// regularization shrinks instead). A round ends with an accepted, hardly damped
+  /// Levenberg–Marquardt step, and every regularization weight is then multiplied by `decay`.
+  /// Phase 1 lasts fairnessSteps such steps, with f_Δ and closeness to the input. Phase 2 drops
+  /// f_Δ (it makes each iteration about three times as expensive) and anchors closeness at the
+  /// phase-1 result (a proximal term, so the fairing is kept), whose weights then shrink by
+  /// proximalDecay per round: that result is already near a circular mesh. fairnessSteps = 0:
+  /// one phase, closeness to the input, `decay` throughout.
+  int fairnessSteps = 1;
   double decay = 0.1;
-  /// Rounds of decreasing regularization. A round ends with a successful Levenberg–Marquardt
-  /// step; the weights of the last round (decay^(maxRounds−1) of the initial ones, 1e-13 by
-  /// default) stay until the tolerance is met or the iterations run out.
-  int maxRounds = 14;
+  double proximalDecay = 0.01;
+  /// Weight levels at most; the last (decay² · proximalDecay⁶ = 1e-14 of the initial weights by
+  /// default, i.e. none) stays until the tolerance is met or the iterations run out.
+  int maxRounds = 9;
   int iterations = 100; ///< Levenberg–Marquardt iterations at most, all rounds together
   int threads = 0;      ///< residual/Jacobian evaluation threads; 0 = all hardware threads
   /// Safeguard: edges are kept at least minEdgeFraction × the median input edge long (an input

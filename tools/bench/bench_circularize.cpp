@@ -1,12 +1,13 @@
 // Benchmark: circularization of perturbed exact circular nets (docs/benchmarks.md, issue 5).
 // Usage:
-//   dupin_bench_circularize [--n 48] [--sigma 0.01,0.14] [--seed 1] [--threads 2] [--out DIR]
+//   dupin_bench_circularize [--n 48] [--sigma 0.01,0.14] [--seed 1] [--threads 2] [--repeats 3] [--out DIR]
 //   dupin_bench_circularize --scaling [--sizes 32,100,316] [--sigma 0.01]
+// --fairness W, --fairness-steps S, --rounds R set the CircularizeOptions of those names (W = 0: no f_Δ).
 // Inputs: an exact n×n-vertex circular net (a Dupin cyclide patch, CircularNetKind::Cyclide) with
 // Gaussian noise of σ × the median edge length on every coordinate. For each σ the noisy input is
 // written to DIR/noisy_<σ>.obj (the scipy baseline reads the same file), the time-to-accuracy curve
 // (max circularity vs wall time, one row per Levenberg–Marquardt iteration) to DIR/dupin_<σ>.csv
-// and printed, followed by a summary.
+// and printed, followed by a summary. With --repeats R the run with the median total time is shown.
 #include "cas/circularize.h"
 #include "mesh/circular_nets.h"
 #include "mesh/polygon_mesh.h"
@@ -71,7 +72,9 @@ std::string tag(double sigma) {
 } // namespace
 
 int main(int argc, char** argv) {
-  int n = 48, threads = 2;
+  int n = 48, threads = 2, repeats = 1;
+  double fairness = CircularizeOptions{}.fairnessWeight;
+  int fairnessSteps = CircularizeOptions{}.fairnessSteps, rounds = CircularizeOptions{}.maxRounds;
   unsigned seed = 1;
   bool scaling = false;
   std::vector<double> sigmas = {0.01, 0.14};
@@ -94,6 +97,14 @@ int main(int argc, char** argv) {
       scaling = true;
     else if (a == "--sizes")
       sizes = parseList(next());
+    else if (a == "--repeats")
+      repeats = std::max(1, std::atoi(next().c_str()));
+    else if (a == "--fairness")
+      fairness = std::atof(next().c_str());
+    else if (a == "--fairness-steps")
+      fairnessSteps = std::atoi(next().c_str());
+    else if (a == "--rounds")
+      rounds = std::atoi(next().c_str());
     else {
       std::fprintf(stderr, "unknown argument %s\n", a.c_str());
       return 2;
@@ -101,23 +112,19 @@ int main(int argc, char** argv) {
   }
   CircularizeOptions options;
   options.threads = threads;
-  if (getenv("DUPIN_FAIR")) options.fairnessWeight = atof(getenv("DUPIN_FAIR"));
-  if (getenv("DUPIN_CLOSE")) options.closenessWeight = atof(getenv("DUPIN_CLOSE"));
-  if (getenv("DUPIN_DECAY")) options.decay = atof(getenv("DUPIN_DECAY"));
-  if (getenv("DUPIN_ITER")) options.iterations = atoi(getenv("DUPIN_ITER"));
-  if (getenv("DUPIN_MINEDGE")) options.minEdgeFraction = atof(getenv("DUPIN_MINEDGE"));
-  if (getenv("DUPIN_ROUNDS")) options.maxRounds = atoi(getenv("DUPIN_ROUNDS"));
-  if (getenv("DUPIN_FROUNDS")) options.fairnessRounds = atoi(getenv("DUPIN_FROUNDS"));
+  options.fairnessWeight = fairness;
+  options.fairnessSteps = fairnessSteps;
+  options.maxRounds = rounds;
 
   if (scaling) {
     std::printf("scaling: cyclide nets with sigma = %g of the median edge, %d threads\n", sigmas[0], threads);
-    std::printf("%9s %9s %7s %6s %10s %10s %12s %10s %8s\n", "vertices", "faces", "rounds", "iters", "t(1e-7) s",
+    std::printf("%9s %9s %7s %6s %10s %10s %12s %10s %8s\n", "vertices", "faces", "rounds", "iters", "t(1e-10) s",
                 "total s", "max circ.", "max move", "failed");
     for (double s : sizes) {
       const auto [clean, noisy] = makeInput(static_cast<int>(s), sigmas[0], seed);
       const CircularizeResult r = circularize(noisy, nullptr, options);
       std::printf("%9d %9d %7d %6d %10.3f %10.3f %12.3g %10.3g %8zu\n", noisy.numVertices(), noisy.numFaces(), r.rounds,
-                  r.iterations, firstTimeBelow(r.history, 1e-7), r.seconds, r.maxCircularity, r.maxMove,
+                  r.iterations, firstTimeBelow(r.history, 1e-10), r.seconds, r.maxCircularity, r.maxMove,
                   r.failedFaces.size());
       std::fflush(stdout);
     }
@@ -129,7 +136,10 @@ int main(int argc, char** argv) {
     writeMesh(out + "/clean_" + tag(sigma) + ".obj", clean);
     writeMesh(out + "/noisy_" + tag(sigma) + ".obj", noisy);
     const CircularityCheck before = checkCircularity(noisy, options.tolerance);
-    const CircularizeResult r = circularize(noisy, nullptr, options);
+    std::vector<CircularizeResult> runs;
+    for (int k = 0; k < repeats; ++k) runs.push_back(circularize(noisy, nullptr, options));
+    std::sort(runs.begin(), runs.end(), [](const auto& a, const auto& b) { return a.seconds < b.seconds; });
+    const CircularizeResult& r = runs[runs.size() / 2];
     std::ofstream csv(out + "/dupin_" + tag(sigma) + ".csv");
     csv << "seconds,max_circularity,round,iteration\n";
     csv.precision(17);
@@ -141,25 +151,13 @@ int main(int argc, char** argv) {
       std::printf("  %8.4f %5d %5d %12.3g %12.3g\n", it.seconds, it.round, it.iteration, it.maxCircularity,
                   it.maxDistance);
     }
-    if (getenv("DUPIN_DEBUG") && r.worstFace >= 0) {
-      const double med = medianEdgeLength(noisy);
-      const CircularityCheck after = checkCircularity(r.mesh, options.tolerance);
-      std::vector<int> order(noisy.numFaces());
-      for (int f = 0; f < noisy.numFaces(); ++f) order[f] = f;
-      std::sort(order.begin(), order.end(), [&](int a, int b) { return after.perFace[a] > after.perFace[b]; });
-      for (int k = 0; k < 8; ++k) {
-        const int f = order[k];
-        const auto& q = noisy.faces[f];
-        std::printf("  face %d (row %d col %d) circ %.3g edges:", f, f / (n - 1), f % (n - 1), after.perFace[f]);
-        for (int i = 0; i < 4; ++i)
-          std::printf(" %.3f/%.3f", (r.mesh.vertices[q[i]] - r.mesh.vertices[q[(i + 1) % 4]]).norm() / med,
-                      (noisy.vertices[q[i]] - noisy.vertices[q[(i + 1) % 4]]).norm() / med);
-        std::printf("\n");
-      }
-    }
     double rmsToClean = 0;
     for (int v = 0; v < noisy.numVertices(); ++v)
       rmsToClean += (r.mesh.vertices[v] - clean.vertices[v]).squaredNorm() / noisy.numVertices();
+    std::vector<double> times;
+    for (const auto& run : runs) times.push_back(run.seconds);
+    std::printf("  time to 1e-10: %.3f s; total of %d runs: min %.3f, median %.3f, max %.3f s\n",
+                firstTimeBelow(r.history, 1e-10), repeats, times.front(), times[times.size() / 2], times.back());
     std::printf("  result: %s\n  converged %d, %.3f s, max circularity %.3g (face %d), failed faces %zu, max move "
                 "%.3g, shortest edge %.3g median, rms distance to the clean net %.3g median edges\n",
                 r.message.c_str(), r.converged ? 1 : 0, r.seconds, r.maxCircularity, r.worstFace, r.failedFaces.size(),

@@ -210,6 +210,8 @@ def main():
     ap.add_argument("--budget", type=float, default=120.0, help="wall-time budget in seconds")
     ap.add_argument("--rounds", type=int, default=14)
     ap.add_argument("--tolerance", type=float, default=1e-10)
+    ap.add_argument("--ftol", type=float, default=1e-8, help="least_squares ftol = xtol = gtol per round (scipy's default)")
+    ap.add_argument("--max-nfev", type=int, default=20, help="function evaluations per round at most")
     a = ap.parse_args()
 
     X, faces = read_obj(a.input)
@@ -253,7 +255,7 @@ def main():
         if left <= 0 or best[0] <= a.tolerance:
             break
         res = least_squares(prob.residuals, z, jac=jac, method="trf", tr_solver="lsmr", x_scale=1.0,
-                            ftol=1e-15, xtol=1e-15, gtol=1e-15, max_nfev=50)
+                            ftol=a.ftol, xtol=a.ftol, gtol=a.ftol, max_nfev=a.max_nfev)
         z = res.x
         nfev += res.nfev
         if history[-1][1] <= a.tolerance:
