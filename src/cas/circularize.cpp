@@ -298,12 +298,10 @@ struct State {
       : input(mesh), reference(surface), options(opts), edges(uniqueEdges(mesh)), start(Clock::now()) {}
 
   double* vertex(int v) { return x.data() + 3 * v; }
-  std::vector<Vec3> positions(bool inputUnits) const {
+  /// The current vertices (normalized).
+  std::vector<Vec3> positions() const {
     std::vector<Vec3> p(input.vertices.size());
-    for (size_t v = 0; v < p.size(); ++v) {
-      p[v] = Eigen::Map<const Vec3>(x.data() + 3 * v);
-      if (inputUnits) p[v] = origin + diagonal * p[v];
-    }
+    for (size_t v = 0; v < p.size(); ++v) p[v] = Eigen::Map<const Vec3>(x.data() + 3 * v);
     return p;
   }
   /// Shortest edge relative to its safeguard length, half the activation length (>= 1: holds).
@@ -366,8 +364,8 @@ struct State {
 ///
 /// The schedule runs inside a Ceres solve: after a successful Gauss–Newton-like step (trust region
 /// radius at least kGaussNewtonRadius, i.e. little Levenberg–Marquardt damping) the regularization
-/// weights, read by the cost functions through pointers, are multiplied by `decay` (the paper
-/// changes its weights "in each round of iteration"). Ceres then compares the next candidate,
+/// weights, read by the cost functions through pointers, are multiplied by `decay` (proximalDecay
+/// in phase 2; the paper changes its weights "in each round of iteration"). Ceres then compares the next candidate,
 /// costed with the new weights, against the current cost under the old ones; since weights only
 /// decrease this errs towards accepting that one step, and the Jacobian at the accepted point uses
 /// the new weights. One solve instead of one per round saves the preprocessing and the symbolic
@@ -393,7 +391,7 @@ public:
       return ceres::SOLVER_CONTINUE;
     }
     if (fresh) {
-      const std::vector<Vec3> p = state_.positions(false);
+      const std::vector<Vec3> p = state_.positions();
       const CircularityCheck check = measureFaces(p, state_.input.faces, state_.edges, state_.options.tolerance,
                                                   state_.options.collapsedEdgeFraction);
       last_.maxCircularity = check.maxCircularity;
@@ -509,7 +507,7 @@ CircularizeResult circularize(const PolygonMesh& quads, const ReferenceSurface* 
   state.x.resize(3 * nv);
   for (int v = 0; v < nv; ++v) Eigen::Map<Vec3>(state.vertex(v)) = (quads.vertices[v] - state.origin) / state.diagonal;
   const std::vector<double> x0 = state.x;
-  const std::vector<Vec3> p0 = state.positions(false);
+  const std::vector<Vec3> p0 = state.positions();
   const double median = medianEdge(p0, state.edges);
   state.scale = 1.0 / median;
   const double safeguard = options.minEdgeFraction * median;
@@ -545,8 +543,8 @@ CircularizeResult circularize(const PolygonMesh& quads, const ReferenceSurface* 
   Monitor monitor(state, log, result.history);
   so.callbacks.push_back(&monitor);
 
-  // Phase 1 with f_Δ for fairnessSteps steps; phase 2 without it (f_Δ couples vertices
-  // two apart along flow lines, which makes the Cholesky factor about three times as expensive)
+  // Phase 1 with f_Δ for fairnessSteps steps; phase 2 without it (f_Δ couples vertices two apart
+  // along flow lines, which makes the Cholesky factorization three to four times as expensive)
   // and with closeness re-anchored at the phase-1 result, so that the fairing is kept: without
   // f_Δ the closeness term alone decides where vertices settle along the circular meshes.
   const bool withFairness = options.fairnessWeight > 0 && options.fairnessSteps > 0;
@@ -580,7 +578,7 @@ CircularizeResult circularize(const PolygonMesh& quads, const ReferenceSurface* 
   for (int v = 0; v < nv; ++v)
     result.mesh.vertices[v] +=
         state.diagonal * (Eigen::Map<const Vec3>(state.vertex(v)) - Eigen::Map<const Vec3>(&x0[3 * v]));
-  const std::vector<Vec3> p = state.positions(false);
+  const std::vector<Vec3> p = state.positions();
   const CircularityCheck check =
       measureFaces(result.mesh.vertices, quads.faces, state.edges, options.tolerance, options.collapsedEdgeFraction);
   // Faces with an edge below its safeguard length fail too.

@@ -19,9 +19,10 @@
 ///
 /// Scale: the mesh is translated to its centroid and divided by its bounding-box diagonal, and all
 /// residuals are measured in units of the median edge length, so weights and thresholds mean the
-/// same for any model unit and resolution. Degeneracy: a hinge term keeps every edge above a
-/// safeguard length, and a face that has an edge shorter than 1e-3 of the median edge counts as
-/// failed (a "circular" triangle with a doubled point is not a circular quad).
+/// same for any model unit (results for a scaled input are the same, scaled). Degeneracy: a smooth
+/// one-sided penalty keeps every edge above a safeguard length, and a face that has an edge shorter
+/// than 1e-3 of the median edge counts as failed (a "circular" triangle with a doubled point is not
+/// a circular quad); faces that miss the tolerance are reported, never hidden.
 #include "common/log.h"
 #include "mesh/polygon_mesh.h"
 
@@ -56,7 +57,7 @@ struct CircularizeOptions {
   /// regularization shrinks instead). A round ends with an accepted, hardly damped
   /// Levenberg–Marquardt step, and every regularization weight is then multiplied by `decay`.
   /// Phase 1 lasts fairnessSteps such steps, with f_Δ and closeness to the input. Phase 2 drops
-  /// f_Δ (it makes each iteration about three times as expensive) and anchors closeness at the
+  /// f_Δ (it makes each iteration two to three times as expensive) and anchors closeness at the
   /// phase-1 result (a proximal term, so the fairing is kept), whose weights then shrink by
   /// proximalDecay per round: that result is already near a circular mesh. fairnessSteps = 0:
   /// one phase, closeness to the input, `decay` throughout.

@@ -130,8 +130,13 @@ void expectJacobianMatches(const ceres::CostFunction& cost, const std::vector<co
   ceres::GradientChecker checker(&cost, manifolds, nd);
   std::vector<double*> blocks;
   for (auto& p : params) blocks.push_back(p.data());
+  // Without a ProbeResults first: its matrices are allocated inside libceres, and under
+  // AddressSanitizer Eigen frees them differently in this translation unit (it disables the
+  // "malloc is aligned" shortcut there). The detailed report is fetched only to explain a failure.
+  if (checker.Probe(blocks.data(), precision, nullptr)) return;
   ceres::GradientChecker::ProbeResults results;
-  EXPECT_TRUE(checker.Probe(blocks.data(), precision, &results)) << results.error_log;
+  checker.Probe(blocks.data(), precision, &results);
+  ADD_FAILURE() << results.error_log;
 }
 
 } // namespace

@@ -7,15 +7,15 @@ The same target functional as src/cas/circularize.cpp, in the same normalized un
     and normalized inside, with the gauge residual ‖n‖ − 1);
   * closeness w_c·(v − anchor), fairness w_f·(u − 2v + w) along flow lines (grid rows and columns),
     edge safeguard 3·(1 − ℓ/a)² below a = min(0.2 median edge, input length);
-  * the same schedule: regularization × 0.1 per round, f_Δ in rounds 0–2, then dropped and the
-    closeness re-anchored at the vertices reached.
+  * the same schedule: round 0 with f_Δ (0.3) and closeness to the input (1); then f_Δ dropped,
+    closeness re-anchored at the vertices reached, its weight 1e-2 and ×1e-2 per round.
 One least_squares call per round: method 'trf', tr_solver 'lsmr', analytic sparse Jacobian.
 
 Input: an OBJ written by dupin_bench_circularize (a grid of n×n vertices, row-major quads).
 Output: a CSV of (seconds, max circularity) at every Jacobian evaluation (trf evaluates the
 Jacobian once per accepted step), the time spent measuring excluded, and a summary line.
 
-Usage: circularize_scipy.py INPUT.obj OUT.csv [--budget SECONDS] [--rounds 14]
+Usage: circularize_scipy.py INPUT.obj OUT.csv [--budget SECONDS] [--rounds 9] [--max-nfev 20] [--ftol 1e-8]
 """
 import argparse
 import sys
@@ -208,9 +208,10 @@ def main():
     ap.add_argument("input")
     ap.add_argument("csv")
     ap.add_argument("--budget", type=float, default=120.0, help="wall-time budget in seconds")
-    ap.add_argument("--rounds", type=int, default=14)
+    ap.add_argument("--rounds", type=int, default=9)
     ap.add_argument("--tolerance", type=float, default=1e-10)
-    ap.add_argument("--ftol", type=float, default=1e-8, help="least_squares ftol = xtol = gtol per round (scipy's default)")
+    ap.add_argument("--ftol", type=float, default=1e-8,
+                    help="least_squares ftol = xtol = gtol per round (scipy's default)")
     ap.add_argument("--max-nfev", type=int, default=20, help="function evaluations per round at most")
     a = ap.parse_args()
 
@@ -246,8 +247,10 @@ def main():
     record(z)
     nfev = 0
     for rnd in range(a.rounds):
-        mult = 0.1 ** rnd
-        if rnd == 3:  # drop f_Δ, re-anchor closeness (as dupin)
+        # dupin's schedule: round 0 with f_Δ and closeness to the input; then f_Δ dropped,
+        # closeness anchored at the round-0 result, weights 1e-2 and ×1e-2 per round.
+        mult = 1.0 if rnd == 0 else 0.01 ** rnd
+        if rnd == 1:
             prob.use_fair = False
             prob.anchor = z[:3 * prob.nv].reshape(-1, 3).copy()
         prob.wc, prob.wf = 1.0 * mult, 0.3 * mult
