@@ -360,7 +360,10 @@ CircularNetSpec circularNetSpecFromJson(const json& r, const std::string& file, 
 }
 
 Design readDesign(const std::string& path, bool requireBase) {
-  const json doc = readJsonFile(path);
+  return designFromJson(readJsonFile(path), path, requireBase);
+}
+
+Design designFromJson(const json& doc, const std::string& path, bool requireBase) {
   Design d;
   d.file = path;
   d.folder = std::filesystem::path(path).parent_path().string();

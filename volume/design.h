@@ -96,5 +96,8 @@ struct Design {
 /// parsed by parseLayerWishes once the base mesh is known (Design::layersJson). `dupin volume`
 /// reads design files without a base (`requireBase` false).
 Design readDesign(const std::string& path, bool requireBase = true);
+/// The same for a parsed document; `path` names the file in errors and relative mesh paths are
+/// taken from its folder.
+Design designFromJson(const nlohmann::json& doc, const std::string& path, bool requireBase = true);
 
 } // namespace dupin

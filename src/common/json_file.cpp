@@ -6,14 +6,25 @@
 
 namespace dupin {
 
+namespace {
+template <class Input>
+nlohmann::json parseOrThrow(Input&& input, const std::string& name) {
+  try {
+    return nlohmann::json::parse(std::forward<Input>(input));
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(name, std::string("invalid JSON: ") + e.what());
+  }
+}
+} // namespace
+
 nlohmann::json readJsonFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot open file");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path, std::string("invalid JSON: ") + e.what());
-  }
+  return parseOrThrow(in, path);
+}
+
+nlohmann::json parseJson(std::string_view text, const std::string& name) {
+  return parseOrThrow(text, name);
 }
 
 } // namespace dupin
