@@ -1,4 +1,4 @@
-target_sources(dupin_core PRIVATE reference_surface_cgal.cpp curvature.cpp analytic_surfaces.cpp)
+target_sources(dupin_core PRIVATE reference_surface_cgal.cpp curvature.cpp analytic_surfaces.cpp curvature_network.cpp)
 # CGAL is header-only and used in these two translation units alone (STACK.md, compile cost); its
 # interval filters need -frounding-math, which CGAL::CGAL would add to every translation unit of
 # the library. Eigen is CGAL's linear-algebra backend for the jet fitting.

@@ -66,4 +66,7 @@ PolygonMesh triangulateFaces(const PolygonMesh& mesh, std::vector<int>* sourceFa
 /// `name` for malformed or truncated data (with the line or facet number) and NaN/Inf.
 PolygonMesh readStl(std::istream& in, const std::string& name);
 
+/// Reads a surface file as a mesh: readMesh() for OBJ/OFF/PLY, readStl() for .stl.
+PolygonMesh readSurfaceMesh(const std::string& path);
+
 } // namespace dupin

@@ -379,11 +379,15 @@ std::unique_ptr<ReferenceSurface> ReferenceSurface::fromMesh(const PolygonMesh& 
   return std::make_unique<TriangleMeshSurface>(mesh, file);
 }
 
-std::unique_ptr<ReferenceSurface> ReferenceSurface::read(const std::string& path) {
-  if (lowerCase(std::filesystem::path(path).extension().string()) != ".stl") return fromMesh(readMesh(path), path);
+PolygonMesh readSurfaceMesh(const std::string& path) {
+  if (lowerCase(std::filesystem::path(path).extension().string()) != ".stl") return readMesh(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot open the file");
-  return fromMesh(readStl(in, path), path);
+  return readStl(in, path);
+}
+
+std::unique_ptr<ReferenceSurface> ReferenceSurface::read(const std::string& path) {
+  return fromMesh(readSurfaceMesh(path), path);
 }
 
 } // namespace dupin

@@ -1,7 +1,10 @@
 // Real scanned meshes from Debian's libcgal-demo (usr/share/doc/libcgal-dev/data.tar.gz), fetched
 // with `apt-get download` into a temporary folder at test time and removed afterwards (never
 // committed). A failed download fails the test: it is not skipped.
+#include "cas/circularize.h"
+#include "cas/cyclidic_cas.h"
 #include "surface/curvature.h"
+#include "surface/curvature_network.h"
 #include "surface/reference_surface.h"
 
 #include "mesh/mesh_topology.h"
@@ -143,6 +146,35 @@ TEST(CgalDemoMesh, ScannedDiskClosestPointsAndCurvature) {
               "points %.3f s, curvature %.3f s; max |k| · diagonal = %.0f, %d umbilic\n",
               mesh.numVertices(), mesh.numFaces(), diagonal, build, mesh.numVertices(), queries, fitting,
               kMax * diagonal, umbilic);
+
+  // Issue 5 on a real scan: curvature-line network -> circularization near the scan -> cyclidic
+  // CAS, without error. A face has many umbilics and singular directions: the network covers the
+  // largest region where the (u, v) map does not fold, and the direction field is smoothed over
+  // 20 edge lengths (scan noise).
+  NetworkOptions networkOptions;
+  networkOptions.rows = networkOptions.cols = 20;
+  networkOptions.smoothingRings = 20;
+  start = std::chrono::steady_clock::now();
+  const NetworkResult network = curvatureNetwork(mesh, networkOptions, download.path());
+  const double networkSeconds = seconds(start);
+  validateMesh(network.quads, MeshRequirements{4}, "network");
+  EXPECT_EQ(MeshTopology(network.quads).numComponents(), 1);
+  EXPECT_GT(network.quads.numFaces(), 50);
+  EXPECT_GT(network.domainAreaFraction, 0.2);
+  start = std::chrono::steady_clock::now();
+  const CircularizeResult circular = circularize(network.quads, surface.get(), CircularizeOptions());
+  const double circularizeSeconds = seconds(start);
+  EXPECT_TRUE(circular.converged) << circular.message;
+  EXPECT_LE(circular.maxCircularity, 1e-10);
+  EXPECT_LT(circular.sProx, 0.1);
+  const CyclidicCas cas = buildCyclidicCas(circular.mesh, CasOptions(), "lion");
+  EXPECT_LT(cas.metrics.sCons, 1e-8);
+  std::printf("[ measure  ] lion-head.off network: %d quads over %.0f%% of the area (%d umbilic vertices, %d folded "
+              "triangles), edges vs field mean %.2f°; %.3f s; circularized to %.2g with s_prox %.3g in %.3f s; "
+              "CAS s_cons %.2g\n",
+              network.quads.numFaces(), 100 * network.domainAreaFraction, network.umbilicVertices,
+              network.flippedTriangles, network.meanAngleError, networkSeconds, circular.maxCircularity, circular.sProx,
+              circularizeSeconds, cas.metrics.sCons);
 }
 
 } // namespace

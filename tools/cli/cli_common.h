@@ -46,5 +46,7 @@ CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerShell(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerRender(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerCircularize(CLI::App& app, const GlobalOptions& global);
+CommandRunner registerNetwork(CLI::App& app, const GlobalOptions& global);
+CommandRunner registerSurface(CLI::App& app, const GlobalOptions& global);
 
 } // namespace dupin::cli

@@ -31,7 +31,9 @@ int main(int argc, char** argv) {
   add(registerVolume);
   add(registerDof);
   add(registerRender);
+  add(registerNetwork);
   add(registerCircularize);
+  add(registerSurface);
 
   try {
     app.parse(argc, argv);

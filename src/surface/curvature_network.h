@@ -1,0 +1,95 @@
+#pragma once
+/// Quad networks along the principal curvature lines of a reference surface Φ: the initial circular
+/// mesh of a cyclidic CAS (paper §4, "Computational issues": initialize from a circular mesh that
+/// approximates Φ and follows its principal curvature lines).
+///
+/// Method (the level-set approach of paper §3, after Pottmann et al. 2010, for curvature lines):
+///  1. principal directions per vertex of Φ (principalCurvatures(), CGAL jet fitting);
+///  2. a smooth line field on the triangles, in the doubled-angle representation z = e^{2iθ} (a
+///     line field has no sign): sparse linear least squares of smoothness across edges (with the
+///     discrete parallel transport between neighbouring triangles) plus closeness to the measured
+///     directions, weighted by their anisotropy |k1 − k2| / (|k1| + |k2|) so that near umbilics the
+///     field is interpolated from the surroundings instead of read off noise;
+///  3. the field combed to a vector field d1 (and d2 = n × d1);
+///  4. two scalar functions u, v on the vertices whose gradients follow d1 and d2 (piecewise-linear
+///     least squares: the gradient component across the wanted direction vanishes, and a weak
+///     unit-speed term fixes the scale, so u and v are close to arc length). The level sets of v
+///     are then curves along d1, those of u curves along d2: the two families of curvature lines;
+///  5. the network: the points where (u, v) takes the values of a square grid (located triangle by
+///     triangle in the (u, v) plane, positions on Φ by barycentric interpolation), joined into
+///     quads where a whole grid cell lies on Φ; cells pinched at a corner and components other than
+///     the largest are dropped, so the result is a manifold disk-like quad mesh.
+/// Works on connected disk-like surfaces (one boundary loop, Euler characteristic 1). Umbilic
+/// regions are reported (the field is interpolated through them, so network edges there follow the
+/// surrounding curvature lines rather than principal directions, which are undefined there).
+#include "common/log.h"
+#include "mesh/polygon_mesh.h"
+#include "surface/curvature.h"
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace dupin {
+
+/// Options of curvatureNetwork(). Give either `spacing` or both `rows` and `cols`.
+struct NetworkOptions {
+  double spacing = 0; ///< grid step in u and v (≈ edge length), mesh units; 0 = use rows and cols
+  int rows = 0;       ///< faces along v over the (u, v) bounding box (the d2 direction)
+  int cols = 0;       ///< faces along u over the (u, v) bounding box (the d1 direction)
+  /// Smoothing length of the direction field, in mean edge lengths of Φ: structures in the
+  /// measured directions shorter than this are smoothed away (noise of scanned meshes).
+  double smoothingRings = 3;
+  /// Weight of the unit-speed term |∇u · d1 − 1|² relative to the alignment term |∇u · d2|²:
+  /// smaller follows the field more closely, larger keeps the spacing more uniform.
+  double speedWeight = 0.02;
+  /// At most this many grid points (guards against a spacing far below the size of Φ).
+  long long maxGridPoints = 20'000'000;
+  CurvatureOptions curvature;
+
+  /// Empty if usable, otherwise a message naming the first bad option.
+  std::string validate() const;
+};
+
+/// A connected set of umbilic vertices of Φ (PrincipalCurvatures::umbilic).
+struct UmbilicRegion {
+  int vertices = 0;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  double radius = 0; ///< largest distance of its vertices from the centroid
+};
+
+/// Outcome of curvatureNetwork().
+struct NetworkResult {
+  PolygonMesh quads; ///< the network: quads (i, j), (i+1, j), (i+1, j+1), (i, j+1) counter-clockwise about Φ's normal
+  std::vector<Eigen::Vector2d> parameters; ///< (u, v) of each network vertex
+  std::vector<Eigen::Vector2i> gridIndex;  ///< (i, j) of each network vertex: u = u0 + i · du, v = v0 + j · dv
+  double u0 = 0, v0 = 0, du = 0, dv = 0;   ///< the grid
+  int gridCols = 0, gridRows = 0;          ///< grid cells over the (u, v) bounding box
+
+  PolygonMesh triangles;                  ///< Φ as triangles, consistently oriented (the domain of u, v)
+  std::vector<Eigen::Vector2d> surfaceUV; ///< (u, v) per vertex of `triangles`
+  std::vector<Eigen::Vector3d> fieldD1;   ///< combed unit field d1 per triangle (in its plane)
+  std::vector<double> fieldConfidence;    ///< |z| of the smoothed doubled-angle field per triangle, in [0, 1]
+
+  std::vector<UmbilicRegion> umbilicRegions; ///< largest first
+  int umbilicVertices = 0;                   ///< vertices of Φ flagged umbilic
+  int unfittedVertices = 0;                  ///< vertices without a curvature estimate
+  int combingSeams = 0;     ///< edges across which the combed field disagrees (half-integer singularities)
+  int flippedTriangles = 0; ///< triangles with an inverted or degenerate (u, v) image; no grid point is taken from them
+  /// Area fraction of Φ in the network's domain: the largest connected region of unfolded triangles.
+  double domainAreaFraction = 0;
+  int droppedQuads = 0;      ///< complete grid cells dropped to keep the network manifold and connected
+  double meanAngleError = 0; ///< degrees: network edges against the field at their midpoints
+  double maxAngleError = 0;
+  double seconds = 0;
+};
+
+/// Builds the quad network of `surface` (a triangle or polygon mesh; polygons are triangulated as
+/// triangulateFaces()). `file` names the surface in errors. Throws InputError for meshes that are
+/// not manifold, not connected or not disk-like, have NaN or degenerate edges, or give an empty
+/// network (spacing larger than Φ); std::invalid_argument for bad options. Progress goes to `log`.
+NetworkResult curvatureNetwork(const PolygonMesh& surface, const NetworkOptions& options, const std::string& file,
+                               const LogFn& log = {});
+
+} // namespace dupin
