@@ -11,6 +11,7 @@ endif()
 option(DUPIN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(DUPIN_SANITIZERS "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DUPIN_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(DUPIN_FUZZ "Build the libFuzzer targets of tests/fuzz (needs Clang; docs/fuzzing.md)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -31,6 +32,17 @@ if(DUPIN_SANITIZERS)
   target_link_options(dupin_build_options INTERFACE -fsanitize=address,undefined)
 endif()
 
+# libFuzzer: every library gets coverage instrumentation plus ASan and UBSan; the fuzz binaries
+# themselves link -fsanitize=fuzzer (tests/fuzz/CMakeLists.txt).
+if(DUPIN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "DUPIN_FUZZ needs Clang and libFuzzer, e.g. CC=clang-14 CXX=clang++-14 (libclang-rt-14-dev)")
+  endif()
+  target_compile_options(dupin_build_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                                                       -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(dupin_build_options INTERFACE -fsanitize=address,undefined)
+endif()
+
 add_subdirectory(src)
 add_subdirectory(volume)
 add_subdirectory(viz)
@@ -38,4 +50,7 @@ add_subdirectory(tools)
 if(DUPIN_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(DUPIN_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

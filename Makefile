@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build demo test test-sanitize bench format clean
+.PHONY: all deps configure build demo test test-sanitize fuzz fuzz-short bench format clean
 
 all: build
 
@@ -30,6 +30,15 @@ test-sanitize: deps
 	cmake --build $(BUILD)-asan -j$(JOBS)
 	cd $(BUILD)-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --output-on-failure -j$(JOBS)
+
+# libFuzzer targets for the readers (docs/fuzzing.md), built with clang in $(BUILD)-fuzz and run one
+# after the other: FUZZ_SECONDS each (make fuzz), or 60 s each (make fuzz-short, in CI).
+FUZZ_SECONDS ?= 600
+fuzz: deps
+	FUZZ_BUILD=$(BUILD)-fuzz JOBS=$(JOBS) bash tools/scripts/fuzz.sh $(FUZZ_SECONDS)
+
+fuzz-short: deps
+	FUZZ_BUILD=$(BUILD)-fuzz JOBS=$(JOBS) bash tools/scripts/fuzz.sh 60
 
 bench: build
 	$(BUILD)/tools/bench/dupin_bench_cas 1000 5
