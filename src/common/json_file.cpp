@@ -11,7 +11,8 @@ template <class Input>
 nlohmann::json parseOrThrow(Input&& input, const std::string& name) {
   try {
     return nlohmann::json::parse(std::forward<Input>(input));
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
+    // parse_error for bad syntax, out_of_range for a number beyond double (e.g. 1e999; found by fuzzing).
     throw InputError(name, std::string("invalid JSON: ") + e.what());
   }
 }

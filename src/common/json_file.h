@@ -8,7 +8,7 @@
 namespace dupin {
 
 /// Parses the JSON file at `path`. Throws InputError(path, "cannot open file") or
-/// InputError(path, "invalid JSON: ...").
+/// InputError(path, "invalid JSON: ...") for bad syntax and numbers out of the range of double.
 nlohmann::json readJsonFile(const std::string& path);
 
 /// Parses JSON text held in memory; `name` is used in error messages. Throws
