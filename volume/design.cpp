@@ -373,16 +373,51 @@ Design designFromJson(const json& doc, const std::string& path, bool requireBase
     d.name = doc["name"].get<std::string>();
   }
   if (!doc.contains("base") && requireBase)
-    bad(path, "base", "missing (give {\"mesh\": FILE} or {\"generate\": {...}})");
+    bad(path, "base", "missing (give {\"mesh\": FILE}, {\"generate\": {...}} or {\"surface\": FILE, ...})");
   const json& base = doc.contains("base") ? doc["base"] : json::object({{"mesh", ""}});
-  allowOnly(base, {"mesh", "generate"}, path, "base");
-  if (base.contains("mesh") == base.contains("generate"))
-    bad(path, "base", "give exactly one of 'mesh' and 'generate'");
+  if (!base.is_object()) bad(path, "base", "expected an object");
+  allowOnly(base, {"mesh", "generate", "surface", "spacing", "rows", "cols", "smoothing", "circularize_tolerance"},
+            path, "base");
+  if (base.contains("mesh") + base.contains("generate") + base.contains("surface") != 1)
+    bad(path, "base", "give exactly one of 'mesh', 'generate' and 'surface'");
+  if (!base.contains("surface"))
+    for (const char* key : {"spacing", "rows", "cols", "smoothing", "circularize_tolerance"})
+      if (base.contains(key)) bad(path, std::string("base.") + key, "only applies to a 'surface' base");
   if (base.contains("mesh")) {
     if (!base["mesh"].is_string()) bad(path, "base.mesh", "expected a file name");
     d.meshPath = resolve(d.folder, base["mesh"].get<std::string>());
-  } else {
+  } else if (base.contains("generate")) {
     d.generate = circularNetSpecFromJson(base["generate"], path, "base.generate");
+  } else {
+    if (!base["surface"].is_string()) bad(path, "base.surface", "expected a file name");
+    Design::SurfaceBase surface;
+    surface.path = resolve(d.folder, base["surface"].get<std::string>());
+    if (base.contains("spacing") == (base.contains("rows") || base.contains("cols")))
+      bad(path, "base", "a surface base needs 'spacing', or 'rows' and 'cols'");
+    if (base.contains("spacing")) {
+      surface.network.spacing = number(base["spacing"], path, "base.spacing");
+      if (!(surface.network.spacing > 0)) bad(path, "base.spacing", "must be a positive length");
+    } else {
+      if (!base.contains("rows") || !base.contains("cols")) bad(path, "base", "give both 'rows' and 'cols'");
+      for (const char* key : {"rows", "cols"}) {
+        const json& value = base[key];
+        if (!value.is_number_integer() || value.get<long long>() < 1 || value.get<long long>() > 100000)
+          bad(path, std::string("base.") + key, "expected an integer in 1 .. 100000");
+      }
+      surface.network.rows = base["rows"].get<int>();
+      surface.network.cols = base["cols"].get<int>();
+    }
+    if (base.contains("smoothing")) {
+      surface.network.smoothingRings = number(base["smoothing"], path, "base.smoothing");
+      if (!(surface.network.smoothingRings >= 0 && surface.network.smoothingRings <= 100))
+        bad(path, "base.smoothing", "must be in 0 .. 100 (mean edge lengths)");
+    }
+    if (base.contains("circularize_tolerance")) {
+      surface.circularTolerance = number(base["circularize_tolerance"], path, "base.circularize_tolerance");
+      if (!(surface.circularTolerance >= 1e-16 && surface.circularTolerance <= 0.1))
+        bad(path, "base.circularize_tolerance", "must be in 1e-16 .. 0.1");
+    }
+    d.surface = surface;
   }
   if (doc.contains("cas")) {
     allowOnly(doc["cas"], {"tolerance"}, path, "cas");

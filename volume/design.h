@@ -3,6 +3,7 @@
 /// and the outputs to write. Also the layer wishes shared by `dupin volume` and `dupin shell`.
 #include "common/log.h"
 #include "mesh/circular_nets.h"
+#include "surface/curvature_network.h"
 #include "volume/layer_solver.h"
 #include "volume/volume_structure.h"
 
@@ -74,6 +75,13 @@ struct Design {
   std::string name;
   std::optional<std::string> meshPath;     ///< base: a circular mesh file
   std::optional<CircularNetSpec> generate; ///< or a generate recipe
+  /// or a reference surface Φ: network (curvature lines) -> circularize (near Φ) -> base mesh
+  struct SurfaceBase {
+    std::string path;                 ///< triangle mesh: OBJ, OFF, PLY or STL
+    NetworkOptions network;           ///< spacing, or rows and cols; smoothing
+    double circularTolerance = 1e-10; ///< circularization goal, relative to the diagonal
+  };
+  std::optional<SurfaceBase> surface;
   double casTolerance = 1e-9;
   std::vector<LayerWish> layers;
   nlohmann::json layersJson; ///< kept for parsing once the vertex count is known

@@ -3,6 +3,11 @@ find_program(DUPIN_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 add_test(NAME cli_end_to_end COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.py $<TARGET_FILE:dupin>
                                      ${PROJECT_SOURCE_DIR}/data)
 set_tests_properties(cli_end_to_end PROPERTIES LABELS cli TIMEOUT 600)
+# From a reference surface: dupin surface -> network -> circularize -> cas, and dupin shell on a
+# design with a surface base (judged against the exact principal directions of a saddle).
+add_test(NAME cli_network COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_network.py $<TARGET_FILE:dupin>
+                                  ${PROJECT_SOURCE_DIR}/data)
+set_tests_properties(cli_network PROPERTIES LABELS cli TIMEOUT 600)
 
 # VTK files (cells.vtu, cells_linear.vtu, layers.vtm via tests/viz/write_viz) and `dupin render`,
 # read back with python3-vtk9; the renders run under xvfb-run (started by the script).

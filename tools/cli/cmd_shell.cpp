@@ -4,9 +4,12 @@
 #include "cli/shell_outputs.h"
 
 #include "cas/cas_json.h"
+#include "cas/circularize.h"
 #include "common/error.h"
 #include "mesh/circular_nets.h"
 #include "mesh/polygon_mesh.h"
+#include "surface/curvature_network.h"
+#include "surface/reference_surface.h"
 #include "viz/cas_vtk.h"
 #include "volume/design.h"
 #include "volume/volume_json.h"
@@ -57,9 +60,10 @@ private:
 CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
   auto args = std::make_shared<ShellArgs>();
   CLI::App* sub = app.add_subcommand("shell", "The main job: a multilayer cyclidic shell from a design file");
-  sub->footer("Pipeline: base circular mesh (file or generate recipe) -> cyclidic CAS -> layers (3D cyclidic\n"
-              "structure) -> outputs. The design file is documented in docs/design-json.md; an example is\n"
-              "data/designs/default.json (make demo). Rendering needs a display: run under xvfb-run -a.");
+  sub->footer("Pipeline: base circular mesh (a file, a generate recipe, or a reference surface -> curvature-\n"
+              "line network -> circularize) -> cyclidic CAS -> layers (3D cyclidic structure) -> outputs.\n"
+              "The design file is documented in docs/design-json.md; examples: data/designs/default.json\n"
+              "(make demo), data/designs/hypar.json (from a surface). Rendering needs a display: xvfb-run -a.");
   sub->add_option("design", args->design, "Design file (JSON)")->required()->check(CLI::ExistingFile);
   sub->add_option("-o,--output", args->outdir, "Output folder")->required();
   sub->add_option("--voxel", args->voxel, "Voxel size of the level sets (mesh units; overrides the design)")
@@ -81,21 +85,46 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
     if (args->noPng) design.outputs.png = false;
     checkShellOutputsPossible(design);
     ensureDirectory(args->outdir);
-    Stages stages(global, 4);
+    Stages stages(global, design.surface ? 6 : 4);
     std::vector<std::string> written;
 
-    stages.begin("base mesh");
-    PolygonMesh mesh;
+    PolygonMesh mesh, network;
     std::string source;
-    if (design.meshPath) {
-      mesh = readMesh(*design.meshPath);
-      source = *design.meshPath;
+    if (design.surface) {
+      // Reference surface -> curvature-line network -> circular mesh near the surface.
+      const Design::SurfaceBase& base = *design.surface;
+      stages.begin("curvature-line network on " + base.path);
+      const PolygonMesh surfaceMesh = readSurfaceMesh(base.path);
+      const NetworkResult net = curvatureNetwork(surfaceMesh, base.network, base.path, log);
+      network = net.quads;
+      stages.end(std::to_string(network.numVertices()) + " vertices, " + std::to_string(network.numFaces()) +
+                 " quads over " + sci(100 * net.domainAreaFraction) + " % of the surface; edges vs principal " +
+                 "directions mean " + sci(net.meanAngleError) + " deg; " + std::to_string(net.umbilicVertices) +
+                 " umbilic vertices");
+
+      stages.begin("circularize near the surface");
+      const auto reference = ReferenceSurface::fromMesh(surfaceMesh, base.path);
+      CircularizeOptions circularOptions;
+      circularOptions.tolerance = base.circularTolerance;
+      const CircularizeResult circular = circularize(network, reference.get(), circularOptions, log);
+      if (!circular.converged)
+        throw ComputationError("circularizing the network of " + base.path + " failed: " + circular.message);
+      mesh = circular.mesh;
+      source = base.path + " (network, circularized)";
+      stages.end("max face circularity " + sci(circular.maxCircularity) + ", s_prox " + sci(circular.sProx) +
+                 " of the diagonal, " + std::to_string(circular.iterations) + " iterations");
     } else {
-      mesh = generateCircularNet(*design.generate);
-      source = design.file + " (generate " + toString(design.generate->kind) + ")";
+      stages.begin("base mesh");
+      if (design.meshPath) {
+        mesh = readMesh(*design.meshPath);
+        source = *design.meshPath;
+      } else {
+        mesh = generateCircularNet(*design.generate);
+        source = design.file + " (generate " + toString(design.generate->kind) + ")";
+      }
+      stages.end(std::to_string(mesh.numVertices()) + " vertices, " + std::to_string(mesh.numFaces()) + " faces from " +
+                 source);
     }
-    stages.end(std::to_string(mesh.numVertices()) + " vertices, " + std::to_string(mesh.numFaces()) + " faces from " +
-               source);
 
     stages.begin("cyclidic CAS");
     CasOptions casOptions;
@@ -119,6 +148,12 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
     stages.begin("outputs");
     nlohmann::json solveInfo = nlohmann::json::array();
     for (const auto& r : reports) solveInfo.push_back(r.toJson());
+    if (design.surface) {
+      writeMesh(args->outdir + "/network.obj", network);
+      writeMesh(args->outdir + "/circular.obj", mesh);
+      written.push_back(args->outdir + "/network.obj");
+      written.push_back(args->outdir + "/circular.obj");
+    }
     if (design.outputs.cas) {
       writeCasJson(args->outdir + "/cas.json", cas, source);
       written.push_back(args->outdir + "/cas.json");
