@@ -35,6 +35,17 @@ if(NOT TARGET dupin_ext::tetgen)
                         INTERFACE_INCLUDE_DIRECTORIES "${TETGEN_INCLUDE_DIR}" INTERFACE_COMPILE_DEFINITIONS TETLIBRARY)
 endif()
 
+# CHOLMOD (SuiteSparse, already a dependency of Ceres' SPARSE_NORMAL_CHOLESKY): supernodal sparse
+# Cholesky for the large linear least-squares systems (curvature-line networks), through Eigen's
+# CholmodSupport.
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+if(NOT TARGET dupin_ext::cholmod)
+  add_library(dupin_ext::cholmod UNKNOWN IMPORTED)
+  set_target_properties(dupin_ext::cholmod PROPERTIES IMPORTED_LOCATION "${CHOLMOD_LIBRARY}"
+                        INTERFACE_INCLUDE_DIRECTORIES "${CHOLMOD_INCLUDE_DIR}")
+endif()
+
 if(DUPIN_BUILD_TESTS)
   find_package(GTest REQUIRED CONFIG)
 endif()

@@ -3,7 +3,7 @@ add_library(dupin_core)
 add_library(dupin::core ALIAS dupin_core)
 target_include_directories(dupin_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dupin_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE dupin_build_options
-                                        Ceres::ceres)
+                                        Ceres::ceres dupin_ext::cholmod)
 add_subdirectory(common)
 add_subdirectory(geometry)
 add_subdirectory(mesh)

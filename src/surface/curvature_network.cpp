@@ -6,6 +6,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <Eigen/CholmodSupport>
 #include <Eigen/Sparse>
 
 #include <algorithm>
@@ -74,10 +75,10 @@ TriangleFrame triangleFrame(const PolygonMesh& mesh, int f) {
   return t;
 }
 
-/// Solves min ‖A x − b‖² through the normal equations (sparse Cholesky, Eigen's SimplicialLDLT).
+/// Solves min ‖A x − b‖² through the normal equations (CHOLMOD's supernodal sparse Cholesky).
 Eigen::VectorXd solveLeastSquares(const SparseMatrix& a, const Eigen::VectorXd& b, const char* what) {
   const SparseMatrix normal = SparseMatrix(a.transpose()) * a;
-  Eigen::SimplicialLDLT<SparseMatrix> solver(normal);
+  Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> solver(normal);
   if (solver.info() != Eigen::Success)
     throw ComputationError(std::string("network: the ") + what + " system could not be factorized");
   Eigen::VectorXd x = solver.solve(a.transpose() * b);
@@ -183,6 +184,9 @@ NetworkResult curvatureNetwork(const PolygonMesh& surface, const NetworkOptions&
   const std::vector<PrincipalCurvatures> curvatures = principalCurvatures(tri, options.curvature);
   result.umbilicRegions = umbilicRegions(tri, curvatures, result.umbilicVertices);
   for (const auto& c : curvatures) result.unfittedVertices += c.fitted ? 0 : 1;
+  logMessage(log, LogLevel::Info,
+             "network: curvatures done (" + format(seconds(start)) + " s); smoothing the direction field on " +
+                 std::to_string(numF) + " triangles");
 
   std::vector<TriangleFrame> frames(numF);
   double edgeSum = 0;
@@ -353,7 +357,7 @@ NetworkResult curvatureNetwork(const PolygonMesh& surface, const NetworkOptions&
   };
   logMessage(log, LogLevel::Info,
              "network: direction field smoothed over " + format(smoothing) +
-                 " (mesh units), solving the two level-set functions");
+                 " (mesh units) (" + format(seconds(start)) + " s); solving the two level-set functions");
   const Eigen::VectorXd u = solveFunction(false);
   const Eigen::VectorXd v = solveFunction(true);
   result.triangles = tri;
