@@ -71,7 +71,8 @@ vtkSmartPointer<vtkUnstructuredGrid> patchGrid(const CyclidicCas& cas) {
   return grid;
 }
 
-vtkSmartPointer<vtkUnstructuredGrid> arcGrid(const CyclidicCas& cas) {
+/// Every arc as VTK_BEZIER_CURVE cells with cell data `edge` and `radius`.
+vtkSmartPointer<vtkUnstructuredGrid> arcGridOf(const std::vector<CircularArc>& arcs) {
   auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
   auto points = vtkSmartPointer<vtkPoints>::New();
   points->SetDataTypeToDouble();
@@ -79,9 +80,8 @@ vtkSmartPointer<vtkUnstructuredGrid> arcGrid(const CyclidicCas& cas) {
   auto degrees = doubleArray("HigherOrderDegrees", 3);
   auto edge = intArray("edge");
   auto radius = doubleArray("radius", 1);
-  for (size_t e = 0; e < cas.edges.size(); ++e) {
-    const CasEdge& ed = cas.edges[e];
-    const CircularArc arc(cas.mesh.vertices[ed.v], cas.mesh.vertices[ed.w], ed.avw);
+  for (size_t e = 0; e < arcs.size(); ++e) {
+    const CircularArc& arc = arcs[e];
     for (const RationalQuadratic& q : arc.toRationalBezier()) {
       // VTK's degree-2 curve order is [P0, P2, P1].
       const vtkIdType a = points->InsertNextPoint(q.p0.data());
@@ -103,6 +103,13 @@ vtkSmartPointer<vtkUnstructuredGrid> arcGrid(const CyclidicCas& cas) {
   grid->GetCellData()->AddArray(edge);
   grid->GetCellData()->AddArray(radius);
   return grid;
+}
+
+vtkSmartPointer<vtkUnstructuredGrid> arcGrid(const CyclidicCas& cas) {
+  std::vector<CircularArc> arcs;
+  arcs.reserve(cas.edges.size());
+  for (const CasEdge& ed : cas.edges) arcs.emplace_back(cas.mesh.vertices[ed.v], cas.mesh.vertices[ed.w], ed.avw);
+  return arcGridOf(arcs);
 }
 
 vtkSmartPointer<vtkUnstructuredGrid> nodeGrid(const CyclidicCas& cas) {
@@ -139,6 +146,28 @@ std::vector<std::string> writeCasVtk(const std::string& prefix, const CyclidicCa
   writeVtuAtomically(nodes, nodeGrid(cas));
   written.push_back(nodes);
   return written;
+}
+
+std::vector<std::string> writeGeneralCasVtk(const std::string& prefix, const GeneralCas& cas) {
+  const std::string arcs = prefix + "_arcs.vtu", nodes = prefix + "_nodes.vtu";
+  writeVtuAtomically(arcs, arcGridOf(cas.arcs()));
+  auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  points->SetDataTypeToDouble();
+  auto n = doubleArray("normal", 3);
+  auto boundary = intArray("on_boundary");
+  for (size_t v = 0; v < cas.mesh.vertices.size(); ++v) {
+    const vtkIdType id = points->InsertNextPoint(cas.mesh.vertices[v].data());
+    grid->InsertNextCell(VTK_VERTEX, 1, &id);
+    n->InsertNextTuple3(cas.normals[v].x(), cas.normals[v].y(), cas.normals[v].z());
+    boundary->InsertNextValue(v < cas.onBoundary.size() ? cas.onBoundary[v] : 0);
+  }
+  grid->SetPoints(points);
+  grid->GetPointData()->AddArray(n);
+  grid->GetPointData()->AddArray(boundary);
+  grid->GetPointData()->SetActiveVectors("normal");
+  writeVtuAtomically(nodes, grid);
+  return {arcs, nodes};
 }
 
 std::string vtkVersionString() {

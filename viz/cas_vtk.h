@@ -1,6 +1,7 @@
 #pragma once
 /// VTK XML files of a cyclidic CAS for ParaView: exact rational Bézier patches and arcs, node frames.
 #include "cas/cyclidic_cas.h"
+#include "cas/general_cas.h"
 
 #include <string>
 #include <vector>
@@ -15,6 +16,10 @@ namespace dupin {
 ///  - PREFIX_nodes.vtu: one VTK_VERTEX per node with point vectors `e1`, `e2`, `normal`.
 /// In ParaView set "Nonlinear Subdivision Level" to 3 or more to see the curved cells.
 std::vector<std::string> writeCasVtk(const std::string& prefix, const CyclidicCas& cas);
+
+/// A general CAS: PREFIX_arcs.vtu (as above) and PREFIX_nodes.vtu (point vectors `normal`, point
+/// data `on_boundary`). Returns the paths.
+std::vector<std::string> writeGeneralCasVtk(const std::string& prefix, const GeneralCas& cas);
 
 /// The VTK version string.
 std::string vtkVersionString();

@@ -1,0 +1,503 @@
+#include "cas/general_cas.h"
+
+#include "cas/circularize.h"
+#include "common/atomic_file.h"
+#include "common/error.h"
+#include "mesh/mesh_topology.h"
+#include "surface/reference_surface.h"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+namespace dupin {
+
+std::string GeneralCasOptions::validate() const {
+  if (!(proximityWeight >= 0 && fairnessWeight >= 0 && constraintWeight > 0 && growth >= 1))
+    return "weights must be >= 0 (constraint weight > 0, growth >= 1)";
+  if (maxRounds < 1 || iterationsPerRound < 1) return "maxRounds and iterationsPerRound must be >= 1";
+  if (threads < 0) return "threads must be >= 0";
+  return "";
+}
+
+std::vector<CircularArc> GeneralCas::arcs() const {
+  std::vector<CircularArc> out;
+  out.reserve(edges.size());
+  for (const Edge& e : edges) out.emplace_back(mesh.vertices[e.v], mesh.vertices[e.w], e.avw);
+  return out;
+}
+
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+
+template <typename T>
+using V3 = Eigen::Matrix<T, 3, 1>;
+
+/// f_pl: det(a, b, c), weight read at every evaluation.
+struct PlanarityTerm {
+  explicit PlanarityTerm(const double* w) : w_(w) {}
+  template <typename T>
+  bool operator()(const T* a, const T* b, const T* c, T* r) const {
+    const Eigen::Map<const V3<T>> x(a), y(b), z(c);
+    r[0] = T(std::sqrt(*w_)) * x.dot(y.cross(z));
+    return true;
+  }
+  const double* w_;
+};
+
+/// f_cons: ρ_vw(a_vw) − a_wv.
+struct ConsistencyTerm {
+  explicit ConsistencyTerm(const double* w) : w_(w) {}
+  template <typename T>
+  bool operator()(const T* v, const T* w, const T* avw, const T* awv, T* r) const {
+    const Eigen::Map<const V3<T>> p(v), q(w), a(avw), b(awv);
+    const V3<T> d = (p - q) / (p - q).norm();
+    const V3<T> reflected = a - T(2) * d.dot(a) * d;
+    const T k = T(std::sqrt(*w_));
+    for (int i = 0; i < 3; ++i) r[i] = k * (reflected[i] - b[i]);
+    return true;
+  }
+  const double* w_;
+};
+
+/// f_ang: ⟨a_uv, a_uw⟩ − cos φ.
+struct AngleTerm {
+  AngleTerm(const double* w, double cosine) : w_(w), cosine_(cosine) {}
+  template <typename T>
+  bool operator()(const T* a, const T* b, T* r) const {
+    const Eigen::Map<const V3<T>> x(a), y(b);
+    r[0] = T(std::sqrt(*w_)) * (x.dot(y) - T(cosine_));
+    return true;
+  }
+  const double* w_;
+  double cosine_;
+};
+
+/// f_Δ on vertices: u − 2v + w.
+struct SecondDifferenceTerm {
+  explicit SecondDifferenceTerm(double weight) : k_(std::sqrt(weight)) {}
+  template <typename T>
+  bool operator()(const T* u, const T* v, const T* w, T* r) const {
+    for (int i = 0; i < 3; ++i) r[i] = T(k_) * (u[i] - T(2) * v[i] + w[i]);
+    return true;
+  }
+  double k_;
+};
+
+/// s_uv: the intersection of the end tangents of the arc from u to v, u + a (|d|² / (2 a·d)).
+template <typename T>
+V3<T> tangentPoint(const T* u, const T* v, const T* a) {
+  const Eigen::Map<const V3<T>> p(u), q(v), t(a);
+  const V3<T> d = q - p;
+  T along = t.dot(d);
+  const T floor = T(1e-3) * d.norm();
+  if (along < floor) along = floor; // arcs near a half circle: keep the point finite
+  return p + t * (d.squaredNorm() / (T(2) * along));
+}
+
+/// f_Δ on tangent points: s_uv − 2 s_vw + s_wz.
+struct TangentPointTerm {
+  explicit TangentPointTerm(double weight) : k_(std::sqrt(weight)) {}
+  template <typename T>
+  bool operator()(const T* u, const T* v, const T* w, const T* z, const T* auv, const T* avw, const T* awz,
+                  T* r) const {
+    const V3<T> s = tangentPoint(u, v, auv) - T(2) * tangentPoint(v, w, avw) + tangentPoint(w, z, awz);
+    for (int i = 0; i < 3; ++i) r[i] = T(k_) * s[i];
+    return true;
+  }
+  double k_;
+};
+
+/// Graph Laplacian (hex CAS): v − mean of the neighbours; linear, analytic Jacobian.
+class LaplacianTerm final : public ceres::CostFunction {
+public:
+  LaplacianTerm(double weight, int neighbours) : k_(std::sqrt(weight)), n_(neighbours) {
+    set_num_residuals(3);
+    for (int i = 0; i <= n_; ++i) mutable_parameter_block_sizes()->push_back(3);
+  }
+  bool Evaluate(double const* const* p, double* r, double** jacobians) const override {
+    for (int c = 0; c < 3; ++c) {
+      double mean = 0;
+      for (int i = 1; i <= n_; ++i) mean += p[i][c];
+      r[c] = k_ * (p[0][c] - mean / n_);
+    }
+    if (jacobians)
+      for (int i = 0; i <= n_; ++i)
+        if (jacobians[i]) {
+          Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> j(jacobians[i]);
+          j = (i == 0 ? k_ : -k_ / n_) * Eigen::Matrix3d::Identity();
+        }
+    return true;
+  }
+
+private:
+  double k_;
+  int n_;
+};
+
+double seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+std::string sci(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", x);
+  return buf;
+}
+
+/// What the optimization works on (normalized: x = (p − origin) / diagonal).
+struct Problem {
+  const MeshTopology* topo = nullptr;
+  std::vector<double> x; ///< 3 per vertex
+  std::vector<double> a; ///< 3 per halfedge: a of origin(h) toward target(h)
+  struct Angle {
+    int h1, h2;
+    double cosine;
+  };
+  std::vector<Angle> angles;
+  std::vector<std::array<int, 3>> planar;      ///< halfedge triples
+  std::vector<std::array<int, 3>> secondDiff;  ///< vertices u, v, w
+  std::vector<std::array<int, 7>> tangentDiff; ///< u, v, w, z, h_uv, h_vw, h_wz
+  std::vector<std::vector<int>> laplacian;     ///< v, neighbours...
+  std::vector<int> boundary;                   ///< vertices on ∂Φ
+  double* xv(int v) { return &x[3 * v]; }
+  double* ah(int h) { return &a[3 * h]; }
+};
+
+} // namespace
+
+GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleDeg, const ReferenceSurface& reference,
+                         const GeneralCasOptions& options, const LogFn& log, std::vector<GeneralCasRound>* roundsOut) {
+  const auto start = std::chrono::steady_clock::now();
+  if (const std::string problem = options.validate(); !problem.empty())
+    throw std::invalid_argument("fit options: " + problem);
+  const PolygonMesh& mesh = initial.mesh;
+  const MeshTopology topo(mesh);
+  const int nv = mesh.numVertices();
+  const double diagonal = reference.diagonal();
+  Vec3 origin = Vec3::Zero();
+  for (const auto& p : mesh.vertices) origin += p;
+  origin /= nv;
+
+  Problem pb;
+  pb.topo = &topo;
+  pb.x.resize(3 * nv);
+  for (int v = 0; v < nv; ++v) Eigen::Map<Vec3>(pb.xv(v)) = (mesh.vertices[v] - origin) / diagonal;
+  // Edge vectors: chords projected to the tangent plane of Φ at the vertex.
+  pb.a.resize(3 * topo.numHalfedges());
+  std::vector<Vec3> surfaceNormal(nv);
+  for (int v = 0; v < nv; ++v) surfaceNormal[v] = reference.closestPoint(mesh.vertices[v]).normal;
+  for (int h = 0; h < topo.numHalfedges(); ++h) {
+    const int v = topo.origin(h), w = topo.target(h);
+    Vec3 d = mesh.vertices[w] - mesh.vertices[v];
+    const Vec3 projected = d - surfaceNormal[v].dot(d) * surfaceNormal[v];
+    if (projected.norm() > 1e-6 * d.norm()) d = projected;
+    Eigen::Map<Vec3>(pb.ah(h)) = d.normalized();
+  }
+
+  // Terms.
+  const double alpha = angleDeg * M_PI / 180.0;
+  std::vector<double> allowed;
+  if (type == CasType::Quad) allowed = {alpha, M_PI - alpha};
+  if (type == CasType::Hex) allowed = {2 * M_PI / 3};
+  if (type == CasType::Tri) allowed = {M_PI / 3};
+  const int regularValence = type == CasType::Quad ? 4 : type == CasType::Tri ? 6 : 3;
+  for (int v = 0; v < nv; ++v) {
+    const auto& fan = topo.fan(v);
+    const int k = static_cast<int>(fan.size());
+    const bool interior = !topo.isBoundaryVertex(v);
+    // f_pl: consecutive triples (cyclic inside; along the fan on the boundary).
+    if (k >= 3) {
+      if (interior && k == 3) {
+        pb.planar.push_back({fan[0], fan[1], fan[2]});
+      } else if (interior) {
+        for (int i = 0; i < k; ++i) pb.planar.push_back({fan[(i + k - 1) % k], fan[i], fan[(i + 1) % k]});
+      } else {
+        for (int i = 1; i + 1 < k; ++i) pb.planar.push_back({fan[i - 1], fan[i], fan[i + 1]});
+      }
+    }
+    // f_ang at interior lattice vertices: the planar lattice's angles.
+    if (interior && initial.latticeVertex[v]) {
+      for (int i = 0; i < k; ++i) {
+        const int h1 = fan[i], h2 = fan[(i + 1) % k];
+        const Eigen::Vector2d d1 = initial.uv[topo.target(h1)] - initial.uv[v];
+        const Eigen::Vector2d d2 = initial.uv[topo.target(h2)] - initial.uv[v];
+        const double angle = std::acos(std::clamp(d1.normalized().dot(d2.normalized()), -1.0, 1.0));
+        double best = allowed[0];
+        for (double a : allowed)
+          if (std::abs(a - angle) < std::abs(best - angle)) best = a;
+        if (std::abs(best - angle) < 0.1) pb.angles.push_back({h1, h2, std::cos(best)});
+      }
+    }
+    // f_Δ.
+    if (type == CasType::Hex) {
+      if (k >= 2) {
+        std::vector<int> term{v};
+        for (int h : fan) term.push_back(topo.target(h));
+        pb.laplacian.push_back(term);
+      }
+    } else if (interior && k == regularValence && initial.latticeVertex[v]) {
+      for (int i = 0; i < k / 2; ++i) {
+        const int hu = fan[i], hw = fan[i + k / 2];
+        const int u = topo.target(hu), w = topo.target(hw);
+        pb.secondDiff.push_back({u, v, w});
+        // Continue the line past w: the edge of w opposite to w -> v.
+        if (!topo.isBoundaryVertex(w) && topo.valence(w) == regularValence && initial.latticeVertex[w]) {
+          const auto& fw = topo.fan(w);
+          const int back = static_cast<int>(std::find(fw.begin(), fw.end(), topo.twin(hw)) - fw.begin());
+          const int hz = fw[(back + regularValence / 2) % regularValence];
+          const int z = topo.target(hz);
+          // u -> v -> w -> z: halfedges u->v, v->w, w->z.
+          pb.tangentDiff.push_back({u, v, w, z, topo.twin(hu), hw, hz});
+        }
+      }
+    }
+    if (initial.onBoundary[v]) pb.boundary.push_back(v);
+  }
+
+  // Weights (read through pointers by the constraint terms).
+  double constraint = options.constraintWeight;
+  const double proximity = std::sqrt(options.proximityWeight);
+  const double origin3[3] = {origin.x(), origin.y(), origin.z()};
+
+  ceres::Problem::Options po;
+  po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  ceres::SphereManifold<3> sphere;
+  for (int v = 0; v < nv; ++v) {
+    problem.AddResidualBlock(detail::makeProximityCost(&reference, origin3, diagonal, &proximity, 1.0, false).release(),
+                             nullptr, pb.xv(v));
+  }
+  if (reference.hasBoundary())
+    for (int v : pb.boundary)
+      problem.AddResidualBlock(
+          detail::makeProximityCost(&reference, origin3, diagonal, &proximity, 1.0, true).release(), nullptr, pb.xv(v));
+  for (const auto& t : pb.planar)
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PlanarityTerm, 1, 3, 3, 3>(new PlanarityTerm(&constraint)),
+                             nullptr, pb.ah(t[0]), pb.ah(t[1]), pb.ah(t[2]));
+  for (int e = 0; e < topo.numEdges(); ++e) {
+    const int h = 2 * e;
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<ConsistencyTerm, 3, 3, 3, 3, 3>(new ConsistencyTerm(&constraint)), nullptr,
+        pb.xv(topo.origin(h)), pb.xv(topo.target(h)), pb.ah(h), pb.ah(h ^ 1));
+  }
+  for (const auto& t : pb.angles)
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AngleTerm, 1, 3, 3>(new AngleTerm(&constraint, t.cosine)),
+                             nullptr, pb.ah(t.h1), pb.ah(t.h2));
+  for (const auto& t : pb.secondDiff)
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SecondDifferenceTerm, 3, 3, 3, 3>(
+                                 new SecondDifferenceTerm(options.fairnessWeight)),
+                             nullptr, pb.xv(t[0]), pb.xv(t[1]), pb.xv(t[2]));
+  for (const auto& t : pb.tangentDiff)
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TangentPointTerm, 3, 3, 3, 3, 3, 3, 3, 3>(
+                                 new TangentPointTerm(options.fairnessWeight)),
+                             nullptr, pb.xv(t[0]), pb.xv(t[1]), pb.xv(t[2]), pb.xv(t[3]), pb.ah(t[4]), pb.ah(t[5]),
+                             pb.ah(t[6]));
+  for (const auto& t : pb.laplacian) {
+    std::vector<double*> blocks;
+    for (int v : t) blocks.push_back(pb.xv(v));
+    problem.AddResidualBlock(new LaplacianTerm(options.fairnessWeight, static_cast<int>(t.size()) - 1), nullptr,
+                             blocks);
+  }
+  for (int h = 0; h < topo.numHalfedges(); ++h) problem.SetManifold(pb.ah(h), &sphere);
+
+  // Metrics of the current state.
+  GeneralCas cas;
+  cas.type = type;
+  cas.angleDeg = angleDeg;
+  cas.onBoundary = initial.onBoundary;
+  auto measure = [&](GeneralCasMetrics& m) {
+    m.numVertices = nv;
+    m.numEdges = topo.numEdges();
+    m.numFaces = topo.numFaces();
+    m.angleConstraints = static_cast<int>(pb.angles.size());
+    m.fairnessTerms = static_cast<int>(pb.secondDiff.size() + pb.tangentDiff.size() + pb.laplacian.size());
+    m.sProx = m.sPlDeg = m.sCons = m.sAng = m.sDeltaV = 0;
+    m.sDeltaE = type == CasType::Hex ? std::numeric_limits<double>::quiet_NaN() : 0.0;
+    cas.normals.assign(nv, Vec3::UnitZ());
+    for (int v = 0; v < nv; ++v) {
+      const Vec3 p = origin + diagonal * Eigen::Map<const Vec3>(pb.xv(v));
+      const SurfacePoint sp = reference.closestPoint(p);
+      m.sProx = std::max(m.sProx, (p - sp.point).norm() / diagonal);
+      const auto& fan = topo.fan(v);
+      Eigen::Matrix3Xd vectors(3, fan.size());
+      for (size_t i = 0; i < fan.size(); ++i) vectors.col(i) = Eigen::Map<const Vec3>(pb.ah(fan[i]));
+      Vec3 n = sp.normal;
+      if (fan.size() >= 2) {
+        const Eigen::JacobiSVD<Eigen::Matrix3d> svd(vectors * vectors.transpose(), Eigen::ComputeFullU);
+        n = svd.matrixU().col(2);
+        if (n.dot(sp.normal) < 0) n = -n;
+      }
+      cas.normals[v] = n;
+      for (int h : fan) {
+        const double c = std::clamp(n.dot(Eigen::Map<const Vec3>(pb.ah(h))), -1.0, 1.0);
+        m.sPlDeg = std::max(m.sPlDeg, std::abs(90.0 - std::acos(c) * 180.0 / M_PI));
+      }
+    }
+    for (int e = 0; e < topo.numEdges(); ++e) {
+      const int h = 2 * e;
+      const Vec3 p = Eigen::Map<const Vec3>(pb.xv(topo.origin(h))), q = Eigen::Map<const Vec3>(pb.xv(topo.target(h)));
+      const Vec3 d = (p - q).normalized();
+      const Vec3 a = Eigen::Map<const Vec3>(pb.ah(h)), b = Eigen::Map<const Vec3>(pb.ah(h ^ 1));
+      m.sCons = std::max(m.sCons, (a - 2 * d.dot(a) * d - b).norm());
+    }
+    for (const auto& t : pb.angles)
+      m.sAng = std::max(
+          m.sAng, std::abs(Eigen::Map<const Vec3>(pb.ah(t.h1)).dot(Eigen::Map<const Vec3>(pb.ah(t.h2))) - t.cosine));
+    for (const auto& t : pb.secondDiff) {
+      const Vec3 r = Eigen::Map<const Vec3>(pb.xv(t[0])) - 2 * Eigen::Map<const Vec3>(pb.xv(t[1])) +
+                     Eigen::Map<const Vec3>(pb.xv(t[2]));
+      m.sDeltaV = std::max(m.sDeltaV, r.norm());
+    }
+    for (const auto& t : pb.tangentDiff) {
+      const Vec3 r = tangentPoint(pb.xv(t[0]), pb.xv(t[1]), pb.ah(t[4])) -
+                     2 * tangentPoint(pb.xv(t[1]), pb.xv(t[2]), pb.ah(t[5])) +
+                     tangentPoint(pb.xv(t[2]), pb.xv(t[3]), pb.ah(t[6]));
+      m.sDeltaE = std::max(m.sDeltaE, r.norm());
+    }
+    if (type == CasType::Hex)
+      for (const auto& t : pb.laplacian) {
+        Vec3 mean = Vec3::Zero();
+        for (size_t i = 1; i < t.size(); ++i) mean += Eigen::Map<const Vec3>(pb.xv(t[i]));
+        m.sDeltaV = std::max(m.sDeltaV, (Eigen::Map<const Vec3>(pb.xv(t[0])) - mean / (t.size() - 1)).norm());
+      }
+  };
+
+  ceres::Solver::Options so;
+  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  so.num_threads =
+      options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  so.max_num_iterations = options.iterationsPerRound;
+  so.function_tolerance = 1e-14;
+  so.gradient_tolerance = 1e-16;
+  so.parameter_tolerance = 1e-14;
+  so.logging_type = ceres::SILENT;
+
+  GeneralCasMetrics metrics;
+  measure(metrics);
+  logMessage(log, LogLevel::Info,
+             std::string("fit: ") + toString(type) + " CAS, " + std::to_string(nv) + " vertices, " +
+                 std::to_string(topo.numEdges()) + " arcs; start: s_prox " + sci(metrics.sProx) + ", s_pl " +
+                 sci(metrics.sPlDeg) + " deg, s_cons " + sci(metrics.sCons) + ", s_ang " + sci(metrics.sAng));
+  int iterations = 0, round = 0;
+  for (; round < options.maxRounds; ++round) {
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    iterations += static_cast<int>(summary.iterations.size()) - 1;
+    measure(metrics);
+    std::ostringstream line;
+    line << "fit: round " << round + 1 << " (constraint weight " << sci(constraint) << "): s_prox "
+         << sci(metrics.sProx) << ", s_pl " << sci(metrics.sPlDeg) << " deg, s_cons " << sci(metrics.sCons)
+         << ", s_ang " << sci(metrics.sAng) << ", " << sci(seconds(start)) << " s";
+    logMessage(log, LogLevel::Info, line.str());
+    if (roundsOut) {
+      GeneralCasRound r;
+      r.round = round + 1;
+      r.iterations = iterations;
+      r.weight = constraint;
+      r.seconds = seconds(start);
+      r.metrics = metrics;
+      roundsOut->push_back(r);
+    }
+    if (metrics.sPlDeg <= options.goalPlDeg && metrics.sCons <= options.goalCons && metrics.sAng <= options.goalAng) {
+      ++round;
+      break;
+    }
+    constraint *= options.growth;
+  }
+
+  cas.mesh = mesh;
+  for (int v = 0; v < nv; ++v) cas.mesh.vertices[v] = origin + diagonal * Eigen::Map<const Vec3>(pb.xv(v));
+  for (int e = 0; e < topo.numEdges(); ++e) {
+    GeneralCas::Edge edge;
+    edge.v = topo.origin(2 * e);
+    edge.w = topo.target(2 * e);
+    edge.avw = Eigen::Map<const Vec3>(pb.ah(2 * e));
+    edge.awv = Eigen::Map<const Vec3>(pb.ah(2 * e + 1));
+    cas.edges.push_back(edge);
+  }
+  metrics.iterations = iterations;
+  metrics.rounds = round;
+  metrics.seconds = seconds(start);
+  cas.metrics = metrics;
+  return cas;
+}
+
+} // namespace dupin
+
+namespace dupin {
+
+namespace {
+nlohmann::json vec(const Eigen::Vector3d& v) {
+  return nlohmann::json::array({v.x(), v.y(), v.z()});
+}
+nlohmann::json numberOrNull(double x) {
+  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+}
+} // namespace
+
+nlohmann::json generalCasToJson(const GeneralCas& cas, const std::string& source) {
+  using nlohmann::json;
+  json doc;
+  doc["format"] = "dupin.cas";
+  doc["version"] = 1;
+  doc["kind"] = "general";
+  doc["type"] = toString(cas.type);
+  if (cas.type == CasType::Quad) doc["angle_deg"] = cas.angleDeg;
+  doc["source"] = source;
+  doc["units"] = "input mesh units";
+  json vertices = json::array(), faces = json::array(), normals = json::array(), boundary = json::array();
+  for (const auto& p : cas.mesh.vertices) vertices.push_back(vec(p));
+  for (const auto& f : cas.mesh.faces) faces.push_back(f);
+  for (const auto& n : cas.normals) normals.push_back(vec(n));
+  for (char b : cas.onBoundary) boundary.push_back(b != 0);
+  doc["vertices"] = vertices;
+  doc["faces"] = faces;
+  doc["normals"] = normals;
+  doc["on_boundary"] = boundary;
+  json edges = json::array();
+  const std::vector<CircularArc> arcs = cas.arcs();
+  for (size_t e = 0; e < cas.edges.size(); ++e) {
+    const auto& edge = cas.edges[e];
+    edges.push_back({{"v", edge.v},
+                     {"w", edge.w},
+                     {"a_vw", vec(edge.avw)},
+                     {"a_wv", vec(edge.awv)},
+                     {"radius", numberOrNull(arcs[e].isStraight() ? INFINITY : arcs[e].radius())}});
+  }
+  doc["edges"] = edges;
+  const GeneralCasMetrics& m = cas.metrics;
+  doc["metrics"] = {{"num_vertices", m.numVertices},
+                    {"num_edges", m.numEdges},
+                    {"num_faces", m.numFaces},
+                    {"s_prox", m.sProx},
+                    {"s_pl_deg", m.sPlDeg},
+                    {"s_cons", m.sCons},
+                    {"s_ang", m.sAng},
+                    {"s_delta_v", m.sDeltaV},
+                    {"s_delta_e", numberOrNull(m.sDeltaE)},
+                    {"angle_constraints", m.angleConstraints},
+                    {"iterations", m.iterations},
+                    {"rounds", m.rounds}};
+  return doc;
+}
+
+void writeGeneralCasJson(const std::string& path, const GeneralCas& cas, const std::string& source) {
+  const nlohmann::json doc = generalCasToJson(cas, source);
+  writeFileAtomically(path, [&](std::ostream& out) { out << doc.dump() << '\n'; });
+}
+
+} // namespace dupin

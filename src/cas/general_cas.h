@@ -1,0 +1,97 @@
+#pragma once
+/// General circular arc structures fitted to a reference surface (paper §2.1): quadrilateral,
+/// hexagonal and triangular CAS. Variables are the vertex positions and the edge vectors a_vw
+/// (unit, on the sphere manifold); the target functional is (1) of the paper,
+///   F = λ1 f_prox + λ2 f_pl + λ3 f_cons + λ4 f_Δ + λ5 f_ang,
+/// f_prox: distance to the tangent plane of Φ at π(v) (and to the boundary tangent for vertices on
+/// ∂Φ); f_pl: det(a_{vw_{i−1}}, a_{vw_i}, a_{vw_{i+1}}) for consecutive edges at each vertex (one
+/// tangent plane per node); f_cons: ρ_vw(a_vw) − a_wv (the end tangents of one arc are mirror
+/// images in the bisector plane of v, w); f_Δ: second differences of vertices and of the tangent
+/// intersection points s_uv along smooth flow lines (quad, tri), the graph Laplacian for hex;
+/// f_ang: ⟨a_uv, a_uw⟩ − cos φ for the prescribed angle φ between consecutive edges.
+/// Ceres Levenberg–Marquardt with sparse normal Cholesky (SuiteSparse), automatic derivatives;
+/// f_prox and f_Δ have weight 100, the constraint weights start at 1 and grow ×10 per round (paper
+/// §2.1 and Figure 23). Lengths are normalized by Φ's bounding-box diagonal inside.
+#include "cas/lattice.h"
+#include "common/log.h"
+#include "geometry/circular_arc.h"
+#include "mesh/polygon_mesh.h"
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace dupin {
+
+class ReferenceSurface;
+
+struct GeneralCasOptions {
+  double proximityWeight = 100; ///< λ1 (paper: 100)
+  double fairnessWeight = 100;  ///< λ4 (paper: 100)
+  double constraintWeight = 1;  ///< λ2, λ3, λ5 in the first round (paper: 1)
+  double growth = 10;           ///< factor per round (paper: 10)
+  int maxRounds = 10;
+  int iterationsPerRound = 3; ///< Levenberg–Marquardt iterations per round at most
+  int threads = 0;            ///< 0 = all hardware threads
+  /// Stop when all three hold (s_pl in degrees; s_cons, s_ang dimensionless).
+  double goalPlDeg = 1e-5, goalCons = 1e-7, goalAng = 1e-5;
+  std::string validate() const;
+};
+
+/// The paper's Figure 23 columns (lengths relative to the bounding-box diagonal of Φ; s_pl in
+/// degrees). NaN where a column does not apply (s_Δ,e for hex CAS).
+struct GeneralCasMetrics {
+  int numVertices = 0, numEdges = 0, numFaces = 0;
+  double sProx = 0, sPlDeg = 0, sCons = 0, sAng = 0, sDeltaV = 0, sDeltaE = 0;
+  double seconds = 0;
+  int iterations = 0, rounds = 0;
+  int angleConstraints = 0, fairnessTerms = 0;
+};
+
+/// A general CAS: vertices, polygon faces, a normal per node and the edge vectors of every arc.
+struct GeneralCas {
+  CasType type = CasType::Quad;
+  double angleDeg = 90;
+  PolygonMesh mesh;
+  std::vector<Eigen::Vector3d> normals; ///< per vertex: normal of the common tangent plane of its arcs
+  struct Edge {
+    int v = 0, w = 0;
+    Eigen::Vector3d avw = Eigen::Vector3d::UnitX(), awv = Eigen::Vector3d::UnitX();
+  };
+  std::vector<Edge> edges;
+  std::vector<char> onBoundary; ///< vertex on ∂Φ
+  GeneralCasMetrics metrics;
+  /// The arcs: through v and w, tangent to a_vw at v.
+  std::vector<CircularArc> arcs() const;
+};
+
+/// One round of the optimization, for progress and benchmarks.
+struct GeneralCasRound {
+  int round = 0, iterations = 0;
+  double weight = 0, seconds = 0;
+  GeneralCasMetrics metrics;
+};
+
+/// Optimizes the CAS starting from `initial` (e.g. latticeOnSurface()), near `reference`. The
+/// prescribed angles are those of the planar lattice at its interior vertices. `rounds` (optional)
+/// receives one entry per round; progress goes to `log`. Throws std::invalid_argument for bad
+/// options, InputError if the initial mesh is not a manifold, oriented polygon mesh.
+GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleDeg, const ReferenceSurface& reference,
+                         const GeneralCasOptions& options, const LogFn& log = {},
+                         std::vector<GeneralCasRound>* rounds = nullptr);
+
+} // namespace dupin
+
+#include <nlohmann/json.hpp>
+
+namespace dupin {
+
+/// The cas.json document of a general CAS (docs/cas-json.md, "General CAS"): "format" "dupin.cas",
+/// "kind" "general", vertices, faces, normals, on_boundary, edges with a_vw, a_wv and radius, and
+/// the metrics (Figure 23 columns, without timings so that files are reproducible).
+nlohmann::json generalCasToJson(const GeneralCas& cas, const std::string& source = "");
+/// Writes it atomically. Throws OutputError.
+void writeGeneralCasJson(const std::string& path, const GeneralCas& cas, const std::string& source = "");
+
+} // namespace dupin

@@ -1,0 +1,45 @@
+#pragma once
+/// Initial meshes of general CAS (paper §2.1, "Initialization"): a planar lattice with the wanted
+/// angles between edges — quads with angle α, regular hexagons (120°), equilateral triangles
+/// (60°) — laid over the conformal parameter domain of Φ, clipped to its boundary (edges that
+/// cross ∂Φ end at a new vertex on ∂Φ; consecutive such vertices of a face are joined along ∂Φ) and
+/// carried to Φ by the parameterization.
+#include "mesh/polygon_mesh.h"
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace dupin {
+
+enum class CasType { Quad, Hex, Tri };
+
+/// "quad", "hex", "tri".
+const char* toString(CasType type);
+
+struct LatticeOptions {
+  CasType type = CasType::Quad;
+  double angleDeg = 90; ///< quad lattice: angle between the two edge families, in (0, 180)
+  double size = 0;      ///< edge length in the parameter domain (≈ on Φ), or
+  int count = 0;        ///< the approximate number of vertices wanted
+  std::string validate() const;
+};
+
+/// The lattice on Φ.
+struct LatticeMesh {
+  PolygonMesh mesh;                ///< faces counter-clockwise like Φ's triangles
+  std::vector<Eigen::Vector2d> uv; ///< parameter point of each vertex
+  std::vector<char> onBoundary;    ///< vertex made by clipping, lies on ∂Φ
+  std::vector<char> latticeVertex; ///< vertex of the planar lattice (all its edges are lattice edges)
+  double size = 0;                 ///< edge length used
+  int droppedFaces = 0;            ///< lattice faces crossing ∂Φ more than twice (concave boundary)
+};
+
+/// Lays the lattice over `triangles` (Φ, a disk) with parameterization `uv` (one point per
+/// vertex, counter-clockwise triangles; e.g. conformalParameterization()). Throws InputError
+/// naming `file` if the result is empty or not manifold, std::invalid_argument for bad options.
+LatticeMesh latticeOnSurface(const PolygonMesh& triangles, const std::vector<Eigen::Vector2d>& uv,
+                             const LatticeOptions& options, const std::string& file);
+
+} // namespace dupin

@@ -1,0 +1,145 @@
+// dupin fit SURFACE --type quad|hex|tri [--angle DEG] (--size h | --count N) -o OUTDIR: a general
+// circular arc structure on a reference surface (paper §2.1).
+#include "cli/cli_common.h"
+
+#include "cas/general_cas.h"
+#include "cas/lattice.h"
+#include "common/atomic_file.h"
+#include "common/error.h"
+#include "mesh/polygon_mesh.h"
+#include "surface/parameterization.h"
+#include "surface/reference_surface.h"
+#include "viz/cas_vtk.h"
+#include "viz/render.h"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+namespace dupin::cli {
+
+namespace {
+
+struct FitArgs {
+  std::string input, outdir, type = "quad";
+  double angle = 90;
+  double size = 0;
+  int count = 0;
+  int maxRounds = GeneralCasOptions{}.maxRounds;
+  bool noPng = false;
+};
+
+std::string column(double x) {
+  return std::isfinite(x) ? sci(x) : "—";
+}
+
+} // namespace
+
+CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
+  auto args = std::make_shared<FitArgs>();
+  CLI::App* sub = app.add_subcommand("fit", "A general circular arc structure (quad, hex or triangular) on a surface");
+  sub->footer("A planar lattice with the wanted angles (quad: alpha and 180 - alpha; hex: 120; tri: 60) is laid\n"
+              "over a conformal (LSCM) parameterization of the surface, clipped to its boundary, and optimized\n"
+              "with the paper's target functional (1): f_prox, f_pl, f_cons, f_delta, f_ang (Ceres LM).\n"
+              "Writes OUTDIR/cas.json (kind \"general\"), cas_arcs.vtu, cas_nodes.vtu, figure23.json, fit.png.\n"
+              "Example: dupin fit roof.stl --type hex --count 2300 -o out/hex");
+  sub->add_option("surface", args->input, "Reference surface: disk-like triangle mesh (OBJ, OFF, PLY or STL)")
+      ->required();
+  sub->add_option("-o,--output", args->outdir, "Output folder")->required();
+  sub->add_option("--type", args->type, "quad, hex or tri")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"quad", "hex", "tri"}));
+  sub->add_option("--angle", args->angle, "Quad CAS: angle between the two edge families, degrees")
+      ->capture_default_str()
+      ->check(CLI::Range(5.0, 175.0));
+  auto* size = sub->add_option("--size", args->size, "Edge length (surface units)")->check(CLI::PositiveNumber);
+  auto* count =
+      sub->add_option("--count", args->count, "Approximate number of vertices")->check(CLI::Range(4, 10000000));
+  size->excludes(count);
+  sub->add_option("--max-rounds", args->maxRounds, "Rounds of growing constraint weights (x10 each)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 30));
+  sub->add_flag("--no-png", args->noPng, "Skip the picture");
+  return [args, &global]() {
+    const auto start = std::chrono::steady_clock::now();
+    if (!(args->size > 0) && args->count <= 0) throw InputError("<arguments>", "give --size or --count");
+    if (!args->noPng && !displayAvailable())
+      throw InputError("<arguments>", "the picture needs a display: run under xvfb-run -a, or pass --no-png");
+    const LogFn log = terminalLogger(global);
+    const CasType type = args->type == "hex" ? CasType::Hex : args->type == "tri" ? CasType::Tri : CasType::Quad;
+
+    PolygonMesh surface = triangulateFaces(readSurfaceMesh(args->input));
+    MeshRequirements requirements;
+    requirements.faceSize = 3;
+    validateMesh(surface, requirements, args->input);
+    if (!orientFacesConsistently(surface)) throw InputError(args->input, "the surface is not orientable");
+    const auto reference = ReferenceSurface::fromMesh(surface, args->input);
+    say(global, "read " + args->input + ": " + std::to_string(surface.numVertices()) + " vertices, " +
+                    std::to_string(surface.numFaces()) + " triangles");
+    const auto uv = conformalParameterization(surface, args->input);
+    LatticeOptions lattice;
+    lattice.type = type;
+    lattice.angleDeg = args->angle;
+    lattice.size = args->size;
+    lattice.count = args->count;
+    const LatticeMesh initial = latticeOnSurface(surface, uv, lattice, args->input);
+    say(global,
+        std::string("initial ") + toString(type) + " lattice: " + std::to_string(initial.mesh.numVertices()) +
+            " vertices, " + std::to_string(initial.mesh.numFaces()) + " faces, edge " + sci(initial.size) +
+            (initial.droppedFaces ? ", " + std::to_string(initial.droppedFaces) + " faces dropped at the boundary"
+                                  : std::string()));
+    const double initSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+    GeneralCasOptions options;
+    options.maxRounds = args->maxRounds;
+    options.threads = global.threads;
+    const GeneralCas cas = fitGeneralCas(initial, type, args->angle, *reference, options, log);
+    const GeneralCasMetrics& m = cas.metrics;
+
+    ensureDirectory(args->outdir);
+    std::vector<std::string> written;
+    writeGeneralCasJson(args->outdir + "/cas.json", cas, args->input);
+    written.push_back(args->outdir + "/cas.json");
+    for (const auto& f : writeGeneralCasVtk(args->outdir + "/cas", cas)) written.push_back(f);
+    nlohmann::json row = {{"type", toString(type)},
+                          {"V", m.numVertices},
+                          {"s_prox", m.sProx},
+                          {"s_pl_deg", m.sPlDeg},
+                          {"s_cons", m.sCons},
+                          {"s_ang", m.sAng},
+                          {"s_delta_v", m.sDeltaV},
+                          {"s_delta_e", std::isfinite(m.sDeltaE) ? nlohmann::json(m.sDeltaE) : nlohmann::json(nullptr)},
+                          {"T_seconds", m.seconds},
+                          {"T_initialization_seconds", initSeconds},
+                          {"iterations", m.iterations},
+                          {"rounds", m.rounds}};
+    writeFileAtomically(args->outdir + "/figure23.json", [&](std::ostream& out) { out << row.dump(2) << '\n'; });
+    written.push_back(args->outdir + "/figure23.json");
+    if (!args->noPng) {
+      RenderOptions render;
+      render.width = 1600;
+      render.height = 1000;
+      renderToPng(args->outdir + "/fit.png", fileScene(args->outdir + "/cas_arcs.vtu"), render);
+      written.push_back(args->outdir + "/fit.png");
+    }
+    if (!global.quiet) {
+      std::printf("\n%s CAS on %s (Figure 23 columns; lengths relative to the bounding-box diagonal)\n", toString(type),
+                  args->input.c_str());
+      std::printf("  %-6s %-9s %-9s %-9s %-9s %-9s %-9s %-9s %s\n", "|V|", "s_prox", "s_pl(deg)", "s_cons", "s_ang",
+                  "s_D,v", "s_D,e", "T (s)", "iterations");
+      std::printf("  %-6d %-9s %-9s %-9s %-9s %-9s %-9s %-9s %d in %d rounds\n", m.numVertices, column(m.sProx).c_str(),
+                  column(m.sPlDeg).c_str(), column(m.sCons).c_str(), column(m.sAng).c_str(), column(m.sDeltaV).c_str(),
+                  column(m.sDeltaE).c_str(), sci(m.seconds + initSeconds).c_str(), m.iterations, m.rounds);
+      std::printf("files:\n");
+      for (const auto& f : written) std::printf("  %s\n", f.c_str());
+    }
+    return static_cast<int>(kExitOk);
+  };
+}
+
+} // namespace dupin::cli
