@@ -48,5 +48,6 @@ CommandRunner registerRender(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerCircularize(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerNetwork(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerSurface(CLI::App& app, const GlobalOptions& global);
+CommandRunner registerFit(CLI::App& app, const GlobalOptions& global);
 
 } // namespace dupin::cli

@@ -97,7 +97,7 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
 
     GeneralCasOptions options;
     options.maxRounds = args->maxRounds;
-    options.threads = global.threads;
+    options.threads = 0; // all hardware threads
     const GeneralCas cas = fitGeneralCas(initial, type, args->angle, *reference, options, log);
     const GeneralCasMetrics& m = cas.metrics;
 

@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   add(registerNetwork);
   add(registerCircularize);
   add(registerSurface);
+  add(registerFit);
 
   try {
     app.parse(argc, argv);
