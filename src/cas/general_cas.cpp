@@ -26,6 +26,7 @@ std::string GeneralCasOptions::validate() const {
     return "weights must be >= 0 (constraint weight > 0, growth >= 1)";
   if (maxRounds < 1 || iterationsPerRound < 1) return "maxRounds and iterationsPerRound must be >= 1";
   if (threads < 0) return "threads must be >= 0";
+  if (cgIterations < 1 || directLimit < 0) return "cgIterations must be >= 1 and directLimit >= 0";
   return "";
 }
 
@@ -378,6 +379,17 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
   so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  const int numParameters = 3 * (nv + topo.numHalfedges());
+  const bool iterative = options.solver == GeneralCasOptions::Solver::ConjugateGradients ||
+                         (options.solver == GeneralCasOptions::Solver::Auto && numParameters > options.directLimit);
+  if (iterative) {
+    // Inexact Levenberg–Marquardt steps: conjugate gradients on the normal equations (CGNR) with a
+    // Jacobi preconditioner. The supernodal Cholesky factorization grows like n^1.5 here (the
+    // tangent-point terms couple four vertices along a flow line) and dominates above ~20k unknowns.
+    so.linear_solver_type = ceres::CGNR;
+    so.preconditioner_type = ceres::JACOBI;
+    so.max_linear_solver_iterations = options.cgIterations;
+  }
   so.num_threads =
       options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   so.max_num_iterations = options.iterationsPerRound;
@@ -397,6 +409,7 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
     iterations += static_cast<int>(summary.iterations.size()) - 1;
+    logMessage(log, LogLevel::Debug, summary.FullReport());
     measure(metrics);
     std::ostringstream line;
     line << "fit: round " << round + 1 << " (constraint weight " << sci(constraint) << "): s_prox "

@@ -32,10 +32,16 @@ struct GeneralCasOptions {
   double constraintWeight = 1;  ///< λ2, λ3, λ5 in the first round (paper: 1)
   double growth = 10;           ///< factor per round (paper: 10)
   int maxRounds = 10;
-  int iterationsPerRound = 3; ///< Levenberg–Marquardt iterations per round at most
+  int iterationsPerRound = 2; ///< Levenberg–Marquardt iterations per round at most
   int threads = 0;            ///< 0 = all hardware threads
+  /// Linear solver of the Levenberg–Marquardt steps: sparse normal Cholesky (SuiteSparse), or
+  /// conjugate gradients on the normal equations with a Jacobi preconditioner (inexact steps,
+  /// much cheaper on large problems); Auto = Cholesky up to `directLimit` unknowns.
+  enum class Solver { Auto, Cholesky, ConjugateGradients } solver = Solver::Auto;
+  int directLimit = 20000;
+  int cgIterations = 20; ///< conjugate-gradient iterations per step at most
   /// Stop when all three hold (s_pl in degrees; s_cons, s_ang dimensionless).
-  double goalPlDeg = 1e-5, goalCons = 1e-7, goalAng = 1e-5;
+  double goalPlDeg = 5e-5, goalCons = 5e-7, goalAng = 5e-5;
   std::string validate() const;
 };
 

@@ -32,6 +32,7 @@ struct FitArgs {
   int count = 0;
   int maxRounds = GeneralCasOptions{}.maxRounds;
   bool noPng = false;
+  std::string solver = "auto";
 };
 
 std::string column(double x) {
@@ -64,6 +65,11 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--max-rounds", args->maxRounds, "Rounds of growing constraint weights (x10 each)")
       ->capture_default_str()
       ->check(CLI::Range(1, 30));
+  sub->add_option("--solver", args->solver,
+                  "Linear solver of the LM steps: cholesky (sparse normal Cholesky), cg (conjugate gradients), or "
+                  "auto (cholesky up to 20000 unknowns)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "cholesky", "cg"}));
   sub->add_flag("--no-png", args->noPng, "Skip the picture");
   return [args, &global]() {
     const auto start = std::chrono::steady_clock::now();
@@ -98,6 +104,9 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
     GeneralCasOptions options;
     options.maxRounds = args->maxRounds;
     options.threads = 0; // all hardware threads
+    options.solver = args->solver == "cholesky" ? GeneralCasOptions::Solver::Cholesky
+                     : args->solver == "cg"     ? GeneralCasOptions::Solver::ConjugateGradients
+                                                : GeneralCasOptions::Solver::Auto;
     const GeneralCas cas = fitGeneralCas(initial, type, args->angle, *reference, options, log);
     const GeneralCasMetrics& m = cas.metrics;
 

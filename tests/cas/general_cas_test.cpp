@@ -1,0 +1,199 @@
+// General CAS fitted to analytic reference surfaces (issue 6): the paper's Figure 23 columns, read
+// off the result by this test's own measures, against the issue's thresholds.
+#include "cas/general_cas.h"
+#include "cas/lattice.h"
+
+#include "common/error.h"
+#include "mesh/mesh_topology.h"
+#include "surface/analytic_surfaces.h"
+#include "surface/parameterization.h"
+#include "surface/reference_surface.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+namespace dupin {
+namespace {
+
+/// Distance to an analytic surface: Newton steps along the normal onto its zero set.
+double distanceToSurface(const AnalyticSurface& surface, const Eigen::Vector3d& x) {
+  Eigen::Vector3d p = x;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d n = surface.normal(p);
+    const double step = 1e-6;
+    const double slope = (surface.implicitValue(p + step * n) - surface.implicitValue(p - step * n)) / (2 * step);
+    p -= surface.implicitValue(p) / slope * n;
+  }
+  return (p - x).norm();
+}
+
+struct Measured {
+  double prox = 0, pl = 0, cons = 0, ang = 0;
+};
+
+/// The Figure 23 columns measured independently of the optimizer's own bookkeeping: distances to
+/// the analytic surface, tangent planes from the stored normals, arcs rebuilt from (v, w, a_vw).
+Measured measure(const GeneralCas& cas, const AnalyticSurface& surface, double diagonal, CasType type,
+                 double angleDeg) {
+  Measured m;
+  for (const auto& p : cas.mesh.vertices) m.prox = std::max(m.prox, distanceToSurface(surface, p) / diagonal);
+  const std::vector<CircularArc> arcs = cas.arcs();
+  const MeshTopology topo(cas.mesh);
+  for (size_t e = 0; e < cas.edges.size(); ++e) {
+    const auto& edge = cas.edges[e];
+    const CircularArc& arc = arcs[e];
+    // The rebuilt arc passes through both vertices with the stored tangents.
+    EXPECT_LT((arc.pointAt(0.0) - cas.mesh.vertices[edge.v]).norm(), 1e-12 * diagonal);
+    EXPECT_LT((arc.pointAt(1.0) - cas.mesh.vertices[edge.w]).norm(), 1e-9 * diagonal);
+    EXPECT_LT((arc.startTangent() - edge.avw).norm(), 1e-12);
+    m.cons = std::max(m.cons, (arc.endTangent() - edge.awv).norm());
+    for (const auto& [v, a] : {std::make_pair(edge.v, edge.avw), std::make_pair(edge.w, edge.awv)}) {
+      const double angle = std::acos(std::clamp(cas.normals[v].dot(a), -1.0, 1.0)) * 180 / M_PI;
+      m.pl = std::max(m.pl, std::abs(90 - angle));
+    }
+  }
+  // Angles between consecutive arcs at interior vertices of the lattice's valence.
+  const int regular = type == CasType::Quad ? 4 : type == CasType::Tri ? 6 : 3;
+  const double alpha = angleDeg * M_PI / 180;
+  for (int v = 0; v < topo.numVertices(); ++v) {
+    if (topo.isBoundaryVertex(v) || topo.valence(v) != regular) continue;
+    const auto& fan = topo.fan(v);
+    for (int i = 0; i < regular; ++i) {
+      auto tangent = [&](int h) {
+        const int e = topo.edge(h);
+        return cas.edges[e].v == v ? cas.edges[e].avw : cas.edges[e].awv;
+      };
+      const double c = tangent(fan[i]).dot(tangent(fan[(i + 1) % regular]));
+      double best = 1e300;
+      if (type == CasType::Quad)
+        best = std::min(std::abs(c - std::cos(alpha)), std::abs(c - std::cos(M_PI - alpha)));
+      else
+        best = std::abs(c - std::cos(type == CasType::Hex ? 2 * M_PI / 3 : M_PI / 3));
+      m.ang = std::max(m.ang, best);
+    }
+  }
+  return m;
+}
+
+struct FitCase {
+  const char* name;
+  const AnalyticSurface* surface;
+  CasType type;
+  double angleDeg;
+  int count;
+};
+
+GeneralCas fit(const FitCase& c, double& diagonal, LatticeMesh* initialOut = nullptr) {
+  const PolygonMesh mesh = c.surface->mesh(30);
+  const auto reference = ReferenceSurface::fromMesh(mesh, c.name);
+  diagonal = reference->diagonal();
+  const auto uv = conformalParameterization(mesh, c.name);
+  LatticeOptions lattice;
+  lattice.type = c.type;
+  lattice.angleDeg = c.angleDeg;
+  lattice.count = c.count;
+  const LatticeMesh initial = latticeOnSurface(mesh, uv, lattice, c.name);
+  if (initialOut) *initialOut = initial;
+  return fitGeneralCas(initial, c.type, c.angleDeg, *reference, GeneralCasOptions());
+}
+
+TEST(GeneralCas, QuadAndHexMeetThePapersFiguresOnAnalyticSurfaces) {
+  const HyperbolicParaboloid saddle(1.2, 1.6, 1.0);
+  const EllipsoidCap cap(3, 2, 1.5, 1.0);
+  const auto catenoid = SurfaceOfRevolution::catenoid(1, -0.8, 1.2, 2.5);
+  const FitCase cases[] = {
+      {"saddle, quad 90°", &saddle, CasType::Quad, 90, 400}, {"saddle, quad 60°", &saddle, CasType::Quad, 60, 400},
+      {"saddle, hex", &saddle, CasType::Hex, 120, 400},      {"ellipsoid cap, quad 90°", &cap, CasType::Quad, 90, 400},
+      {"ellipsoid cap, hex", &cap, CasType::Hex, 120, 400},  {"catenoid, quad 90°", &catenoid, CasType::Quad, 90, 400}};
+  for (const FitCase& c : cases) {
+    SCOPED_TRACE(c.name);
+    double diagonal = 0;
+    const GeneralCas cas = fit(c, diagonal);
+    const Measured m = measure(cas, *c.surface, diagonal, c.type, c.angleDeg);
+    std::printf("[ measure  ] %s: |V| %d, s_prox %.2g, s_pl %.2g deg, s_cons %.2g, s_ang %.2g (own: %.2g %.2g "
+                "%.2g %.2g), %d iterations, %.2f s\n",
+                c.name, cas.metrics.numVertices, m.prox, m.pl, m.cons, m.ang, cas.metrics.sProx, cas.metrics.sPlDeg,
+                cas.metrics.sCons, cas.metrics.sAng, cas.metrics.iterations, cas.metrics.seconds);
+    EXPECT_GT(cas.metrics.numVertices, 200);
+    EXPECT_LE(m.pl, 1e-4);
+    EXPECT_LE(m.cons, 1e-6);
+    EXPECT_LE(m.ang, 1e-4);
+    EXPECT_LE(m.prox, 0.01);
+    // The optimizer reports what it reached (no better than measured here, up to rounding).
+    EXPECT_NEAR(cas.metrics.sCons, m.cons, 1e-9 + 1e-6 * m.cons);
+  }
+}
+
+TEST(GeneralCas, TriangularWithinThePapersLooserFigures) {
+  const HyperbolicParaboloid saddle(1.2, 1.6, 1.0);
+  const FitCase c{"saddle, tri", &saddle, CasType::Tri, 60, 300};
+  double diagonal = 0;
+  const GeneralCas cas = fit(c, diagonal);
+  const Measured m = measure(cas, saddle, diagonal, c.type, c.angleDeg);
+  std::printf("[ measure  ] %s: |V| %d, s_prox %.2g, s_pl %.2g deg, s_cons %.2g, s_ang %.2g\n", c.name,
+              cas.metrics.numVertices, m.prox, m.pl, m.cons, m.ang);
+  // Figure 23, row 3c: s_prox 0.04, s_pl 0.16°, s_cons 2e-3, s_ang 0.09.
+  EXPECT_LE(m.prox, 0.04);
+  EXPECT_LE(m.pl, 0.16);
+  EXPECT_LE(m.cons, 2e-3);
+  EXPECT_LE(m.ang, 0.09);
+}
+
+TEST(GeneralCas, LatticeVerticesLieOnTheSurfaceAndBoundaryVerticesOnItsBoundary) {
+  const HyperbolicParaboloid saddle(1.2, 1.6, 1.0);
+  const PolygonMesh mesh = saddle.mesh(30);
+  const auto uv = conformalParameterization(mesh, "saddle");
+  for (CasType type : {CasType::Quad, CasType::Hex, CasType::Tri}) {
+    LatticeOptions options;
+    options.type = type;
+    options.size = 0.15;
+    const LatticeMesh lattice = latticeOnSurface(mesh, uv, options, "saddle");
+    validateMesh(lattice.mesh, MeshRequirements{}, "lattice");
+    const MeshTopology topo(lattice.mesh);
+    EXPECT_EQ(topo.numComponents(), 1);
+    int boundary = 0;
+    for (int v = 0; v < lattice.mesh.numVertices(); ++v) {
+      const Eigen::Vector3d& p = lattice.mesh.vertices[v];
+      EXPECT_LT(std::abs(saddle.implicitValue(p)), 0.01);
+      if (lattice.onBoundary[v]) {
+        ++boundary;
+        EXPECT_NEAR(std::hypot(p.x(), p.y()), 1.0, 0.01) << "boundary vertex off the disk's rim";
+      }
+    }
+    EXPECT_GT(boundary, 10);
+    // Every face of the planar lattice that lies inside keeps its lattice shape: edges of length
+    // `size` between lattice vertices in the parameter plane.
+    for (const auto& face : lattice.mesh.faces)
+      for (size_t i = 0; i < face.size(); ++i) {
+        const int a = face[i], b = face[(i + 1) % face.size()];
+        if (lattice.latticeVertex[a] && lattice.latticeVertex[b])
+          EXPECT_NEAR((lattice.uv[a] - lattice.uv[b]).norm(), 0.15, 1e-9);
+      }
+  }
+}
+
+TEST(GeneralCas, RefusesBadInput) {
+  const auto tube = SurfaceOfRevolution::cylinder(1.5, 4, 2 * M_PI);
+  EXPECT_THROW(conformalParameterization(tube.mesh(6), "tube.obj"), InputError);
+  const HyperbolicParaboloid saddle(1.2, 1.6, 1.0);
+  const PolygonMesh mesh = saddle.mesh(10);
+  const auto uv = conformalParameterization(mesh, "saddle");
+  LatticeOptions none;
+  EXPECT_THROW(latticeOnSurface(mesh, uv, none, "saddle"), std::invalid_argument);
+  LatticeOptions huge;
+  huge.size = 100;
+  EXPECT_THROW(latticeOnSurface(mesh, uv, huge, "saddle"), InputError);
+  LatticeOptions flat;
+  flat.angleDeg = 180;
+  flat.size = 0.1;
+  EXPECT_THROW(latticeOnSurface(mesh, uv, flat, "saddle"), std::invalid_argument);
+}
+
+} // namespace
+} // namespace dupin
