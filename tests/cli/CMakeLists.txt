@@ -8,6 +8,9 @@ set_tests_properties(cli_end_to_end PROPERTIES LABELS cli TIMEOUT 600)
 add_test(NAME cli_network COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_network.py $<TARGET_FILE:dupin>
                                   ${PROJECT_SOURCE_DIR}/data)
 set_tests_properties(cli_network PROPERTIES LABELS cli TIMEOUT 600)
+# dupin fit: general quad/hex/tri CAS on a saddle, arcs rebuilt from cas.json with own geometry.
+add_test(NAME cli_fit COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_fit.py $<TARGET_FILE:dupin>)
+set_tests_properties(cli_fit PROPERTIES LABELS cli TIMEOUT 600)
 
 # VTK files (cells.vtu, cells_linear.vtu, layers.vtm via tests/viz/write_viz) and `dupin render`,
 # read back with python3-vtk9; the renders run under xvfb-run (started by the script).

@@ -1,0 +1,145 @@
+#!/usr/bin/python3
+"""dupin fit end to end (issue 6): a general CAS on an analytic surface written by `dupin surface`,
+read back from cas.json and checked with this file's own circle geometry: every arc rebuilt from
+(v, w, a_vw) passes through w and arrives there with the stored tangent a_wv; the arcs at a node
+share its tangent plane; the Figure 23 row is printed and stored.
+Usage: test_fit.py DUPIN_EXECUTABLE"""
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+
+DUPIN = None
+
+
+def run(*args, expect=0):
+    p = subprocess.run([DUPIN, *map(str, args)], capture_output=True, text=True, timeout=600)
+    if expect is not None and p.returncode != expect:
+        raise AssertionError(f"dupin {' '.join(map(str, args))}: exit {p.returncode}, expected {expect}\n"
+                             f"stdout: {p.stdout}\nstderr: {p.stderr}")
+    return p
+
+
+def sub(a, b):
+    return [x - y for x, y in zip(a, b)]
+
+
+def dot(a, b):
+    return sum(x * y for x, y in zip(a, b))
+
+
+def cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def norm(a):
+    return math.sqrt(dot(a, a))
+
+
+def scale(a, s):
+    return [x * s for x in a]
+
+
+def arc_end(v, w, a):
+    """The circle through v tangent to a that passes through w: its centre, radius, and the unit
+    tangent at w pointing back along the arc (None for a straight segment)."""
+    c = sub(w, v)
+    m = cross(a, c)
+    if norm(m) < 1e-14 * norm(c):
+        return None
+    inward = sub(c, scale(a, dot(c, a)))
+    inward = scale(inward, 1 / norm(inward))
+    r = dot(c, c) / (2 * dot(c, inward))
+    centre = [v[i] + r * inward[i] for i in range(3)]
+    m = scale(m, 1 / norm(m))
+    # Orientation: at v the tangent m × (v − centre) / r must be a.
+    sign = 1 if dot(scale(cross(m, sub(v, centre)), 1 / r), a) > 0 else -1
+    forward = scale(cross(m, sub(w, centre)), sign / r)
+    return centre, r, scale(forward, -1)
+
+
+class FitEndToEnd(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="dupin_fit_")
+        cls.surface = os.path.join(cls.tmp, "saddle.obj")
+        run("surface", "saddle", "--axes", "1.2,1.6", "--radius", 1, "--resolution", 30, "-o", cls.surface)
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def check(self, kind, extra=()):
+        out = os.path.join(self.tmp, kind)
+        p = run("fit", self.surface, "--type", kind, "--count", 300, *extra, "-o", out, "--no-png")
+        self.assertIn("s_prox", p.stdout)
+        with open(os.path.join(out, "cas.json")) as f:
+            doc = json.load(f)
+        with open(os.path.join(out, "figure23.json")) as f:
+            row = json.load(f)
+        self.assertEqual(doc["kind"], "general")
+        self.assertEqual(doc["type"], kind)
+        self.assertEqual(row["V"], len(doc["vertices"]))
+        vertices, normals = doc["vertices"], doc["normals"]
+        lo = [min(p[i] for p in vertices) for i in range(3)]
+        hi = [max(p[i] for p in vertices) for i in range(3)]
+        diagonal = math.dist(lo, hi)
+        worst_end, worst_plane = 0.0, 0.0
+        for e in doc["edges"]:
+            v, w = vertices[e["v"]], vertices[e["w"]]
+            a, b = e["a_vw"], e["a_wv"]
+            self.assertAlmostEqual(norm(a), 1, delta=1e-12)
+            end = arc_end(v, w, a)
+            if end is None:
+                expected = scale(sub(v, w), 1 / norm(sub(v, w)))
+            else:
+                centre, r, expected = end
+                self.assertAlmostEqual(math.dist(w, centre), abs(r), delta=1e-9 * diagonal)
+                if e["radius"] is not None:  # curvatures agree (radii of near-straight arcs are ill-conditioned)
+                    self.assertAlmostEqual(1 / e["radius"], 1 / abs(r), delta=1e-8 / diagonal)
+            worst_end = max(worst_end, norm(sub(expected, b)))
+            for node, t in ((e["v"], a), (e["w"], b)):
+                worst_plane = max(worst_plane, abs(90 - math.degrees(math.acos(max(-1, min(1, dot(normals[node], t)))))))
+        print(f"[ measure  ] {kind}: |V| {row['V']}, rebuilt arcs end within {worst_end:.2g} of a_wv, "
+              f"tangent planes within {worst_plane:.2g} deg; row {row}")
+        self.assertLessEqual(worst_end, 1e-6 if kind != "tri" else 2e-3)
+        self.assertLessEqual(worst_plane, 1e-4 if kind != "tri" else 0.16)
+        self.assertLessEqual(row["s_prox"], 0.01)
+        self.assertTrue(os.path.exists(os.path.join(out, "cas_arcs.vtu")))
+        self.assertTrue(os.path.exists(os.path.join(out, "cas_nodes.vtu")))
+        return doc
+
+    def test_quad(self):
+        self.check("quad")
+
+    def test_quad_60_degrees(self):
+        doc = self.check("quad", ("--angle", 60))
+        self.assertEqual(doc["angle_deg"], 60)
+
+    def test_hex(self):
+        doc = self.check("hex")
+        self.assertIsNone(doc["metrics"]["s_delta_e"])
+
+    def test_tri(self):
+        self.check("tri")
+
+    def test_bad_input(self):
+        out = os.path.join(self.tmp, "bad")
+        p = run("fit", self.surface, "--type", "quad", "-o", out, "--no-png", expect=2)
+        self.assertIn("--size or --count", p.stderr)
+        run("fit", self.surface, "--type", "pentagon", "--count", 100, "-o", out, "--no-png", expect=2)
+        p = run("fit", self.surface, "--type", "quad", "--size", 100, "-o", out, "--no-png", expect=2)
+        self.assertIn("saddle.obj", p.stderr)
+        self.assertFalse(os.path.exists(os.path.join(out, "cas.json")))
+        missing = os.path.join(self.tmp, "missing.obj")
+        p = run("fit", missing, "--type", "hex", "--count", 100, "-o", out, "--no-png", expect=2)
+        self.assertIn("missing.obj", p.stderr)
+
+
+if __name__ == "__main__":
+    DUPIN = sys.argv[1]
+    unittest.main(argv=[sys.argv[0]], verbosity=2)
