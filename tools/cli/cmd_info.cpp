@@ -1,6 +1,8 @@
 // dupin info FILE: what a mesh or structure file holds; dupin version: library versions.
 #include "cli/cli_common.h"
 
+#include "common/json_file.h"
+
 #include "cas/cas_json.h"
 #include "cas/circularity.h"
 #include "common/error.h"
@@ -49,6 +51,27 @@ void describeMesh(const PolygonMesh& mesh, const std::string& file) {
 }
 } // namespace
 
+/// A cas.json written by `dupin fit` ("kind": "general").
+static bool isGeneralCas(const std::string& path) {
+  const nlohmann::json doc = readJsonFile(path);
+  return doc.is_object() && doc.contains("kind") && doc["kind"] == "general";
+}
+
+static void describeGeneralCas(const std::string& path) {
+  const nlohmann::json doc = readJsonFile(path);
+  auto number = [&](const char* key) -> std::string {
+    if (!doc.contains("metrics") || !doc["metrics"].is_object() || !doc["metrics"].contains(key)) return "?";
+    const auto& x = doc["metrics"][key];
+    return x.is_number() ? sci(x.get<double>()) : "—";
+  };
+  const std::string type = doc.contains("type") && doc["type"].is_string() ? doc["type"].get<std::string>() : "?";
+  std::printf("%s\n  general %s CAS (dupin fit): %s vertices, %s arcs, %s faces\n", path.c_str(), type.c_str(),
+              number("num_vertices").c_str(), number("num_edges").c_str(), number("num_faces").c_str());
+  std::printf("  s_prox %s, s_pl %s deg, s_cons %s, s_ang %s, s_delta_v %s, s_delta_e %s\n", number("s_prox").c_str(),
+              number("s_pl_deg").c_str(), number("s_cons").c_str(), number("s_ang").c_str(),
+              number("s_delta_v").c_str(), number("s_delta_e").c_str());
+}
+
 CommandRunner registerInfo(CLI::App& app, const GlobalOptions& global) {
   auto file = std::make_shared<std::string>();
   auto libs = std::make_shared<bool>(false);
@@ -70,6 +93,8 @@ CommandRunner registerInfo(CLI::App& app, const GlobalOptions& global) {
                   m.numCells, m.numVertices);
       std::printf("  max face circularity %.3g, holonomy %.3g, cell orthogonality %.3g, volume %.6g\n",
                   m.maxFaceCircularity, m.maxHolonomy, m.maxCellOrthogonalityError, m.totalVolume);
+    } else if (endsWith(*file, ".json") && isGeneralCas(*file)) {
+      describeGeneralCas(*file);
     } else if (endsWith(*file, ".json")) {
       const CyclidicCas cas = readCasJson(*file);
       describeMesh(cas.mesh, *file);
