@@ -62,6 +62,7 @@ static void describeGeneralCas(const std::string& path) {
   auto number = [&](const char* key) -> std::string {
     if (!doc.contains("metrics") || !doc["metrics"].is_object() || !doc["metrics"].contains(key)) return "?";
     const auto& x = doc["metrics"][key];
+    if (x.is_number_integer()) return std::to_string(x.get<long long>());
     return x.is_number() ? sci(x.get<double>()) : "—";
   };
   const std::string type = doc.contains("type") && doc["type"].is_string() ? doc["type"].get<std::string>() : "?";
