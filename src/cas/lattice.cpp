@@ -179,9 +179,10 @@ private:
   std::vector<std::vector<int>> buckets_;
 };
 
-/// Parameter t in (0, 1) of the first crossing of segment a -> b with the polygon, or -1.
-double firstCrossing(const Vector2d& a, const Vector2d& b, const std::vector<Vector2d>& polygon) {
-  double best = -1;
+/// Parameters t in [0, 1] where segment a -> b crosses the polygon's edges (each edge taken
+/// half-open, so a crossing through a polygon vertex counts once), ascending.
+std::vector<double> crossings(const Vector2d& a, const Vector2d& b, const std::vector<Vector2d>& polygon) {
+  std::vector<double> out;
   const Vector2d d = b - a;
   for (size_t k = 0; k < polygon.size(); ++k) {
     const Vector2d p = polygon[k], q = polygon[(k + 1) % polygon.size()];
@@ -189,23 +190,20 @@ double firstCrossing(const Vector2d& a, const Vector2d& b, const std::vector<Vec
     const double denom = cross2(d, e);
     if (std::abs(denom) < 1e-300) continue;
     const double t = cross2(p - a, e) / denom, s = cross2(p - a, d) / denom;
-    if (t >= 0 && t <= 1 && s >= 0 && s <= 1 && (best < 0 || t < best)) best = t;
+    if (t >= 0 && t <= 1 && s >= 0 && s < 1) out.push_back(t);
   }
-  return best;
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 int countCrossings(const Vector2d& a, const Vector2d& b, const std::vector<Vector2d>& polygon) {
-  int count = 0;
-  const Vector2d d = b - a;
-  for (size_t k = 0; k < polygon.size(); ++k) {
-    const Vector2d p = polygon[k], q = polygon[(k + 1) % polygon.size()];
-    const Vector2d e = q - p;
-    const double denom = cross2(d, e);
-    if (std::abs(denom) < 1e-300) continue;
-    const double t = cross2(p - a, e) / denom, s = cross2(p - a, d) / denom;
-    if (t >= 0 && t <= 1 && s >= 0 && s < 1) ++count;
-  }
-  return count;
+  return static_cast<int>(crossings(a, b, polygon).size());
+}
+
+/// The first crossing of a -> b with the polygon, or -1.
+double firstCrossing(const Vector2d& a, const Vector2d& b, const std::vector<Vector2d>& polygon) {
+  const std::vector<double> t = crossings(a, b, polygon);
+  return t.empty() ? -1.0 : t.front();
 }
 
 double distanceToPolygon(const Vector2d& x, const std::vector<Vector2d>& polygon) {

@@ -9,6 +9,8 @@
 #include "surface/parameterization.h"
 #include "surface/reference_surface.h"
 
+#include "support/surface_distance.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -21,17 +23,7 @@
 namespace dupin {
 namespace {
 
-/// Distance to an analytic surface: Newton steps along the normal onto its zero set.
-double distanceToSurface(const AnalyticSurface& surface, const Eigen::Vector3d& x) {
-  Eigen::Vector3d p = x;
-  for (int k = 0; k < 8; ++k) {
-    const Eigen::Vector3d n = surface.normal(p);
-    const double step = 1e-6;
-    const double slope = (surface.implicitValue(p + step * n) - surface.implicitValue(p - step * n)) / (2 * step);
-    p -= surface.implicitValue(p) / slope * n;
-  }
-  return (p - x).norm();
-}
+using test::distanceToSurface;
 
 struct Measured {
   double prox = 0, pl = 0, cons = 0, ang = 0;

@@ -13,6 +13,8 @@ import sys
 import tempfile
 import unittest
 
+from geometry_oracles import cross, dot, norm, sub
+
 DUPIN = None
 
 
@@ -22,22 +24,6 @@ def run(*args, expect=0):
         raise AssertionError(f"dupin {' '.join(map(str, args))}: exit {p.returncode}, expected {expect}\n"
                              f"stdout: {p.stdout}\nstderr: {p.stderr}")
     return p
-
-
-def sub(a, b):
-    return [x - y for x, y in zip(a, b)]
-
-
-def dot(a, b):
-    return sum(x * y for x, y in zip(a, b))
-
-
-def cross(a, b):
-    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-
-
-def norm(a):
-    return math.sqrt(dot(a, a))
 
 
 def scale(a, s):

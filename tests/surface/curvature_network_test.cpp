@@ -8,6 +8,8 @@
 #include "surface/analytic_surfaces.h"
 #include "surface/reference_surface.h"
 
+#include "support/surface_distance.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -64,18 +66,7 @@ void expectManifoldDisk(const NetworkResult& network) {
   EXPECT_EQ(network.parameters.size(), network.quads.vertices.size());
 }
 
-/// Distance from x to the analytic surface: Newton steps along the normal to a point of the zero set
-/// (an upper bound of the distance, tight for points near the surface).
-double distanceToSurface(const AnalyticSurface& surface, const Eigen::Vector3d& x) {
-  Eigen::Vector3d p = x;
-  for (int k = 0; k < 8; ++k) {
-    const Eigen::Vector3d n = surface.normal(p);
-    const double step = 1e-6;
-    const double slope = (surface.implicitValue(p + step * n) - surface.implicitValue(p - step * n)) / (2 * step);
-    p -= surface.implicitValue(p) / slope * n;
-  }
-  return (p - x).norm();
-}
+using test::distanceToSurface;
 
 /// Network vertices lie on the triangle mesh of the surface, hence within the mesh's chordal
 /// error of the analytic surface.
