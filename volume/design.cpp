@@ -147,7 +147,11 @@ std::vector<LayerWish> parseLayerWishes(const json& layers, const std::string& f
       } else if (t.is_string()) {
         w.kind = LayerWish::Kind::Expression;
         w.expression = t.get<std::string>();
-        Expression(w.expression, thicknessVariables(), file + " " + key + ".thickness"); // validate now
+        try {
+          Expression(w.expression, thicknessVariables(), file); // validate now
+        } catch (const InputError& e) {
+          bad(file, key + ".thickness", e.reason()); // file() is the file alone (found by fuzzing)
+        }
       } else {
         bad(file, key + ".thickness", "expected a number or an expression string");
       }

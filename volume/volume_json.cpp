@@ -141,6 +141,7 @@ VolumeStructure volumeFromJson(const json& doc, const std::string& name) {
   cas["format"] = "dupin.cas";
   cas["version"] = kCasJsonVersion;
   json baseVerts = json::array(), baseFrames = json::array();
+  if (!layers[0].is_array()) bad(name, "layers[0]", "expected vertex indices");
   for (const auto& i : layers[0]) {
     if (!i.is_number_integer() || i.get<long long>() < 0 || i.get<size_t>() >= all.size())
       bad(name, "layers[0]", "vertex index out of range");
@@ -158,13 +159,23 @@ VolumeStructure volumeFromJson(const json& doc, const std::string& name) {
     if (upper.back().size() != base.mesh.vertices.size())
       bad(name, "layers[" + std::to_string(k) + "]", "wrong length");
   }
-  VolumeStructure vol = buildVolumeStructure(base, upper, doc.contains("cells"));
-  // the stored frames must be the propagated ones
+  VolumeStructure vol;
+  try {
+    vol = buildVolumeStructure(base, upper, doc.contains("cells"));
+  } catch (const InputError& e) {
+    throw e.withFile(name); // it works on memory and names no file (found by fuzzing)
+  }
+  // The stored frames must be the propagated ones: vertex i of layer k is vertices[layers[k][i]]. The
+  // frames above the base are checked only here, so their shape too (found by fuzzing).
+  const size_t n = base.mesh.vertices.size();
   for (size_t v = 0; v < vol.frames.size(); ++v) {
+    const size_t index = layers[v / n][v % n].get<size_t>();
+    const std::string path = "frames[" + std::to_string(index) + "]";
+    const json& stored = frames[index];
+    if (!stored.is_array() || stored.size() != 3) bad(name, path, "expected [e1, e2, n]");
     Frame f;
-    for (int c = 0; c < 3; ++c) f.col(c) = vector3(frames[v][c], name, "frames[" + std::to_string(v) + "]");
-    if (frameDistance(f, vol.frames[v]) > 1e-9)
-      bad(name, "frames[" + std::to_string(v) + "]", "does not match the frame propagated from the base");
+    for (int c = 0; c < 3; ++c) f.col(c) = vector3(stored[c], name, path + "[" + std::to_string(c) + "]");
+    if (frameDistance(f, vol.frames[v]) > 1e-9) bad(name, path, "does not match the frame propagated from the base");
   }
   return vol;
 }
