@@ -29,10 +29,14 @@ bool namesThicknessField(const nlohmann::json& layers) {
 void checkDesign(const dupin::Design& design, const std::string& name) {
   using namespace dupin;
   DUPIN_FUZZ_REQUIRE(design.file == name);
-  DUPIN_FUZZ_REQUIRE(design.meshPath.has_value() != design.generate.has_value());
+  DUPIN_FUZZ_REQUIRE(design.meshPath.has_value() + design.generate.has_value() + design.surface.has_value() == 1);
   DUPIN_FUZZ_REQUIRE(design.layersJson.is_array() && !design.layersJson.empty());
   DUPIN_FUZZ_REQUIRE(design.casTolerance > 0 && design.casTolerance < 1);
 
+  if (design.surface) {
+    const NetworkOptions& network = design.surface->network;
+    DUPIN_FUZZ_REQUIRE(network.spacing > 0 || (network.rows >= 1 && network.cols >= 1));
+  }
   // Vertices the thickness targets are evaluated over: the generated base, or a few fixed points.
   std::vector<Eigen::Vector3d> below = {{0, 0, 0}, {1, 0, 0.5}, {0, 2, 1}, {-3, 1, 2}};
   if (design.generate) {
