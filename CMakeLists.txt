@@ -30,6 +30,12 @@ if(DUPIN_SANITIZERS)
   target_compile_options(dupin_build_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
                                                        -fno-sanitize-recover=undefined)
   target_link_options(dupin_build_options INTERFACE -fsanitize=address,undefined)
+  # Eigen turns off its "glibc malloc is 16-byte aligned" shortcut under -fsanitize=address and then
+  # frees with an offset that only its own aligned_malloc wrote; Debian's libceres is built without
+  # ASan and keeps the shortcut. Eigen objects allocated in one and freed in the other (e.g.
+  # ceres::GradientChecker::ProbeResults) are then invalid frees. ASan's malloc is 16-byte aligned
+  # as well, so keep the shortcut everywhere: the same Eigen ABI as the system libraries.
+  target_compile_definitions(dupin_build_options INTERFACE EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 # libFuzzer: every library gets coverage instrumentation plus ASan and UBSan; the fuzz binaries

@@ -23,13 +23,17 @@ demo: build
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
 
-# The whole suite built with AddressSanitizer + UndefinedBehaviorSanitizer (RelWithDebInfo).
+# The whole suite built with AddressSanitizer + UndefinedBehaviorSanitizer (RelWithDebInfo): any
+# report fails its test (UBSan halts, ASan and LeakSanitizer abort); the only suppressions are the
+# third-party leaks listed and justified in tools/sanitizers/lsan.supp (docs/sanitizers.md).
+SANITIZER_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1 \
+  LSAN_OPTIONS=suppressions=$(CURDIR)/tools/sanitizers/lsan.supp:print_suppressions=0 \
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 test-sanitize: deps
 	@cmake -S . -B $(BUILD)-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDUPIN_SANITIZERS=ON $(CMAKE_FLAGS) \
 	  > $(BUILD)-asan.configure.log 2>&1 || (cat $(BUILD)-asan.configure.log; exit 1)
 	cmake --build $(BUILD)-asan -j$(JOBS)
-	cd $(BUILD)-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-	  ctest --output-on-failure -j$(JOBS)
+	cd $(BUILD)-asan && $(SANITIZER_ENV) ctest --output-on-failure -j$(JOBS)
 
 # libFuzzer targets for the readers (docs/fuzzing.md), built with clang in $(BUILD)-fuzz and run one
 # after the other: FUZZ_SECONDS each (make fuzz), or 60 s each (make fuzz-short, in CI).

@@ -42,6 +42,11 @@
 
 #include <X11/Xlib.h>
 
+#if defined(__SANITIZE_ADDRESS__)
+#include <dlfcn.h>
+#include <link.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -507,6 +512,39 @@ RenderScene fileScene(const std::string& path, int subdivisionLevel) {
   return RenderScene(d);
 }
 
+namespace {
+/// LeakSanitizer looks for leaks at exit, after the GL driver that the first render dlopen()ed
+/// (Mesa: libGLX_mesa, swrast_dri, libLLVM) has been dlclose()d again. Memory the driver still
+/// references from its own globals then reads as leaked from "<unknown module>", which no
+/// suppression can name. Under AddressSanitizer the modules loaded by the render stay mapped
+/// (RTLD_NODELETE), so LeakSanitizer sees those references; otherwise this does nothing.
+class KeepRenderModulesMapped {
+public:
+#if defined(__SANITIZE_ADDRESS__)
+  KeepRenderModulesMapped() : before_(loaded()) {}
+  void pin() const {
+    for (const std::string& name : loaded())
+      if (!before_.count(name)) dlopen(name.c_str(), RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
+  }
+
+private:
+  static std::set<std::string> loaded() {
+    std::set<std::string> names;
+    dl_iterate_phdr(
+        [](dl_phdr_info* info, size_t, void* out) {
+          if (info->dlpi_name && *info->dlpi_name) static_cast<std::set<std::string>*>(out)->insert(info->dlpi_name);
+          return 0;
+        },
+        &names);
+    return names;
+  }
+  std::set<std::string> before_;
+#else
+  void pin() const {}
+#endif
+};
+} // namespace
+
 bool displayAvailable() {
   return XConnection().display != nullptr;
 }
@@ -657,7 +695,9 @@ void renderToPng(const std::string& pngPath, const RenderScene& scene, const Ren
   window->SetSize(options.width, options.height);
   window->SetMultiSamples(0);
   window->AddRenderer(renderer);
+  const KeepRenderModulesMapped keep;
   window->Render();
+  keep.pin();
 
   auto grab = vtkSmartPointer<vtkWindowToImageFilter>::New();
   grab->SetInput(window);

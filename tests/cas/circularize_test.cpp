@@ -130,13 +130,10 @@ void expectJacobianMatches(const ceres::CostFunction& cost, const std::vector<co
   ceres::GradientChecker checker(&cost, manifolds, nd);
   std::vector<double*> blocks;
   for (auto& p : params) blocks.push_back(p.data());
-  // Without a ProbeResults first: its matrices are allocated inside libceres, and under
-  // AddressSanitizer Eigen frees them differently in this translation unit (it disables the
-  // "malloc is aligned" shortcut there). The detailed report is fetched only to explain a failure.
-  if (checker.Probe(blocks.data(), precision, nullptr)) return;
+  // The results hold Eigen matrices allocated inside libceres and freed here: fine under ASan too,
+  // as the sanitizer build keeps Eigen's allocation ABI (EIGEN_MALLOC_ALREADY_ALIGNED, CMakeLists.txt).
   ceres::GradientChecker::ProbeResults results;
-  checker.Probe(blocks.data(), precision, &results);
-  ADD_FAILURE() << results.error_log;
+  if (!checker.Probe(blocks.data(), precision, &results)) ADD_FAILURE() << results.error_log;
 }
 
 } // namespace
