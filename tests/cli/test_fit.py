@@ -37,9 +37,12 @@ def arc_end(v, w, a):
     m = cross(a, c)
     if norm(m) < 1e-14 * norm(c):
         return None
-    inward = sub(c, scale(a, dot(c, a)))
+    # |c| sin(angle of a and c) = |a x c| / |a|, and the inward normal from m x a: with c - (c.a) a
+    # instead, a tangent 1e-16 off unit length moves the radius of a nearly straight arc by
+    # 2e-16 / angle^2 (5e-7 at an angle of 5e-5 rad).
+    inward = cross(m, a)
     inward = scale(inward, 1 / norm(inward))
-    r = dot(c, c) / (2 * dot(c, inward))
+    r = dot(c, c) * norm(a) / (2 * norm(m))
     centre = [v[i] + r * inward[i] for i in range(3)]
     m = scale(m, 1 / norm(m))
     # Orientation: at v the tangent m × (v − centre) / r must be a.
