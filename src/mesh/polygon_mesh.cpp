@@ -2,10 +2,13 @@
 
 #include "common/error.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
+
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <tuple>
 
 namespace dupin {
 
@@ -162,6 +165,58 @@ void validateMesh(const PolygonMesh& mesh, const MeshRequirements& req, const st
       if (length[g] <= threshold) {
         throw InputError(file, "edge " + groups.edgeName(g) + " has zero length (" + formatNumber(length[g]) +
                                    ", median edge " + formatNumber(median) + ")");
+      }
+    }
+  }
+
+  if (!req.allowCoincidentVertices) {
+    // Exact duplicates only: near ones joined by an edge are zero-length edges (above).
+    std::vector<int> order(nv);
+    std::iota(order.begin(), order.end(), 0);
+    auto less = [&](int a, int b) {
+      const Eigen::Vector3d &p = mesh.vertices[a], &q = mesh.vertices[b];
+      return std::tie(p.x(), p.y(), p.z(), a) < std::tie(q.x(), q.y(), q.z(), b);
+    };
+    std::sort(order.begin(), order.end(), less);
+    for (int i = 1; i < nv; ++i) {
+      if (mesh.vertices[order[i]] == mesh.vertices[order[i - 1]]) {
+        throw InputError(file, "vertices " + std::to_string(order[i - 1]) + " and " + std::to_string(order[i]) +
+                                   " are at the same position (duplicate vertex; weld them)");
+      }
+    }
+  }
+
+  if (req.minRelativeFaceArea > 0.0) {
+    for (int f = 0; f < mesh.numFaces(); ++f) {
+      const std::vector<int>& face = mesh.faces[f];
+      const Eigen::Vector3d& origin = mesh.vertices[face[0]];
+      Eigen::Vector3d twiceArea = Eigen::Vector3d::Zero();
+      double longest = 0.0;
+      for (size_t i = 0; i < face.size(); ++i) {
+        const Eigen::Vector3d a = mesh.vertices[face[i]] - origin;
+        const Eigen::Vector3d b = mesh.vertices[face[(i + 1) % face.size()]] - origin;
+        twiceArea += a.cross(b);
+        longest = std::max(longest, (b - a).norm());
+      }
+      if (0.5 * twiceArea.norm() <= req.minRelativeFaceArea * longest * longest) {
+        throw InputError(file, "face " + std::to_string(f) + " has zero area (" + formatNumber(0.5 * twiceArea.norm()) +
+                                   ", longest edge " + formatNumber(longest) +
+                                   "): its vertices are collinear or it folds onto itself");
+      }
+    }
+  }
+
+  if (!req.allowDuplicateFaces) {
+    std::vector<std::vector<int>> sorted(mesh.faces);
+    for (auto& face : sorted) std::sort(face.begin(), face.end());
+    std::vector<int> order(mesh.numFaces());
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(),
+              [&](int a, int b) { return std::tie(sorted[a], a) < std::tie(sorted[b], b); });
+    for (size_t i = 1; i < order.size(); ++i) {
+      if (sorted[order[i]] == sorted[order[i - 1]]) {
+        throw InputError(file, "faces " + std::to_string(order[i - 1]) + " and " + std::to_string(order[i]) +
+                                   " have the same vertices (duplicate face)");
       }
     }
   }

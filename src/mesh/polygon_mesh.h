@@ -25,11 +25,17 @@ struct MeshRequirements {
   bool allowIsolatedVertices = false; ///< vertices used by no face
   /// Edges shorter than this fraction of the median edge length are "zero-length" and refused.
   double minRelativeEdgeLength = 1e-9;
+  /// Faces whose vector area is below this fraction of their longest edge squared are degenerate
+  /// (collinear vertices, or folded so that the area cancels) and refused.
+  double minRelativeFaceArea = 1e-9;
+  bool allowCoincidentVertices = false; ///< two vertices at exactly the same position (an unwelded seam)
+  bool allowDuplicateFaces = false;     ///< two faces with the same set of vertices
 };
 
 /// Throws InputError(file, reason) naming the first violated requirement: no faces, NaN/Inf
 /// coordinates (with the vertex index), out-of-range or repeated indices in a face, faces of the
-/// wrong size, zero-length edges, non-manifold edges or vertices, isolated vertices.
+/// wrong size, zero-length edges, coincident vertices, zero-area faces, duplicate faces,
+/// non-manifold edges or vertices, isolated vertices.
 void validateMesh(const PolygonMesh& mesh, const MeshRequirements& req, const std::string& file);
 
 /// Reads OBJ, OFF or PLY (ASCII or binary little/big endian), chosen by the file extension

@@ -102,6 +102,53 @@ TEST(ValidateMesh, RefusesZeroLengthEdgeRelativeToMedian) {
   EXPECT_NO_THROW(validateMesh(mesh, lax, "in.obj"));
 }
 
+TEST(ValidateMesh, RefusesCoincidentVerticesOfAnUnweldedSeam) {
+  // Two grids side by side whose touching columns are separate copies of the same points.
+  PolygonMesh mesh = quadGrid(2, 2);
+  const int offset = mesh.numVertices();
+  PolygonMesh right = quadGrid(2, 2);
+  for (auto& p : right.vertices) p.x() += 2.0;
+  for (const auto& p : right.vertices) mesh.vertices.push_back(p);
+  for (auto face : right.faces) {
+    for (int& v : face) v += offset;
+    mesh.faces.push_back(face);
+  }
+  expectContains(validationError(mesh), {"vertices 2 and 9 are at the same position (duplicate vertex"});
+  MeshRequirements req;
+  req.allowCoincidentVertices = true;
+  EXPECT_NO_THROW(validateMesh(mesh, req, "in.obj"));
+}
+
+TEST(ValidateMesh, RefusesZeroAreaFaces) {
+  PolygonMesh collinear;
+  collinear.vertices = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {3, 0, 0}};
+  collinear.faces = {{0, 1, 2, 3}};
+  expectContains(validationError(collinear), {"face 0 has zero area", "collinear"});
+  // A planar bow tie: the two halves cancel.
+  PolygonMesh bowtie;
+  bowtie.vertices = {{0, 0, 0}, {1, 1, 0}, {1, 0, 0}, {0, 1, 0}};
+  bowtie.faces = {{0, 1, 2, 3}};
+  expectContains(validationError(bowtie), {"face 0 has zero area"});
+  // Relative to the face: a thin but honest sliver far from the origin passes.
+  PolygonMesh sliver;
+  sliver.vertices = {{1e6, 0, 0}, {1e6 + 1, 0, 0}, {1e6 + 1, 1e-6, 0}, {1e6, 1e-6, 0}};
+  sliver.faces = {{0, 1, 2, 3}};
+  EXPECT_NO_THROW(validateMesh(sliver, {}, "in.obj"));
+  MeshRequirements lax;
+  lax.minRelativeFaceArea = 0.0;
+  EXPECT_NO_THROW(validateMesh(collinear, lax, "in.obj"));
+}
+
+TEST(ValidateMesh, RefusesDuplicateFacesWhateverTheirOrientation) {
+  // Two faces on the same four vertices, glued along all edges: manifold, but no surface.
+  PolygonMesh pillow = quadGrid(1, 1);
+  pillow.faces.push_back({0, 2, 3, 1});
+  expectContains(validationError(pillow), {"faces 0 and 1 have the same vertices (duplicate face)"});
+  PolygonMesh twice = quadGrid(3, 1);
+  twice.faces.push_back({2, 6, 5, 1}); // face 1 again, rotated
+  expectContains(validationError(twice), {"faces 1 and 3 have the same vertices"});
+}
+
 TEST(ValidateMesh, RefusesEdgeSharedByThreeFaces) {
   PolygonMesh mesh = quadGrid(1, 1); // edge 0-1 is the bottom side of the single quad
   mesh.vertices.emplace_back(0.0, -1.0, 1.0);
