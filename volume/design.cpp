@@ -5,6 +5,7 @@
 #include "common/json_file.h"
 #include "mesh/mesh_topology.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -25,7 +26,7 @@ std::string sci(double x) {
 }
 
 [[noreturn]] void bad(const std::string& file, const std::string& key, const std::string& what) {
-  throw InputError(file, "key '" + key + "': " + what);
+  throw InputError(file, (key.empty() ? std::string("top level: ") : "key '" + key + "': ") + what);
 }
 
 void allowOnly(const json& obj, const std::set<std::string>& keys, const std::string& file, const std::string& path) {
@@ -193,8 +194,9 @@ ThicknessTarget thicknessTargets(const LayerWish& w, const std::vector<Eigen::Ve
       const double t = e.evaluate({p.x(), p.y(), p.z(), std::hypot(p.x(), p.y()), p.z() - zmin, double(layer)});
       if (!std::isfinite(t) || !(t > 0))
         throw InputError(w.source, "layer " + std::to_string(layer + 1) + ": expression '" + w.expression +
-                                       "' gives a non-positive thickness " + sci(t) + " at (" + sci(p.x()) + ", " +
-                                       sci(p.y()) + ", " + sci(p.z()) + ")");
+                                       "' gives a " + (std::isfinite(t) ? "non-positive" : "non-finite") +
+                                       " thickness " + sci(t) + " at (" + sci(p.x()) + ", " + sci(p.y()) + ", " +
+                                       sci(p.z()) + ")");
       target.target.push_back(t);
     }
     break;
@@ -223,6 +225,8 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
   const MeshTopology topo(cas.mesh);
   double zmin = INFINITY;
   for (const auto& p : cas.mesh.vertices) zmin = std::min(zmin, p.z());
+  const double diagonal = boundingBoxDiagonal(cas.mesh.vertices);
+  constexpr double kMaxRelativeThickness = 1e6;
   std::vector<std::vector<Eigen::Vector3d>> layers;
   PolygonMesh below = cas.mesh;
   std::vector<Frame> frames = cas.frames;
@@ -231,6 +235,14 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
     const auto t0 = std::chrono::steady_clock::now();
     const LayerWish& w = wishes[k];
     const ThicknessTarget target = thicknessTargets(w, below.vertices, zmin, static_cast<int>(k));
+    // Far beyond any fold; the coordinates would overflow in the cell geometry (squares of lengths).
+    const double largest =
+        std::max(target.target.empty() ? 0.0 : *std::max_element(target.target.begin(), target.target.end()),
+                 target.upper.empty() ? 0.0 : *std::max_element(target.upper.begin(), target.upper.end()));
+    if (largest > kMaxRelativeThickness * diagonal)
+      throw InputError(w.source, "layer " + std::to_string(k + 1) + ": thickness " + sci(largest) +
+                                     " is absurd (more than " + sci(kMaxRelativeThickness) +
+                                     " times the bounding-box diagonal " + sci(diagonal) + " of the CAS)");
     double mean = 0;
     for (int v = 0; v < n; ++v)
       mean += (target.target.empty() ? 0.5 * (target.lower[v] + target.upper[v]) : target.target[v]) / n;
@@ -286,13 +298,15 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
   }
   VolumeStructure vol = buildVolumeStructure(cas, layers);
   computeVolumeMetrics(vol);
-  // Never return an invalid structure: every cell must have positive volume.
+  // Never return an invalid structure: every cell must have positive volume. A fold is the wish's
+  // fault (a layer thicker than a radius of curvature on the normal side): bad input, naming its file.
   for (size_t c = 0; c < vol.cellMetrics.size(); ++c)
     if (!(vol.cellMetrics[c].volume > 0.0)) {
       const int nf = vol.numBaseFaces();
-      throw ComputationError("layer " + std::to_string(c / nf + 1) + ": cell over face " + std::to_string(c % nf) +
-                             " is inverted (volume " + sci(vol.cellMetrics[c].volume) +
-                             "): the layers fold; ask for thinner or smoother layers");
+      throw InputError(wishes[c / nf].source, "layer " + std::to_string(c / nf + 1) + ": cell over face " +
+                                                  std::to_string(c % nf) + " is inverted (volume " +
+                                                  sci(vol.cellMetrics[c].volume) +
+                                                  "): the layers fold; ask for thinner or smoother layers");
     }
   vol.metrics.maxThicknessError = maxErr;
   vol.metrics.rmsThicknessError =

@@ -59,7 +59,9 @@ struct StackOptions {
 
 /// Stacks the layers over the CAS: constant wishes are exact offsets along the frames of the layer
 /// below, the others are solved (solveLayer). Throws ComputationError if a layer cannot be made
-/// circular to the tolerance. Returns the structure with cells and metrics (thickness errors set).
+/// circular to the tolerance, InputError (naming the wish's `source`) if a thickness is absurd
+/// (over 1e6 bounding-box diagonals) or the cells fold (an inverted cell). Returns the structure
+/// with cells and metrics (thickness errors set).
 VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<LayerWish>& wishes,
                                       const StackOptions& options, std::vector<LayerReport>* reports);
 

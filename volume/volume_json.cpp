@@ -118,6 +118,10 @@ VolumeStructure volumeFromJson(const json& doc, const std::string& name) {
     bad(name, "version", "unsupported version");
   const json& layers = member(doc, "layers", name);
   if (!layers.is_array() || layers.size() < 2) bad(name, "layers", "expected at least two vertex layers");
+  // Derived keys are recomputed, not read, but must still say what the documented format says.
+  if (doc.contains("num_layers") && (!doc["num_layers"].is_number_integer() ||
+                                     doc["num_layers"].get<long long>() != static_cast<long long>(layers.size()) - 1))
+    bad(name, "num_layers", "expected the integer " + std::to_string(layers.size() - 1) + " (vertex layers minus one)");
   const json& verts = member(doc, "vertices", name);
   if (!verts.is_array()) bad(name, "vertices", "expected an array");
   std::vector<Eigen::Vector3d> all;
@@ -158,6 +162,18 @@ VolumeStructure volumeFromJson(const json& doc, const std::string& name) {
     upper.push_back(layerVertices(k));
     if (upper.back().size() != base.mesh.vertices.size())
       bad(name, "layers[" + std::to_string(k) + "]", "wrong length");
+  }
+  if (doc.contains("cells")) {
+    const json& cells = doc["cells"];
+    const size_t expected = (layers.size() - 1) * base.mesh.faces.size();
+    if (!cells.is_array() || (!cells.empty() && cells.size() != expected)) // empty: a structure read without cells
+      bad(name, "cells", "expected one cell per face and layer (" + std::to_string(expected) + ")");
+    for (size_t c = 0; c < cells.size(); ++c) {
+      const json& cell = cells[c];
+      if (!cell.is_object() || !cell.contains("vertices") || !cell["vertices"].is_array() ||
+          cell["vertices"].size() != 8)
+        bad(name, "cells[" + std::to_string(c) + "]", "expected an object with 8 vertices");
+    }
   }
   VolumeStructure vol;
   try {

@@ -3,6 +3,10 @@ find_program(DUPIN_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 add_test(NAME cli_end_to_end COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.py $<TARGET_FILE:dupin>
                                      ${PROJECT_SOURCE_DIR}/data)
 set_tests_properties(cli_end_to_end PROPERTIES LABELS cli TIMEOUT 600)
+# Bad input of every kind: exit code 2, one line naming the file, nothing left behind (issue 7).
+add_test(NAME cli_bad_input COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_bad_input.py
+                                    $<TARGET_FILE:dupin> ${PROJECT_SOURCE_DIR}/data)
+set_tests_properties(cli_bad_input PROPERTIES LABELS cli TIMEOUT 900)
 # From a reference surface: dupin surface -> network -> circularize -> cas, and dupin shell on a
 # design with a surface base (judged against the exact principal directions of a saddle).
 add_test(NAME cli_network COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_network.py $<TARGET_FILE:dupin>

@@ -32,6 +32,10 @@ LogFn terminalLogger(const GlobalOptions& options);
 /// Creates OUTDIR (and parents); throws OutputError if it cannot.
 void ensureDirectory(const std::string& dir);
 
+/// Removes the folders ensureDirectory() created in this run if they are still empty, so that a
+/// failed command leaves nothing behind (called by main on failure).
+void removeCreatedDirectories();
+
 /// A number in short scientific form for tables ("%.3g").
 std::string sci(double x);
 

@@ -84,6 +84,7 @@ CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global) {
         throw InputError("<arguments>", "--thickness needs one value or one per layer (" + std::to_string(L) + ")");
       for (int k = 0; k < L; ++k) {
         LayerWish w;
+        w.source = "<arguments>";
         w.value = args->thickness.size() == 1 ? args->thickness[0] : args->thickness[k];
         if (!(w.value > 0)) throw InputError("<arguments>", "--thickness values must be positive");
         wishes.push_back(w);

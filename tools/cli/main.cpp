@@ -5,6 +5,16 @@
 
 #include <iostream>
 #include <map>
+#include <string>
+
+namespace {
+/// An error message on one line: embedded line breaks (e.g. from a library) become "; ".
+std::string oneLine(std::string message) {
+  for (size_t i = message.find('\n'); i != std::string::npos; i = message.find('\n', i))
+    message.replace(i, 1, i + 1 < message.size() ? "; " : "");
+  return message;
+}
+} // namespace
 
 int main(int argc, char** argv) {
   using namespace dupin;
@@ -42,21 +52,26 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? kExitOk : kExitBadInput;
   }
+  int code = kExitInternal;
   try {
     for (auto& [sub, run] : runners)
-      if (sub->parsed()) return run();
+      if (sub->parsed()) {
+        code = run();
+        break;
+      }
   } catch (const InputError& e) {
-    std::cerr << "dupin: error: " << e.what() << '\n';
-    return kExitBadInput;
+    std::cerr << "dupin: error: " << oneLine(e.what()) << '\n';
+    code = kExitBadInput;
   } catch (const OutputError& e) {
-    std::cerr << "dupin: error: " << e.what() << '\n';
-    return kExitBadInput;
+    std::cerr << "dupin: error: " << oneLine(e.what()) << '\n';
+    code = kExitBadInput;
   } catch (const ComputationError& e) {
-    std::cerr << "dupin: failed: " << e.what() << '\n';
-    return kExitNotMet;
+    std::cerr << "dupin: failed: " << oneLine(e.what()) << '\n';
+    code = kExitNotMet;
   } catch (const std::exception& e) {
-    std::cerr << "dupin: internal error: " << e.what() << '\n';
-    return kExitInternal;
+    std::cerr << "dupin: internal error: " << oneLine(e.what()) << '\n';
+    code = kExitInternal;
   }
-  return kExitInternal;
+  if (code != kExitOk) removeCreatedDirectories(); // a failed run leaves no empty output folder
+  return code;
 }
