@@ -259,6 +259,7 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
       logMessage(options.log, LogLevel::Info, "layer " + std::to_string(k + 1) + ": solving for " + w.describe());
       ConstrainedLayerOptions lo;
       lo.tolerance = options.tolerance;
+      lo.numThreads = options.threads;
       lo.log = options.log;
       const LayerSolveResult r = solveLayer(below, topo, initial, target, lo);
       rep.method = r.method;

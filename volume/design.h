@@ -54,6 +54,7 @@ struct LayerReport {
 
 struct StackOptions {
   double tolerance = 1e-10; ///< required face circularity, relative
+  int threads = 2;          ///< Ceres threads of the layer solves
   LogFn log;
 };
 

@@ -7,14 +7,18 @@
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/MeshToVolume.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <Eigen/Geometry>
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <fstream>
 #include <mutex>
 #include <sstream>
+#include <vector>
 
 namespace dupin {
 
@@ -63,6 +67,42 @@ double estimateGridSurfaceArea(const VolumeStructure& vol) {
   double total = horizontal[0] + horizontal[vol.numLayers]; // the shell
   for (int k = 0; k < vol.numLayers; ++k) total += vertical[k] + (horizontal[k] + horizontal[k + 1] + vertical[k]);
   return total;
+}
+
+/// OpenVDB stamps every file with a random UUID (io::Archive::writeHeader), so that two runs never
+/// write the same bytes. Replaces that tag in the header of the file at `path` by one derived from
+/// all other bytes (two 64-bit FNV-1a hashes in UUID form, version 8): the same grids give the same
+/// file, different grids still get different tags (OpenVDB only compares tags, e.g. to tell files apart).
+void replaceUniqueTagByContentHash(const std::string& path, const std::string& tag) {
+  std::fstream file(path, std::ios::in | std::ios::out | std::ios::binary);
+  std::string head(64, '\0');
+  file.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<size_t>(file.gcount()));
+  const size_t at = tag.size() == 36 ? head.find(tag) : std::string::npos;
+  if (at == std::string::npos) return; // not the header layout of this OpenVDB: keep its tag
+  file.clear();
+  file.seekg(0);
+  std::uint64_t h1 = 0xcbf29ce484222325ull, h2 = 0x84222325cbf29ce4ull;
+  std::vector<char> buffer(1 << 20);
+  for (size_t offset = 0; file.read(buffer.data(), static_cast<std::streamsize>(buffer.size())) || file.gcount() > 0;) {
+    const size_t n = static_cast<size_t>(file.gcount());
+    for (size_t i = 0; i < n; ++i, ++offset) {
+      if (offset >= at && offset < at + tag.size()) continue;
+      const auto byte = static_cast<unsigned char>(buffer[i]);
+      h1 = (h1 ^ byte) * 0x100000001b3ull;
+      h2 = (h2 ^ byte) * 0x100000001b3ull;
+      h2 ^= h2 >> 29;
+    }
+  }
+  char uuid[40];
+  std::snprintf(uuid, sizeof uuid, "%08x-%04x-8%03x-%04x-%012llx", static_cast<unsigned>(h1 >> 32),
+                static_cast<unsigned>((h1 >> 16) & 0xffff), static_cast<unsigned>(h1 & 0xfff),
+                static_cast<unsigned>(0x8000 | ((h2 >> 48) & 0x3fff)),
+                static_cast<unsigned long long>(h2 & 0xffffffffffffull));
+  file.clear();
+  file.seekp(static_cast<std::streamoff>(at));
+  file.write(uuid, 36);
+  if (!file) throw std::runtime_error("cannot rewrite the file tag");
 }
 
 /// Level set of a closed triangle mesh. The points go to index space in double precision
@@ -149,10 +189,14 @@ LevelSetSummary writeShellLevelSets(const std::string& path, const VolumeStructu
   const int numGrids = vol.numLayers + 1;
   auto layerRange = [&](int g) { return g == 0 ? std::make_pair(0, vol.numLayers) : std::make_pair(g - 1, g); };
   std::vector<TriangleMesh> meshes(numGrids);
+  // Every TBB loop below, including those inside meshToVolume, runs in this arena.
+  tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
   t0 = Clock::now();
-  tbb::parallel_for(0, numGrids, [&](int g) {
-    const auto [begin, end] = layerRange(g);
-    meshes[g] = tessellateBoundary(vol, begin, end, summary.subdivisions);
+  arena.execute([&] {
+    tbb::parallel_for(0, numGrids, [&](int g) {
+      const auto [begin, end] = layerRange(g);
+      meshes[g] = tessellateBoundary(vol, begin, end, summary.subdivisions);
+    });
   });
   summary.tessellationSeconds += since(t0);
   for (const auto& m : meshes) summary.triangles += m.numTriangles();
@@ -160,9 +204,11 @@ LevelSetSummary writeShellLevelSets(const std::string& path, const VolumeStructu
   t0 = Clock::now();
   std::vector<openvdb::FloatGrid::Ptr> levelSets(numGrids);
   try {
-    tbb::parallel_for(0, numGrids, [&](int g) {
-      levelSets[g] = levelSetOfMesh(meshes[g], origin, voxel, halfWidth, transform);
-      meshes[g] = TriangleMesh{}; // release early
+    arena.execute([&] {
+      tbb::parallel_for(0, numGrids, [&](int g) {
+        levelSets[g] = levelSetOfMesh(meshes[g], origin, voxel, halfWidth, transform);
+        meshes[g] = TriangleMesh{}; // release early
+      });
     });
   } catch (const std::bad_alloc&) {
     throw ComputationError("level sets: out of memory at voxel " + formatNumber(voxel) + " (" +
@@ -201,7 +247,9 @@ LevelSetSummary writeShellLevelSets(const std::string& path, const VolumeStructu
     meta.insertMeta("creator", openvdb::StringMetadata("dupin"));
     meta.insertMeta("voxel_size", openvdb::DoubleMetadata(voxel));
     file.write(grids, meta);
+    const std::string tag = file.getUniqueTag();
     file.close();
+    replaceUniqueTagByContentHash(temporary, tag);
   } catch (const openvdb::Exception& e) {
     std::remove(temporary.c_str());
     throw OutputError(path, std::string("cannot write the level sets: ") + e.what());

@@ -22,6 +22,7 @@ struct LevelSetOptions {
   /// Refuse voxel sizes whose estimated narrow-band voxel count over all grids (surface area /
   /// voxel^2 * 2 * halfWidthVoxels) exceeds this (about 4 bytes of memory each, more while meshing).
   double maxVoxels = 2e8;
+  int threads = 0; ///< TBB worker threads (tessellation and meshToVolume); 0 = TBB's default (all cores)
 };
 
 /// What writeShellLevelSets() did.

@@ -19,6 +19,10 @@ set_tests_properties(cli_fit PROPERTIES LABELS cli TIMEOUT 600)
 # VTK files (cells.vtu, cells_linear.vtu, layers.vtm via tests/viz/write_viz) and `dupin render`,
 # read back with python3-vtk9; the renders run under xvfb-run (started by the script).
 find_program(XVFB_RUN xvfb-run)
+# The same job twice, and with 1 and 2 threads: byte-identical files (docs/determinism.md).
+add_test(NAME cli_determinism COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_determinism.py
+                                      $<TARGET_FILE:dupin> ${PROJECT_SOURCE_DIR}/data ${XVFB_RUN})
+set_tests_properties(cli_determinism PROPERTIES LABELS cli TIMEOUT 900 RESOURCE_LOCK xvfb)
 find_program(DUPIN_PVBATCH pvbatch)
 # ParaView's Python modules: Debian's python3-paraview conflicts with python3-vtk9 (needed by
 # libvtk9-dev), so tools/scripts/install-deps.sh unpacks it into /opt/dupin/python3-paraview.

@@ -21,6 +21,9 @@ enum ExitCode : int {
 struct GlobalOptions {
   bool quiet = false;
   bool verbose = false;
+  /// --threads: worker threads of the Ceres solves and the OpenVDB/TBB level sets; 0 = every
+  /// hardware thread. main() resolves it to the count used (1 .. hardware threads).
+  int threads = 0;
 };
 
 /// A subcommand registers its options on `sub` and returns the function to run after parsing.

@@ -22,7 +22,6 @@ struct CircularizeArgs {
   std::string reference;
   double tolerance = CircularizeOptions{}.tolerance;
   int maxRounds = CircularizeOptions{}.maxRounds;
-  int threads = CircularizeOptions{}.threads;
   bool keepPartial = false;
 };
 
@@ -63,9 +62,6 @@ CommandRunner registerCircularize(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--max-rounds", args->maxRounds, "Rounds of decreasing regularization")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
-  sub->add_option("--threads", args->threads, "Evaluation threads (0 = all cores)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 1024));
   sub->add_flag("--keep-partial", args->keepPartial, "Write the result even if some faces are not circular");
   return [args, &global]() {
     const LogFn log = terminalLogger(global);
@@ -80,7 +76,7 @@ CommandRunner registerCircularize(CLI::App& app, const GlobalOptions& global) {
     CircularizeOptions options;
     options.tolerance = args->tolerance;
     options.maxRounds = args->maxRounds;
-    options.threads = args->threads;
+    options.threads = global.threads;
     CircularizeResult result;
     try {
       result = circularize(mesh, reference.get(), options, log);

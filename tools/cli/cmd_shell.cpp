@@ -106,6 +106,7 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
       const auto reference = ReferenceSurface::fromMesh(surfaceMesh, base.path);
       CircularizeOptions circularOptions;
       circularOptions.tolerance = base.circularTolerance;
+      circularOptions.threads = global.threads;
       const CircularizeResult circular = circularize(network, reference.get(), circularOptions, log);
       if (!circular.converged)
         throw ComputationError("circularizing the network of " + base.path + " failed: " + circular.message);
@@ -138,6 +139,7 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
         parseLayerWishes(design.layersJson, design.file, design.folder, mesh.numVertices());
     StackOptions stack;
     stack.tolerance = design.solveTolerance;
+    stack.threads = global.threads;
     stack.log = log;
     std::vector<LayerReport> reports;
     const VolumeStructure vol = buildLayeredStructure(cas, wishes, stack, &reports);

@@ -94,6 +94,7 @@ CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global) {
     }
     StackOptions stack;
     stack.tolerance = args->tolerance;
+    stack.threads = global.threads;
     stack.log = log;
     std::vector<LayerReport> reports;
     VolumeStructure vol = buildLayeredStructure(cas, wishes, stack, &reports);

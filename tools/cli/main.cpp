@@ -3,9 +3,11 @@
 
 #include "common/error.h"
 
+#include <algorithm>
 #include <iostream>
 #include <map>
 #include <string>
+#include <thread>
 
 namespace {
 /// An error message on one line: embedded line breaks (e.g. from a library) become "; ".
@@ -27,6 +29,9 @@ int main(int argc, char** argv) {
   GlobalOptions global;
   app.add_flag("-q,--quiet", global.quiet, "Print nothing but errors");
   app.add_flag("-v,--verbose", global.verbose, "Print debugging detail");
+  app.add_option("--threads", global.threads,
+                 "Worker threads of the solvers and level sets (0 = all cores; at most the hardware threads)")
+      ->check(CLI::Range(0, 4096));
 
   std::map<CLI::App*, CommandRunner> runners;
   auto add = [&](CommandRunner (*reg)(CLI::App&, const GlobalOptions&)) {
@@ -52,6 +57,8 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? kExitOk : kExitBadInput;
   }
+  const int hardware = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  global.threads = global.threads > 0 ? std::min(global.threads, hardware) : hardware;
   int code = kExitInternal;
   try {
     for (auto& [sub, run] : runners)

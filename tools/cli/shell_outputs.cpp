@@ -41,6 +41,7 @@ ShellOutputReport writeShellOutputs(const std::string& outdir, const Design& des
     timed("level sets", [&] {
       LevelSetOptions o;
       o.voxelSize = design.outputs.voxel > 0 ? design.outputs.voxel : vol.metrics.diagonal / 400.0;
+      o.threads = global.threads;
       const LevelSetSummary s = writeShellLevelSets(outdir + "/shell.vdb", vol, o, log);
       rep.files.push_back(outdir + "/shell.vdb");
       rep.summary.push_back("level sets: " + std::to_string(s.grids) + " grids, voxel " + sci(o.voxelSize) + ", " +
