@@ -103,7 +103,7 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
 
     GeneralCasOptions options;
     options.maxRounds = args->maxRounds;
-    options.threads = 0; // all hardware threads
+    options.threads = global.threads;
     options.solver = args->solver == "cholesky" ? GeneralCasOptions::Solver::Cholesky
                      : args->solver == "cg"     ? GeneralCasOptions::Solver::ConjugateGradients
                                                 : GeneralCasOptions::Solver::Auto;
