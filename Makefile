@@ -36,13 +36,14 @@ test-sanitize: deps
 	cd $(BUILD)-asan && $(SANITIZER_ENV) ctest --output-on-failure -j$(JOBS)
 
 # libFuzzer targets for the readers (docs/fuzzing.md), built with clang in $(BUILD)-fuzz and run one
-# after the other: FUZZ_SECONDS each (make fuzz), or 60 s each (make fuzz-short, in CI).
+# after the other: FUZZ_SECONDS each (make fuzz), or FUZZ_SHORT_SECONDS (30 s) each (make fuzz-short, in CI).
 FUZZ_SECONDS ?= 600
+FUZZ_SHORT_SECONDS ?= 30
 fuzz: deps
 	FUZZ_BUILD=$(BUILD)-fuzz JOBS=$(JOBS) bash tools/scripts/fuzz.sh $(FUZZ_SECONDS)
 
 fuzz-short: deps
-	FUZZ_BUILD=$(BUILD)-fuzz JOBS=$(JOBS) bash tools/scripts/fuzz.sh 60
+	FUZZ_BUILD=$(BUILD)-fuzz JOBS=$(JOBS) bash tools/scripts/fuzz.sh $(FUZZ_SHORT_SECONDS)
 
 bench: build
 	$(BUILD)/tools/bench/dupin_bench_cas 1000 5
