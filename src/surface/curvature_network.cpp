@@ -4,9 +4,9 @@
 #include "mesh/mesh_topology.h"
 #include "surface/reference_surface.h"
 
+#include <Eigen/CholmodSupport>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
-#include <Eigen/CholmodSupport>
 #include <Eigen/Sparse>
 
 #include <algorithm>
@@ -356,8 +356,8 @@ NetworkResult curvatureNetwork(const PolygonMesh& surface, const NetworkOptions&
                              second ? "v level-set" : "u level-set");
   };
   logMessage(log, LogLevel::Info,
-             "network: direction field smoothed over " + format(smoothing) +
-                 " (mesh units) (" + format(seconds(start)) + " s); solving the two level-set functions");
+             "network: direction field smoothed over " + format(smoothing) + " (mesh units) (" +
+                 format(seconds(start)) + " s); solving the two level-set functions");
   const Eigen::VectorXd u = solveFunction(false);
   const Eigen::VectorXd v = solveFunction(true);
   result.triangles = tri;

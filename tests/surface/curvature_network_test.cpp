@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
+#include <vector>
 
 namespace dupin {
 namespace {
@@ -90,21 +91,32 @@ struct Case {
   int rows, cols;
 };
 
+/// The three analytic test surfaces (z is the middle axis of the ellipsoid: its four umbilics lie
+/// on the equator, outside the cap), networked with the given grids.
+struct AnalyticCases {
+  EllipsoidCap cap{3, 1.5, 2, 1.0};
+  HyperbolicParaboloid saddle{1.2, 1.6, 1.0};
+  SurfaceOfRevolution catenoid = SurfaceOfRevolution::catenoid(1, -0.8, 1.2, 2.5);
+  std::vector<Case> withGrids(int square, int rows, int cols) const {
+    return {{"ellipsoid cap", &cap, 40, square, square},
+            {"hyperbolic paraboloid", &saddle, 40, square, square},
+            {"catenoid (surface of revolution)", &catenoid, 40, rows, cols}};
+  }
+};
+
+NetworkResult networkOf(const Case& c, const PolygonMesh& mesh) {
+  NetworkOptions options;
+  options.rows = c.rows;
+  options.cols = c.cols;
+  return curvatureNetwork(mesh, options, c.name);
+}
+
 TEST(CurvatureNetwork, FollowsTheExactPrincipalDirectionsOnAnalyticSurfaces) {
-  // z is the middle axis of the ellipsoid: its four umbilics lie on the equator, outside the cap.
-  const EllipsoidCap cap(3, 1.5, 2, 1.0);
-  const HyperbolicParaboloid saddle(1.2, 1.6, 1.0);
-  const auto catenoid = SurfaceOfRevolution::catenoid(1, -0.8, 1.2, 2.5);
-  const Case cases[] = {{"ellipsoid cap", &cap, 40, 16, 16},
-                        {"hyperbolic paraboloid", &saddle, 40, 16, 16},
-                        {"catenoid (surface of revolution)", &catenoid, 40, 14, 20}};
-  for (const Case& c : cases) {
+  const AnalyticCases surfaces;
+  for (const Case& c : surfaces.withGrids(16, 14, 20)) {
     SCOPED_TRACE(c.name);
     const PolygonMesh mesh = c.surface->mesh(c.resolution);
-    NetworkOptions options;
-    options.rows = c.rows;
-    options.cols = c.cols;
-    const NetworkResult network = curvatureNetwork(mesh, options, c.name);
+    const NetworkResult network = networkOf(c, mesh);
     expectManifoldDisk(network);
     EXPECT_GT(network.quads.numFaces(), c.rows * c.cols / 3);
     EXPECT_EQ(network.flippedTriangles, 0);
@@ -122,19 +134,11 @@ TEST(CurvatureNetwork, FollowsTheExactPrincipalDirectionsOnAnalyticSurfaces) {
 // Issue 5 end to end: network -> circularize (f_prox to the triangle mesh) -> cyclidic CAS; every
 // patch (sampled at 5 × 5 parameters, arcs included) stays within 1% of the diagonal of Φ.
 TEST(CurvatureNetwork, CyclidicCasFromTheNetworkStaysNearTheSurface) {
-  const EllipsoidCap cap(3, 1.5, 2, 1.0);
-  const HyperbolicParaboloid saddle(1.2, 1.6, 1.0);
-  const auto catenoid = SurfaceOfRevolution::catenoid(1, -0.8, 1.2, 2.5);
-  const Case cases[] = {{"ellipsoid cap", &cap, 40, 12, 12},
-                        {"hyperbolic paraboloid", &saddle, 40, 12, 12},
-                        {"catenoid (surface of revolution)", &catenoid, 40, 10, 14}};
-  for (const Case& c : cases) {
+  const AnalyticCases surfaces;
+  for (const Case& c : surfaces.withGrids(12, 10, 14)) {
     SCOPED_TRACE(c.name);
     const PolygonMesh mesh = c.surface->mesh(c.resolution);
-    NetworkOptions options;
-    options.rows = c.rows;
-    options.cols = c.cols;
-    const NetworkResult network = curvatureNetwork(mesh, options, c.name);
+    const NetworkResult network = networkOf(c, mesh);
     const auto reference = ReferenceSurface::fromMesh(mesh, c.name);
     const CircularizeResult circular = circularize(network.quads, reference.get(), CircularizeOptions());
     ASSERT_TRUE(circular.converged) << circular.message;
