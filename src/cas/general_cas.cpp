@@ -44,6 +44,16 @@ using Vec3 = Eigen::Vector3d;
 template <typename T>
 using V3 = Eigen::Matrix<T, 3, 1>;
 
+/// Writes a 3×3 Jacobian block (Ceres: row-major) or a 3-vector of residuals.
+void storeBlock(double* to, const Eigen::Matrix3d& m) {
+  Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> out(to);
+  out = m;
+}
+void store(double* to, const Vec3& v) {
+  Eigen::Map<Vec3> out(to);
+  out = v;
+}
+
 /// f_pl: det(a, b, c), weight read at every evaluation.
 struct PlanarityTerm {
   explicit PlanarityTerm(const double* w) : w_(w) {}
@@ -56,18 +66,34 @@ struct PlanarityTerm {
   const double* w_;
 };
 
-/// f_cons: ρ_vw(a_vw) − a_wv.
-struct ConsistencyTerm {
+/// f_cons: ρ_vw(a_vw) − a_wv, with d̂ = (v − w)/|v − w|: r = a − 2(d̂·a)d̂ − b. Analytic Jacobian
+/// (the term is evaluated for every arc in every iteration).
+class ConsistencyTerm final : public ceres::SizedCostFunction<3, 3, 3, 3, 3> {
+public:
   explicit ConsistencyTerm(const double* w) : w_(w) {}
-  template <typename T>
-  bool operator()(const T* v, const T* w, const T* avw, const T* awv, T* r) const {
-    const Eigen::Map<const V3<T>> p(v), q(w), a(avw), b(awv);
-    const V3<T> d = (p - q) / (p - q).norm();
-    const V3<T> reflected = a - T(2) * d.dot(a) * d;
-    const T k = T(std::sqrt(*w_));
-    for (int i = 0; i < 3; ++i) r[i] = k * (reflected[i] - b[i]);
+  bool Evaluate(double const* const* p, double* r, double** jacobians) const override {
+    using Mat3 = Eigen::Matrix3d;
+    const Eigen::Map<const Vec3> v(p[0]), w(p[1]), a(p[2]), b(p[3]);
+    const Vec3 chord = v - w;
+    const double length = chord.norm();
+    if (!(length > 0)) return false;
+    const Vec3 d = chord / length;
+    const double k = std::sqrt(*w_), da = d.dot(a);
+    store(r, Vec3(k * (a - 2 * da * d - b)));
+    if (!jacobians) return true;
+    if (jacobians[0] || jacobians[1]) {
+      // ∂r/∂d̂ = −2k((d̂·a) I + d̂ aᵀ), ∂d̂/∂v = (I − d̂ d̂ᵀ)/|v − w| = −∂d̂/∂w.
+      const Mat3 dv =
+          (-2 * k * (da * Mat3::Identity() + d * a.transpose())) * ((Mat3::Identity() - d * d.transpose()) / length);
+      if (jacobians[0]) storeBlock(jacobians[0], dv);
+      if (jacobians[1]) storeBlock(jacobians[1], -dv);
+    }
+    if (jacobians[2]) storeBlock(jacobians[2], k * (Mat3::Identity() - 2 * d * d.transpose()));
+    if (jacobians[3]) storeBlock(jacobians[3], -k * Mat3::Identity());
     return true;
   }
+
+private:
   const double* w_;
 };
 
@@ -95,27 +121,71 @@ struct SecondDifferenceTerm {
   double k_;
 };
 
-/// s_uv: the intersection of the end tangents of the arc from u to v, u + a (|d|² / (2 a·d)).
-template <typename T>
-V3<T> tangentPoint(const T* u, const T* v, const T* a) {
-  const Eigen::Map<const V3<T>> p(u), q(v), t(a);
-  const V3<T> d = q - p;
-  T along = t.dot(d);
-  const T floor = T(1e-3) * d.norm();
-  if (along < floor) along = floor; // arcs near a half circle: keep the point finite
-  return p + t * (d.squaredNorm() / (T(2) * along));
+/// s_uv: the intersection of the end tangents of the arc from u to v, u + a (|d|² / (2 a·d)),
+/// d = v − u. For arcs near a half circle (a·d below 1e-3 |d|) the denominator is held at that floor
+/// to keep the point finite.
+constexpr double kTangentFloor = 1e-3;
+
+Vec3 tangentPoint(const double* u, const double* v, const double* a) {
+  const Eigen::Map<const Vec3> p(u), q(v), t(a);
+  const Vec3 d = q - p;
+  const double along = std::max(t.dot(d), kTangentFloor * d.norm());
+  return p + t * (d.squaredNorm() / (2 * along));
 }
 
-/// f_Δ on tangent points: s_uv − 2 s_vw + s_wz.
-struct TangentPointTerm {
+/// The tangent point and its derivatives with respect to u, v and a.
+struct TangentPointJacobian {
+  Vec3 s;
+  Eigen::Matrix3d du, dv, da;
+};
+
+TangentPointJacobian tangentPointJacobian(const double* u, const double* v, const double* a) {
+  const Eigen::Map<const Vec3> p(u), q(v), t(a);
+  const Vec3 d = q - p;
+  const double n = d.squaredNorm(), length = std::sqrt(n);
+  double m = t.dot(d);
+  Vec3 gd, gt; // ∂g/∂d, ∂g/∂a of g = |d|² / (2 a·d)
+  if (m >= kTangentFloor * length) {
+    gd = d / m - (n / (2 * m * m)) * t;
+    gt = -(n / (2 * m * m)) * d;
+  } else { // g = |d| / (2 floor)
+    m = kTangentFloor * length;
+    gd = length > 0 ? Vec3(d / (2 * kTangentFloor * length)) : Vec3::Zero();
+    gt.setZero();
+  }
+  const double g = n / (2 * m);
+  TangentPointJacobian j;
+  j.s = p + g * t;
+  j.dv = t * gd.transpose();
+  j.du = Eigen::Matrix3d::Identity() - j.dv;
+  j.da = g * Eigen::Matrix3d::Identity() + t * gt.transpose();
+  return j;
+}
+
+/// f_Δ on tangent points: s_uv − 2 s_vw + s_wz, parameters u, v, w, z, a_uv, a_vw, a_wz. Analytic
+/// Jacobian.
+class TangentPointTerm final : public ceres::SizedCostFunction<3, 3, 3, 3, 3, 3, 3, 3> {
+public:
   explicit TangentPointTerm(double weight) : k_(std::sqrt(weight)) {}
-  template <typename T>
-  bool operator()(const T* u, const T* v, const T* w, const T* z, const T* auv, const T* avw, const T* awz,
-                  T* r) const {
-    const V3<T> s = tangentPoint(u, v, auv) - T(2) * tangentPoint(v, w, avw) + tangentPoint(w, z, awz);
-    for (int i = 0; i < 3; ++i) r[i] = T(k_) * s[i];
+  bool Evaluate(double const* const* p, double* r, double** jacobians) const override {
+    const TangentPointJacobian s1 = tangentPointJacobian(p[0], p[1], p[4]);
+    const TangentPointJacobian s2 = tangentPointJacobian(p[1], p[2], p[5]);
+    const TangentPointJacobian s3 = tangentPointJacobian(p[2], p[3], p[6]);
+    const Vec3 sum = s1.s - 2 * s2.s + s3.s;
+    if (!sum.allFinite()) return false;
+    store(r, Vec3(k_ * sum));
+    if (!jacobians) return true;
+    if (jacobians[0]) storeBlock(jacobians[0], k_ * s1.du);
+    if (jacobians[1]) storeBlock(jacobians[1], k_ * (s1.dv - 2 * s2.du));
+    if (jacobians[2]) storeBlock(jacobians[2], k_ * (s3.du - 2 * s2.dv));
+    if (jacobians[3]) storeBlock(jacobians[3], k_ * s3.dv);
+    if (jacobians[4]) storeBlock(jacobians[4], k_ * s1.da);
+    if (jacobians[5]) storeBlock(jacobians[5], -2 * k_ * s2.da);
+    if (jacobians[6]) storeBlock(jacobians[6], k_ * s3.da);
     return true;
   }
+
+private:
   double k_;
 };
 
@@ -176,6 +246,15 @@ struct Problem {
 };
 
 } // namespace
+
+namespace detail {
+std::unique_ptr<ceres::CostFunction> makeConsistencyCost(const double* weight) {
+  return std::make_unique<ConsistencyTerm>(weight);
+}
+std::unique_ptr<ceres::CostFunction> makeTangentPointCost(double weight) {
+  return std::make_unique<TangentPointTerm>(weight);
+}
+} // namespace detail
 
 GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleDeg, const ReferenceSurface& reference,
                          const GeneralCasOptions& options, const LogFn& log, std::vector<GeneralCasRound>* roundsOut) {
@@ -289,9 +368,8 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
                              nullptr, pb.ah(t[0]), pb.ah(t[1]), pb.ah(t[2]));
   for (int e = 0; e < topo.numEdges(); ++e) {
     const int h = 2 * e;
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<ConsistencyTerm, 3, 3, 3, 3, 3>(new ConsistencyTerm(&constraint)), nullptr,
-        pb.xv(topo.origin(h)), pb.xv(topo.target(h)), pb.ah(h), pb.ah(h ^ 1));
+    problem.AddResidualBlock(new ConsistencyTerm(&constraint), nullptr, pb.xv(topo.origin(h)), pb.xv(topo.target(h)),
+                             pb.ah(h), pb.ah(h ^ 1));
   }
   for (const auto& t : pb.angles)
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AngleTerm, 1, 3, 3>(new AngleTerm(&constraint, t.cosine)),
@@ -301,10 +379,8 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
                                  new SecondDifferenceTerm(options.fairnessWeight)),
                              nullptr, pb.xv(t[0]), pb.xv(t[1]), pb.xv(t[2]));
   for (const auto& t : pb.tangentDiff)
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TangentPointTerm, 3, 3, 3, 3, 3, 3, 3, 3>(
-                                 new TangentPointTerm(options.fairnessWeight)),
-                             nullptr, pb.xv(t[0]), pb.xv(t[1]), pb.xv(t[2]), pb.xv(t[3]), pb.ah(t[4]), pb.ah(t[5]),
-                             pb.ah(t[6]));
+    problem.AddResidualBlock(new TangentPointTerm(options.fairnessWeight), nullptr, pb.xv(t[0]), pb.xv(t[1]),
+                             pb.xv(t[2]), pb.xv(t[3]), pb.ah(t[4]), pb.ah(t[5]), pb.ah(t[6]));
   for (const auto& t : pb.laplacian) {
     std::vector<double*> blocks;
     for (int v : t) blocks.push_back(pb.xv(v));
@@ -410,7 +486,18 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
     ceres::Solve(so, &problem, &summary);
     iterations += static_cast<int>(summary.iterations.size()) - 1;
     logMessage(log, LogLevel::Debug, summary.FullReport());
+    const auto measureStart = std::chrono::steady_clock::now();
     measure(metrics);
+    {
+      std::ostringstream t;
+      t << "fit: round " << round + 1 << " times: preprocessor " << sci(summary.preprocessor_time_in_seconds)
+        << " s, residuals " << sci(summary.residual_evaluation_time_in_seconds) << " s ("
+        << summary.num_residual_evaluations << "), jacobians " << sci(summary.jacobian_evaluation_time_in_seconds)
+        << " s (" << summary.num_jacobian_evaluations << "), linear solver "
+        << sci(summary.linear_solver_time_in_seconds) << " s (" << summary.num_linear_solves << "), metrics "
+        << sci(seconds(measureStart)) << " s";
+      logMessage(log, LogLevel::Debug, t.str());
+    }
     std::ostringstream line;
     line << "fit: round " << round + 1 << " (constraint weight " << sci(constraint) << "): s_prox "
          << sci(metrics.sProx) << ", s_pl " << sci(metrics.sPlDeg) << " deg, s_cons " << sci(metrics.sCons)

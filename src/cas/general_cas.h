@@ -19,8 +19,13 @@
 
 #include <Eigen/Core>
 
+#include <memory>
 #include <string>
 #include <vector>
+
+namespace ceres {
+class CostFunction;
+} // namespace ceres
 
 namespace dupin {
 
@@ -29,8 +34,12 @@ class ReferenceSurface;
 struct GeneralCasOptions {
   double proximityWeight = 100; ///< λ1 (paper: 100)
   double fairnessWeight = 100;  ///< λ4 (paper: 100)
-  double constraintWeight = 1;  ///< λ2, λ3, λ5 in the first round (paper: 1)
-  double growth = 10;           ///< factor per round (paper: 10)
+  /// λ2, λ3, λ5 in the first round. The paper starts at 1; here the functional is normalized by
+  /// the bounding-box diagonal and the first rounds at 1 and 10 make no progress (their steps are
+  /// rejected by the trust region, or, when forced, pull the mesh away from the constraints and cost
+  /// more rounds later; docs/benchmarks.md), so the default starts at 100.
+  double constraintWeight = 100;
+  double growth = 10; ///< factor per round (paper: 10)
   int maxRounds = 10;
   int iterationsPerRound = 2; ///< Levenberg–Marquardt iterations per round at most
   int threads = 0;            ///< 0 = all hardware threads
@@ -86,6 +95,14 @@ struct GeneralCasRound {
 GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleDeg, const ReferenceSurface& reference,
                          const GeneralCasOptions& options, const LogFn& log = {},
                          std::vector<GeneralCasRound>* rounds = nullptr);
+
+namespace detail {
+/// The hand-differentiated terms of fitGeneralCas(), for ceres::GradientChecker in tests (caller
+/// owns them). f_cons on (v, w, a_vw, a_wv), the weight read through the pointer at each evaluation.
+std::unique_ptr<ceres::CostFunction> makeConsistencyCost(const double* weight);
+/// f_Δ on the tangent points s_uv − 2 s_vw + s_wz, on (u, v, w, z, a_uv, a_vw, a_wz).
+std::unique_ptr<ceres::CostFunction> makeTangentPointCost(double weight);
+} // namespace detail
 
 } // namespace dupin
 

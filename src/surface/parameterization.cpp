@@ -3,8 +3,10 @@
 #include "common/error.h"
 #include "mesh/mesh_topology.h"
 
+#include <Eigen/CholmodSupport>
 #include <Eigen/Geometry>
 
+#include <CGAL/Eigen_solver_traits.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Simple_cartesian.h>
 #include <CGAL/Surface_mesh.h>
@@ -49,7 +51,11 @@ std::vector<Eigen::Vector2d> conformalParameterization(const PolygonMesh& triang
   namespace SMP = CGAL::Surface_mesh_parameterization;
   const auto border = CGAL::Polygon_mesh_processing::longest_border(mesh).first;
   auto uvMap = mesh.add_property_map<VertexIndex, Kernel::Point_2>("v:uv").first;
-  const SMP::Error_code status = SMP::parameterize(mesh, SMP::LSCM_parameterizer_3<Mesh>(), border, uvMap);
+  // CGAL's default solver is Eigen's simplicial LDLT; CHOLMOD's supernodal Cholesky of the same
+  // symmetric (lower-triangle) normal equations is several times faster on large surfaces.
+  using Solver = CGAL::Eigen_solver_traits<Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>>>;
+  using Lscm = SMP::LSCM_parameterizer_3<Mesh, SMP::Two_vertices_parameterizer_3<Mesh>, Solver>;
+  const SMP::Error_code status = SMP::parameterize(mesh, Lscm(), border, uvMap);
   if (status != SMP::OK)
     throw InputError(file, std::string("the conformal parameterization failed: ") + SMP::get_error_message(status));
 

@@ -9,8 +9,11 @@
 #include "surface/parameterization.h"
 #include "surface/reference_surface.h"
 
+#include "support/random.h"
 #include "support/surface_distance.h"
 
+#include <ceres/ceres.h>
+#include <ceres/gradient_checker.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -95,6 +98,44 @@ GeneralCas fit(const FitCase& c, double& diagonal, LatticeMesh* initialOut = nul
   return fitGeneralCas(initial, c.type, c.angleDeg, *reference, GeneralCasOptions());
 }
 
+bool jacobianMatches(const ceres::CostFunction& cost, const std::vector<const ceres::Manifold*>& manifolds,
+                     std::vector<Eigen::Vector3d> params, std::string* log) {
+  ceres::NumericDiffOptions nd;
+  nd.ridders_relative_initial_step_size = 1e-4;
+  ceres::GradientChecker checker(&cost, &manifolds, nd);
+  std::vector<double*> blocks;
+  for (auto& p : params) blocks.push_back(p.data());
+  ceres::GradientChecker::ProbeResults results;
+  const bool ok = checker.Probe(blocks.data(), 1e-7, &results);
+  *log = results.error_log;
+  return ok;
+}
+
+TEST(GeneralCas, HandDerivedJacobiansMatchNumericDifferentiation) {
+  test::Rng rng(23);
+  ceres::SphereManifold<3> sphere;
+  const double weight = 7.0;
+  std::string log;
+  for (int trial = 0; trial < 30; ++trial) {
+    const Eigen::Vector3d v = rng.point(), w = rng.point();
+    auto cons = detail::makeConsistencyCost(&weight);
+    EXPECT_TRUE(
+        jacobianMatches(*cons, {nullptr, nullptr, &sphere, &sphere}, {v, w, rng.unitVector(), rng.unitVector()}, &log))
+        << log;
+    // Tangent points along a gently curved polyline (a·d well above the floor) ...
+    std::vector<Eigen::Vector3d> p(4), a(3);
+    for (int i = 0; i < 4; ++i) p[i] = Eigen::Vector3d(i, 0.2 * i * i, 0.1 * i) + 0.1 * rng.point();
+    for (int i = 0; i < 3; ++i) a[i] = ((p[i + 1] - p[i]).normalized() + 0.3 * rng.unitVector()).normalized();
+    auto tangent = detail::makeTangentPointCost(weight);
+    const std::vector<const ceres::Manifold*> manifolds = {nullptr, nullptr, nullptr, nullptr,
+                                                           &sphere, &sphere, &sphere};
+    EXPECT_TRUE(jacobianMatches(*tangent, manifolds, {p[0], p[1], p[2], p[3], a[0], a[1], a[2]}, &log)) << log;
+    // ... and with one arc beyond a half circle, where the denominator is held at its floor.
+    a[1] = (-(p[2] - p[1]).normalized() + 0.2 * rng.unitVector()).normalized();
+    EXPECT_TRUE(jacobianMatches(*tangent, manifolds, {p[0], p[1], p[2], p[3], a[0], a[1], a[2]}, &log)) << log;
+  }
+}
+
 TEST(GeneralCas, QuadAndHexMeetThePapersFiguresOnAnalyticSurfaces) {
   const HyperbolicParaboloid saddle(1.2, 1.6, 1.0);
   const EllipsoidCap cap(3, 2, 1.5, 1.0);
@@ -164,8 +205,9 @@ TEST(GeneralCas, LatticeVerticesLieOnTheSurfaceAndBoundaryVerticesOnItsBoundary)
     for (const auto& face : lattice.mesh.faces)
       for (size_t i = 0; i < face.size(); ++i) {
         const int a = face[i], b = face[(i + 1) % face.size()];
-        if (lattice.latticeVertex[a] && lattice.latticeVertex[b])
+        if (lattice.latticeVertex[a] && lattice.latticeVertex[b]) {
           EXPECT_NEAR((lattice.uv[a] - lattice.uv[b]).norm(), 0.15, 1e-9);
+        }
       }
   }
 }

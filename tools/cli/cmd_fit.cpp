@@ -31,6 +31,7 @@ struct FitArgs {
   double size = 0;
   int count = 0;
   int maxRounds = GeneralCasOptions{}.maxRounds;
+  double constraintWeight = GeneralCasOptions{}.constraintWeight;
   bool noPng = false;
   std::string solver = "auto";
 };
@@ -65,6 +66,11 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--max-rounds", args->maxRounds, "Rounds of growing constraint weights (x10 each)")
       ->capture_default_str()
       ->check(CLI::Range(1, 30));
+  sub->add_option("--constraint-weight", args->constraintWeight,
+                  "Weight of the constraint terms (f_pl, f_cons, f_ang) in the first round; the paper's schedule "
+                  "starts at 1 (f_prox and f_Delta have weight 100)")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-6, 1e12));
   sub->add_option("--solver", args->solver,
                   "Linear solver of the LM steps: cholesky (sparse normal Cholesky), cg (conjugate gradients), or "
                   "auto (cholesky up to 20000 unknowns)")
@@ -77,6 +83,11 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
     if (!args->noPng && !displayAvailable())
       throw InputError("<arguments>", "the picture needs a display: run under xvfb-run -a, or pass --no-png");
     const LogFn log = terminalLogger(global);
+    auto elapsed = [&](const std::string& what) {
+      logMessage(log, LogLevel::Debug,
+                 "fit: " + what + " after " +
+                     sci(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()) + " s");
+    };
     const CasType type = args->type == "hex" ? CasType::Hex : args->type == "tri" ? CasType::Tri : CasType::Quad;
 
     PolygonMesh surface = triangulateFaces(readSurfaceMesh(args->input));
@@ -84,10 +95,13 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
     requirements.faceSize = 3;
     validateMesh(surface, requirements, args->input);
     if (!orientFacesConsistently(surface)) throw InputError(args->input, "the surface is not orientable");
+    elapsed("surface read and checked");
     const auto reference = ReferenceSurface::fromMesh(surface, args->input);
+    elapsed("closest-point tree built");
     say(global, "read " + args->input + ": " + std::to_string(surface.numVertices()) + " vertices, " +
                     std::to_string(surface.numFaces()) + " triangles");
     const auto uv = conformalParameterization(surface, args->input);
+    elapsed("conformal parameterization");
     LatticeOptions lattice;
     lattice.type = type;
     lattice.angleDeg = args->angle;
@@ -103,12 +117,14 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
 
     GeneralCasOptions options;
     options.maxRounds = args->maxRounds;
+    options.constraintWeight = args->constraintWeight;
     options.threads = global.threads;
     options.solver = args->solver == "cholesky" ? GeneralCasOptions::Solver::Cholesky
                      : args->solver == "cg"     ? GeneralCasOptions::Solver::ConjugateGradients
                                                 : GeneralCasOptions::Solver::Auto;
     const GeneralCas cas = fitGeneralCas(initial, type, args->angle, *reference, options, log);
     const GeneralCasMetrics& m = cas.metrics;
+    elapsed("optimization");
 
     ensureDirectory(args->outdir);
     std::vector<std::string> written;
@@ -127,6 +143,7 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
                           {"T_initialization_seconds", initSeconds},
                           {"iterations", m.iterations},
                           {"rounds", m.rounds}};
+    elapsed("cas.json and VTK files written");
     writeFileAtomically(args->outdir + "/figure23.json", [&](std::ostream& out) { out << row.dump(2) << '\n'; });
     written.push_back(args->outdir + "/figure23.json");
     if (!args->noPng) {
