@@ -292,6 +292,7 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
   if (type == CasType::Hex) allowed = {2 * M_PI / 3};
   if (type == CasType::Tri) allowed = {M_PI / 3};
   const int regularValence = type == CasType::Quad ? 4 : type == CasType::Tri ? 6 : 3;
+  int singular = 0; // interior vertices of another valence (user-supplied meshes)
   for (int v = 0; v < nv; ++v) {
     const auto& fan = topo.fan(v);
     const int k = static_cast<int>(fan.size());
@@ -306,17 +307,31 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
         for (int i = 1; i + 1 < k; ++i) pb.planar.push_back({fan[i - 1], fan[i], fan[i + 1]});
       }
     }
-    // f_ang at interior lattice vertices: the planar lattice's angles.
+    // f_ang at interior lattice vertices: the planar lattice's angles. On a user-supplied mesh (no
+    // parameter points): the type's angles at vertices of the regular valence (for quads the nearer
+    // of α, π − α to the initial angle), and 360°/k at singular vertices of valence k (the angles
+    // of a planar node add up to 360°).
     if (interior && initial.latticeVertex[v]) {
+      const bool fromLattice = !initial.uv.empty();
+      if (!fromLattice && k != regularValence) ++singular;
       for (int i = 0; i < k; ++i) {
         const int h1 = fan[i], h2 = fan[(i + 1) % k];
-        const Eigen::Vector2d d1 = initial.uv[topo.target(h1)] - initial.uv[v];
-        const Eigen::Vector2d d2 = initial.uv[topo.target(h2)] - initial.uv[v];
-        const double angle = std::acos(std::clamp(d1.normalized().dot(d2.normalized()), -1.0, 1.0));
+        double angle = 0;
+        if (fromLattice) {
+          const Eigen::Vector2d d1 = initial.uv[topo.target(h1)] - initial.uv[v];
+          const Eigen::Vector2d d2 = initial.uv[topo.target(h2)] - initial.uv[v];
+          angle = std::acos(std::clamp(d1.normalized().dot(d2.normalized()), -1.0, 1.0));
+        } else if (k == regularValence) {
+          angle = std::acos(
+              std::clamp(Eigen::Map<const Vec3>(pb.ah(h1)).dot(Eigen::Map<const Vec3>(pb.ah(h2))), -1.0, 1.0));
+        } else {
+          if (k >= 3) pb.angles.push_back({h1, h2, std::cos(2 * M_PI / k)});
+          continue;
+        }
         double best = allowed[0];
         for (double a : allowed)
           if (std::abs(a - angle) < std::abs(best - angle)) best = a;
-        if (std::abs(best - angle) < 0.1) pb.angles.push_back({h1, h2, std::cos(best)});
+        if (!fromLattice || std::abs(best - angle) < 0.1) pb.angles.push_back({h1, h2, std::cos(best)});
       }
     }
     // f_Δ.
@@ -399,6 +414,7 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
     m.numEdges = topo.numEdges();
     m.numFaces = topo.numFaces();
     m.angleConstraints = static_cast<int>(pb.angles.size());
+    m.singularVertices = singular;
     m.fairnessTerms = static_cast<int>(pb.secondDiff.size() + pb.tangentDiff.size() + pb.laplacian.size());
     m.sProx = m.sPlDeg = m.sCons = m.sAng = m.sDeltaV = 0;
     m.sDeltaE = type == CasType::Hex ? std::numeric_limits<double>::quiet_NaN() : 0.0;
@@ -478,8 +494,10 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
   measure(metrics);
   logMessage(log, LogLevel::Info,
              std::string("fit: ") + toString(type) + " CAS, " + std::to_string(nv) + " vertices, " +
-                 std::to_string(topo.numEdges()) + " arcs; start: s_prox " + sci(metrics.sProx) + ", s_pl " +
-                 sci(metrics.sPlDeg) + " deg, s_cons " + sci(metrics.sCons) + ", s_ang " + sci(metrics.sAng));
+                 std::to_string(topo.numEdges()) + " arcs" +
+                 (singular ? ", " + std::to_string(singular) + " singular vertices (angles 360/k)" : std::string()) +
+                 "; start: s_prox " + sci(metrics.sProx) + ", s_pl " + sci(metrics.sPlDeg) + " deg, s_cons " +
+                 sci(metrics.sCons) + ", s_ang " + sci(metrics.sAng));
   int iterations = 0, round = 0;
   for (; round < options.maxRounds; ++round) {
     ceres::Solver::Summary summary;
@@ -590,6 +608,7 @@ nlohmann::json generalCasToJson(const GeneralCas& cas, const std::string& source
                     {"s_delta_v", m.sDeltaV},
                     {"s_delta_e", numberOrNull(m.sDeltaE)},
                     {"angle_constraints", m.angleConstraints},
+                    {"singular_vertices", m.singularVertices},
                     {"iterations", m.iterations},
                     {"rounds", m.rounds}};
   return doc;

@@ -62,6 +62,7 @@ struct GeneralCasMetrics {
   double seconds = 0;
   int iterations = 0, rounds = 0;
   int angleConstraints = 0, fairnessTerms = 0;
+  int singularVertices = 0; ///< interior vertices of another valence than the type's (angles 360°/k)
 };
 
 /// A general CAS: vertices, polygon faces, a normal per node and the edge vectors of every arc.

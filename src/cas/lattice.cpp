@@ -2,6 +2,7 @@
 
 #include "common/error.h"
 #include "mesh/mesh_topology.h"
+#include "surface/reference_surface.h"
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
@@ -497,6 +498,71 @@ LatticeMesh latticeOnSurface(const PolygonMesh& triangles, const std::vector<Vec
   const MeshTopology lattice(result.mesh, file);
   for (int v = 0; v < lattice.numVertices(); ++v)
     if (lattice.isBoundaryVertex(v)) result.latticeVertex[v] = 0;
+  return result;
+}
+
+LatticeMesh meshOnSurface(const PolygonMesh& input, const ReferenceSurface& reference, const std::string& file) {
+  LatticeMesh result;
+  result.mesh = input;
+  MeshRequirements requirements;
+  validateMesh(result.mesh, requirements, file);
+  if (!orientFacesConsistently(result.mesh)) throw InputError(file, "the initial mesh is not orientable");
+  {
+    const MeshTopology topology(result.mesh, file);
+    if (topology.numComponents() != 1)
+      throw InputError(file, "the initial mesh has " + std::to_string(topology.numComponents()) +
+                                 " pieces; give one connected mesh");
+  }
+  const int nv = result.mesh.numVertices();
+  const double diagonal = reference.diagonal();
+  // Orientation: faces counter-clockwise seen from Φ's normal side.
+  double agreement = 0;
+  for (const auto& face : result.mesh.faces) {
+    Vector3d normal = Vector3d::Zero(), centroid = Vector3d::Zero();
+    for (size_t i = 0; i < face.size(); ++i) {
+      normal += result.mesh.vertices[face[i]].cross(result.mesh.vertices[face[(i + 1) % face.size()]]);
+      centroid += result.mesh.vertices[face[i]] / static_cast<double>(face.size());
+    }
+    agreement += normal.dot(reference.closestPoint(centroid).normal);
+  }
+  if (agreement < 0)
+    for (auto& face : result.mesh.faces) std::reverse(face.begin() + 1, face.end());
+  // Onto Φ.
+  std::vector<double> edges;
+  for (const auto& face : result.mesh.faces)
+    for (size_t i = 0; i < face.size(); ++i)
+      edges.push_back((result.mesh.vertices[face[i]] - result.mesh.vertices[face[(i + 1) % face.size()]]).norm());
+  std::nth_element(edges.begin(), edges.begin() + edges.size() / 2, edges.end());
+  const double median = edges[edges.size() / 2];
+  result.size = median;
+  const MeshTopology topology(result.mesh, file);
+  result.onBoundary.assign(nv, 0);
+  result.latticeVertex.assign(nv, 1);
+  for (int v = 0; v < nv; ++v) {
+    Vector3d& p = result.mesh.vertices[v];
+    const SurfacePoint closest = reference.closestPoint(p);
+    const double distance = (closest.point - p).norm();
+    if (distance > 0.05 * diagonal) {
+      std::ostringstream why;
+      why << "vertex " << v << " of the initial mesh is " << distance << " from the surface ("
+          << 100 * distance / diagonal << " % of its diagonal): is it the mesh of this surface, in the same units?";
+      throw InputError(file, why.str());
+    }
+    p = closest.point;
+    if (topology.isBoundaryVertex(v) && reference.hasBoundary()) {
+      const BoundaryPoint edge = reference.closestBoundaryPoint(p);
+      if ((edge.point - p).norm() <= 0.25 * median) {
+        p = edge.point;
+        result.onBoundary[v] = 1;
+      }
+    }
+  }
+  requirements.minRelativeEdgeLength = 1e-6;
+  try {
+    validateMesh(result.mesh, requirements, file);
+  } catch (const InputError& error) {
+    throw InputError(file, "the initial mesh moved onto the surface is not valid (" + error.reason() + ")");
+  }
   return result;
 }
 

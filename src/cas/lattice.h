@@ -13,6 +13,8 @@
 
 namespace dupin {
 
+class ReferenceSurface;
+
 enum class CasType { Quad, Hex, Tri };
 
 /// "quad", "hex", "tri".
@@ -29,7 +31,7 @@ struct LatticeOptions {
 /// The lattice on Φ.
 struct LatticeMesh {
   PolygonMesh mesh;                ///< faces counter-clockwise like Φ's triangles
-  std::vector<Eigen::Vector2d> uv; ///< parameter point of each vertex
+  std::vector<Eigen::Vector2d> uv; ///< parameter point of each vertex (empty for a user-supplied mesh)
   std::vector<char> onBoundary;    ///< vertex made by clipping, lies on ∂Φ
   std::vector<char> latticeVertex; ///< vertex of the planar lattice (all its edges are lattice edges)
   double size = 0;                 ///< edge length used
@@ -41,5 +43,15 @@ struct LatticeMesh {
 /// naming `file` if the result is empty or not manifold, std::invalid_argument for bad options.
 LatticeMesh latticeOnSurface(const PolygonMesh& triangles, const std::vector<Eigen::Vector2d>& uv,
                              const LatticeOptions& options, const std::string& file);
+
+/// A user-supplied initial mesh (paper §2.1: "or from a user-supplied mesh, e.g. the dual of a
+/// triangle mesh for a hex CAS"): any manifold polygon mesh near Φ, one piece. Its vertices move
+/// to their closest points on Φ, its faces are oriented like Φ's triangles, and boundary vertices
+/// within a quarter of the median edge of ∂Φ are put on ∂Φ (onBoundary); the others stay free. All
+/// vertices count as lattice vertices, `uv` is empty: fitGeneralCas() then takes the angles from
+/// the type (and from the mesh for quads with α ≠ 90°), and 360°/k at singular interior vertices of
+/// valence k. Throws InputError naming `file` for an invalid mesh or one far from Φ (a vertex
+/// farther than 5 % of Φ's diagonal: wrong units or the wrong surface).
+LatticeMesh meshOnSurface(const PolygonMesh& mesh, const ReferenceSurface& reference, const std::string& file);
 
 } // namespace dupin

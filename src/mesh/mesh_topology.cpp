@@ -207,4 +207,35 @@ std::vector<FlowLine> MeshTopology::flowLines() const {
   return lines;
 }
 
+PolygonMesh dualMesh(const PolygonMesh& mesh, const std::string& file) {
+  const MeshTopology topo(mesh, file);
+  PolygonMesh dual;
+  dual.vertices.reserve(mesh.faces.size());
+  for (const auto& face : mesh.faces) {
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (int v : face) centroid += mesh.vertices[v];
+    dual.vertices.push_back(centroid / static_cast<double>(face.size()));
+  }
+  for (int v = 0; v < topo.numVertices(); ++v) {
+    if (topo.isBoundaryVertex(v) || topo.valence(v) < 3) continue;
+    std::vector<int> face;
+    for (int h : topo.fan(v)) face.push_back(topo.face(h));
+    dual.faces.push_back(face);
+  }
+  if (dual.faces.empty()) throw InputError(file, "the mesh has no interior vertex, so its dual is empty");
+  // Faces of the input that touch no interior vertex (corner triangles) are isolated in the dual.
+  std::vector<int> remap(dual.vertices.size(), -1);
+  PolygonMesh compact;
+  for (auto& face : dual.faces)
+    for (int& f : face) {
+      if (remap[f] < 0) {
+        remap[f] = compact.numVertices();
+        compact.vertices.push_back(dual.vertices[f]);
+      }
+      f = remap[f];
+    }
+  compact.faces = std::move(dual.faces);
+  return compact;
+}
+
 } // namespace dupin

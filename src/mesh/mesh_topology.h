@@ -70,4 +70,11 @@ private:
   std::vector<char> boundaryVertex_;
 };
 
+/// The dual mesh: one vertex per face (its centroid), one face per interior vertex (the centroids
+/// of the faces around it, counter-clockwise like the input). Boundary vertices give no face, so
+/// the dual of a disk is a smaller disk; the dual of a triangle mesh has vertices of valence 3
+/// (a hexagon-dominant mesh: the initial mesh of a hex CAS, paper §2.1). Throws InputError naming
+/// `file` if the mesh is not manifold and oriented, or if it has no interior vertex.
+PolygonMesh dualMesh(const PolygonMesh& mesh, const std::string& file = "");
+
 } // namespace dupin

@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
 
 namespace dupin {
@@ -209,6 +210,106 @@ TEST(GeneralCas, LatticeVerticesLieOnTheSurfaceAndBoundaryVerticesOnItsBoundary)
           EXPECT_NEAR((lattice.uv[a] - lattice.uv[b]).norm(), 0.15, 1e-9);
         }
       }
+  }
+}
+
+/// A planar quad mesh of `sectors` grids (n × n quads each) around the origin, so the centre is a
+/// singular vertex of valence `sectors`; lifted onto the hyperbolic paraboloid.
+PolygonMesh starOfQuads(int sectors, int n, double radius, const HyperbolicParaboloid& surface, double a, double b) {
+  PolygonMesh mesh;
+  std::map<std::pair<long, long>, int> index;
+  auto vertex = [&](const Eigen::Vector2d& q) {
+    const std::pair<long, long> key(std::lround(q.x() * 1e9), std::lround(q.y() * 1e9));
+    auto it = index.find(key);
+    if (it != index.end()) return it->second;
+    const double z = 0.5 * (q.x() * q.x() / (a * a) - q.y() * q.y() / (b * b));
+    mesh.vertices.emplace_back(q.x(), q.y(), z);
+    EXPECT_LT(std::abs(surface.implicitValue(mesh.vertices.back())), 1e-12);
+    return index[key] = mesh.numVertices() - 1;
+  };
+  auto at = [](double angle, double r) { return Eigen::Vector2d(r * std::cos(angle), r * std::sin(angle)); };
+  for (int i = 0; i < sectors; ++i) {
+    const double t0 = 2 * M_PI * i / sectors, t1 = 2 * M_PI * (i + 1) / sectors;
+    const Eigen::Vector2d o(0, 0), p = at(t0, radius), r = at(t1, radius), q = at(0.5 * (t0 + t1), radius);
+    auto point = [&](int si, int ti) {
+      const double s = double(si) / n, t = double(ti) / n;
+      return vertex((1 - s) * (1 - t) * o + s * (1 - t) * p + s * t * q + (1 - s) * t * r);
+    };
+    for (int si = 0; si < n; ++si)
+      for (int ti = 0; ti < n; ++ti)
+        mesh.faces.push_back({point(si, ti), point(si + 1, ti), point(si + 1, ti + 1), point(si, ti + 1)});
+  }
+  return mesh;
+}
+
+TEST(GeneralCas, UserMeshWithASingularVertexGetsAnglesOf360OverK) {
+  const double a = 1.2, b = 1.6;
+  const HyperbolicParaboloid saddle(a, b, 1.0);
+  const PolygonMesh surfaceMesh = saddle.mesh(30);
+  const auto reference = ReferenceSurface::fromMesh(surfaceMesh, "saddle");
+  for (int sectors : {3, 5}) {
+    const PolygonMesh star = starOfQuads(sectors, 6, 0.8, saddle, a, b);
+    const LatticeMesh initial = meshOnSurface(star, *reference, "star.obj");
+    for (char boundary : initial.onBoundary) EXPECT_FALSE(boundary); // ∂Φ is the unit circle, the star ends at 0.8
+    const GeneralCas cas = fitGeneralCas(initial, CasType::Quad, 90, *reference, GeneralCasOptions());
+    EXPECT_EQ(cas.metrics.singularVertices, 1);
+    const Measured m = measure(cas, saddle, reference->diagonal(), CasType::Quad, 90);
+    std::printf("[ measure  ] star of %d quad grids: |V| %d, s_prox %.2g, s_pl %.2g deg, s_cons %.2g, s_ang %.2g\n",
+                sectors, cas.metrics.numVertices, m.prox, m.pl, m.cons, m.ang);
+    EXPECT_LT(m.pl, 1e-4);
+    EXPECT_LT(m.cons, 1e-6);
+    EXPECT_LT(m.ang, 1e-4);
+    EXPECT_LT(m.prox, 0.01);
+    // The singular vertex: the only interior vertex of valence `sectors`; its arcs leave it at
+    // 360°/k from each other.
+    const MeshTopology topo(cas.mesh);
+    int found = 0;
+    for (int v = 0; v < topo.numVertices(); ++v) {
+      if (topo.isBoundaryVertex(v) || topo.valence(v) == 4) continue;
+      ++found;
+      ASSERT_EQ(topo.valence(v), sectors);
+      const auto& fan = topo.fan(v);
+      auto tangent = [&](int h) {
+        const auto& edge = cas.edges[topo.edge(h)];
+        return edge.v == v ? edge.avw : edge.awv;
+      };
+      for (int i = 0; i < sectors; ++i) {
+        const double angle = std::acos(std::clamp(tangent(fan[i]).dot(tangent(fan[(i + 1) % sectors])), -1.0, 1.0));
+        EXPECT_NEAR(angle * 180 / M_PI, 360.0 / sectors, 1e-3);
+      }
+    }
+    EXPECT_EQ(found, 1);
+  }
+}
+
+TEST(GeneralCas, HexFromTheDualOfATriangleMesh) {
+  const double a = 1.2, b = 1.6;
+  const HyperbolicParaboloid saddle(a, b, 1.0);
+  const PolygonMesh surfaceMesh = saddle.mesh(30);
+  const auto reference = ReferenceSurface::fromMesh(surfaceMesh, "saddle");
+  const LatticeMesh initial = meshOnSurface(dualMesh(saddle.mesh(10)), *reference, "dual");
+  const GeneralCas cas = fitGeneralCas(initial, CasType::Hex, 120, *reference, GeneralCasOptions());
+  const Measured m = measure(cas, saddle, reference->diagonal(), CasType::Hex, 120);
+  std::printf("[ measure  ] hex from a dual: |V| %d, s_prox %.2g, s_pl %.2g deg, s_cons %.2g, s_ang %.2g\n",
+              cas.metrics.numVertices, m.prox, m.pl, m.cons, m.ang);
+  EXPECT_EQ(cas.metrics.singularVertices, 0);
+  EXPECT_LT(m.pl, 1e-4);
+  EXPECT_LT(m.cons, 1e-6);
+  EXPECT_LT(m.ang, 1e-4);
+  EXPECT_LT(m.prox, 0.01);
+}
+
+TEST(GeneralCas, UserMeshFarFromTheSurfaceIsRefused) {
+  const HyperbolicParaboloid saddle(1.2, 1.6, 1.0);
+  const auto reference = ReferenceSurface::fromMesh(saddle.mesh(20), "saddle");
+  PolygonMesh lifted = saddle.mesh(6);
+  for (auto& p : lifted.vertices) p.z() += 0.5; // 0.5 above a surface of diagonal ~2.8
+  try {
+    meshOnSurface(lifted, *reference, "lifted.obj");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& error) {
+    EXPECT_EQ(error.file(), "lifted.obj");
+    EXPECT_NE(error.reason().find("from the surface"), std::string::npos) << error.reason();
   }
 }
 

@@ -62,9 +62,9 @@ class FitEndToEnd(unittest.TestCase):
     def tearDownClass(cls):
         shutil.rmtree(cls.tmp, ignore_errors=True)
 
-    def check(self, kind, extra=()):
-        out = os.path.join(self.tmp, kind)
-        p = run("fit", self.surface, "--type", kind, "--count", 300, *extra, "-o", out, "--no-png")
+    def check(self, kind, extra=(), source=("--count", 300), name=None):
+        out = os.path.join(self.tmp, name or kind)
+        p = run("fit", self.surface, "--type", kind, *source, *extra, "-o", out, "--no-png")
         self.assertIn("s_prox", p.stdout)
         with open(os.path.join(out, "cas.json")) as f:
             doc = json.load(f)
@@ -116,10 +116,53 @@ class FitEndToEnd(unittest.TestCase):
     def test_tri(self):
         self.check("tri")
 
+    def test_hex_from_the_dual_of_a_triangle_mesh(self):
+        coarse = os.path.join(self.tmp, "coarse.obj")
+        run("surface", "saddle", "--axes", "1.2,1.6", "--radius", 1, "--resolution", 8, "-o", coarse)
+        doc = self.check("hex", source=("--init", coarse, "--dual"), name="hex_dual")
+        # The dual of the coarse triangle mesh: one vertex per triangle (all touch an interior vertex).
+        with open(coarse) as f:
+            triangles = sum(1 for line in f if line.startswith("f "))
+        self.assertEqual(len(doc["vertices"]), triangles)
+        self.assertEqual(doc["metrics"]["singular_vertices"], 0)
+
+    def test_quad_from_a_curvature_network(self):
+        quads = os.path.join(self.tmp, "network.obj")
+        run("network", self.surface, "--rows", 12, "--cols", 12, "-o", quads)
+        doc = self.check("quad", source=("--init", quads), name="quad_network")
+        self.assertGreater(len(doc["vertices"]), 50)
+
+    def test_bad_initial_meshes(self):
+        out = os.path.join(self.tmp, "bad_init")
+        coarse = os.path.join(self.tmp, "coarse_bad.obj")
+        run("surface", "saddle", "--axes", "1.2,1.6", "--radius", 1, "--resolution", 6, "-o", coarse)
+        # A triangle mesh is not a quad mesh.
+        p = run("fit", self.surface, "--type", "quad", "--init", coarse, "-o", out, "--no-png", expect=2)
+        self.assertIn("coarse_bad.obj", p.stderr)
+        self.assertIn("not a quad mesh", p.stderr)
+        # ... and a hex CAS wants its dual.
+        p = run("fit", self.surface, "--type", "hex", "--init", coarse, "-o", out, "--no-png", expect=2)
+        self.assertIn("--dual", p.stderr)
+        # --dual needs --init; --init excludes --count.
+        run("fit", self.surface, "--type", "hex", "--dual", "--count", 100, "-o", out, "--no-png", expect=2)
+        run("fit", self.surface, "--type", "hex", "--init", coarse, "--count", 100, "-o", out, "--no-png", expect=2)
+        # A mesh lifted away from the surface (wrong units or the wrong surface).
+        lifted = os.path.join(self.tmp, "lifted.obj")
+        with open(coarse) as f, open(lifted, "w") as g:
+            for line in f:
+                if line.startswith("v "):
+                    x, y, z = map(float, line.split()[1:4])
+                    line = f"v {x} {y} {z + 1.0}\n"
+                g.write(line)
+        p = run("fit", self.surface, "--type", "hex", "--init", lifted, "--dual", "-o", out, "--no-png", expect=2)
+        self.assertIn("lifted.obj", p.stderr)
+        self.assertIn("from the surface", p.stderr)
+        self.assertFalse(os.path.exists(out))
+
     def test_bad_input(self):
         out = os.path.join(self.tmp, "bad")
         p = run("fit", self.surface, "--type", "quad", "-o", out, "--no-png", expect=2)
-        self.assertIn("--size or --count", p.stderr)
+        self.assertIn("--size, --count or --init", p.stderr)
         run("fit", self.surface, "--type", "pentagon", "--count", 100, "-o", out, "--no-png", expect=2)
         p = run("fit", self.surface, "--type", "quad", "--size", 100, "-o", out, "--no-png", expect=2)
         self.assertIn("saddle.obj", p.stderr)

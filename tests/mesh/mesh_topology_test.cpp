@@ -1,4 +1,5 @@
 #include "mesh/mesh_topology.h"
+#include "surface/analytic_surfaces.h"
 
 #include "common/error.h"
 #include "support/random.h"
@@ -452,6 +453,73 @@ TEST(MeshTopology, LargeGridCountsAreRight) {
   EXPECT_EQ(t.eulerCharacteristic(), 1);
   EXPECT_EQ(t.valence(n + 2), 4);
   EXPECT_EQ(t.singularQuadVertices().size(), 0u);
+}
+
+} // namespace
+} // namespace dupin
+
+namespace dupin {
+namespace {
+
+Eigen::Vector3d faceNormal(const PolygonMesh& mesh, const std::vector<int>& face) {
+  Eigen::Vector3d n = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < face.size(); ++i)
+    n += mesh.vertices[face[i]].cross(mesh.vertices[face[(i + 1) % face.size()]]);
+  return n;
+}
+
+TEST(DualMesh, DualOfATriangulatedDiskIsHexagonalWithValenceThree) {
+  const PolygonMesh disk = planarDisk(1.0, 5);
+  const MeshTopology primal(disk);
+  int interior = 0;
+  for (int v = 0; v < primal.numVertices(); ++v) interior += !primal.isBoundaryVertex(v);
+  const PolygonMesh dual = dualMesh(disk);
+  // One face per interior vertex, with as many sides as that vertex has edges, oriented like the
+  // primal faces (normal +z); every dual vertex is a primal triangle's centroid.
+  ASSERT_EQ(dual.numFaces(), interior);
+  int faceIndex = 0;
+  for (int v = 0; v < primal.numVertices(); ++v) {
+    if (primal.isBoundaryVertex(v)) continue;
+    const auto& face = dual.faces[faceIndex++];
+    EXPECT_EQ(static_cast<int>(face.size()), primal.valence(v));
+    EXPECT_GT(faceNormal(dual, face).z(), 0);
+    // The dual face surrounds its primal vertex: every centroid is within one edge of it.
+    for (int d : face) EXPECT_LT((dual.vertices[d] - disk.vertices[v]).norm(), 0.2 + 1e-12);
+  }
+  const MeshTopology topo(dual);
+  int valenceThree = 0, inside = 0;
+  for (int v = 0; v < topo.numVertices(); ++v) {
+    if (topo.isBoundaryVertex(v)) continue;
+    ++inside;
+    valenceThree += topo.valence(v) == 3;
+  }
+  EXPECT_GT(inside, 0);
+  EXPECT_EQ(valenceThree, inside);
+  EXPECT_EQ(topo.numComponents(), 1);
+  EXPECT_EQ(topo.eulerCharacteristic(), 1);
+}
+
+TEST(DualMesh, DualOfAQuadGridIsTheGridOfFaceCentres) {
+  const PolygonMesh grid = quadGrid(4, 3);
+  const PolygonMesh dual = dualMesh(grid);
+  EXPECT_EQ(dual.numFaces(), 3 * 2);
+  EXPECT_EQ(dual.numVertices(), 4 * 3);
+  for (const auto& face : dual.faces) {
+    ASSERT_EQ(face.size(), 4u);
+    EXPECT_GT(faceNormal(dual, face).z(), 0);
+  }
+  for (const auto& p : dual.vertices) {
+    EXPECT_NEAR(p.x() - std::floor(p.x()), 0.5, 1e-12);
+    EXPECT_NEAR(p.y() - std::floor(p.y()), 0.5, 1e-12);
+  }
+}
+
+TEST(DualMesh, RefusesAMeshWithoutInteriorVertices) {
+  PolygonMesh triangle;
+  triangle.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  triangle.faces = {{0, 1, 2}};
+  EXPECT_THROW(dualMesh(triangle, "one.obj"), InputError);
+  EXPECT_THROW(dualMesh(quadGrid(1, 5), "strip.obj"), InputError);
 }
 
 } // namespace

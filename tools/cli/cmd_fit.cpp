@@ -6,6 +6,7 @@
 #include "cas/lattice.h"
 #include "common/atomic_file.h"
 #include "common/error.h"
+#include "mesh/mesh_topology.h"
 #include "mesh/polygon_mesh.h"
 #include "surface/parameterization.h"
 #include "surface/reference_surface.h"
@@ -34,6 +35,8 @@ struct FitArgs {
   double constraintWeight = GeneralCasOptions{}.constraintWeight;
   bool noPng = false;
   std::string solver = "auto";
+  std::string init;
+  bool dual = false;
 };
 
 std::string column(double x) {
@@ -48,8 +51,10 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
   sub->footer("A planar lattice with the wanted angles (quad: alpha and 180 - alpha; hex: 120; tri: 60) is laid\n"
               "over a conformal (LSCM) parameterization of the surface, clipped to its boundary, and optimized\n"
               "with the paper's target functional (1): f_prox, f_pl, f_cons, f_delta, f_ang (Ceres LM).\n"
+              "Or start from your own mesh (--init), e.g. the dual of a triangle mesh for a hex CAS (--dual).\n"
               "Writes OUTDIR/cas.json (kind \"general\"), cas_arcs.vtu, cas_nodes.vtu, figure23.json, fit.png.\n"
-              "Example: dupin fit roof.stl --type hex --count 2300 -o out/hex");
+              "Examples: dupin fit roof.stl --type hex --count 2300 -o out/hex\n"
+              "          dupin fit roof.stl --type hex --init roof_coarse.obj --dual -o out/hex");
   sub->add_option("surface", args->input, "Reference surface: disk-like triangle mesh (OBJ, OFF, PLY or STL)")
       ->required();
   sub->add_option("-o,--output", args->outdir, "Output folder")->required();
@@ -63,6 +68,14 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
   auto* count =
       sub->add_option("--count", args->count, "Approximate number of vertices")->check(CLI::Range(4, 10000000));
   size->excludes(count);
+  auto* init = sub->add_option("--init", args->init,
+                               "Start from this mesh (OBJ/OFF/PLY) near the surface instead of a lattice; vertices of "
+                               "another valence than the type's get the angles 360/k")
+                   ->check(CLI::ExistingFile);
+  init->excludes(size)->excludes(count);
+  sub->add_flag("--dual", args->dual,
+                "With --init: start from the dual of that mesh (a triangle mesh gives a hex mesh)")
+      ->needs(init);
   sub->add_option("--max-rounds", args->maxRounds, "Rounds of growing constraint weights (x10 each)")
       ->capture_default_str()
       ->check(CLI::Range(1, 30));
@@ -79,7 +92,8 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
   sub->add_flag("--no-png", args->noPng, "Skip the picture");
   return [args, &global]() {
     const auto start = std::chrono::steady_clock::now();
-    if (!(args->size > 0) && args->count <= 0) throw InputError("<arguments>", "give --size or --count");
+    if (!(args->size > 0) && args->count <= 0 && args->init.empty())
+      throw InputError("<arguments>", "give --size, --count or --init");
     if (!args->noPng && !displayAvailable())
       throw InputError("<arguments>", "the picture needs a display: run under xvfb-run -a, or pass --no-png");
     const LogFn log = terminalLogger(global);
@@ -100,19 +114,52 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
     elapsed("closest-point tree built");
     say(global, "read " + args->input + ": " + std::to_string(surface.numVertices()) + " vertices, " +
                     std::to_string(surface.numFaces()) + " triangles");
-    const auto uv = conformalParameterization(surface, args->input);
-    elapsed("conformal parameterization");
-    LatticeOptions lattice;
-    lattice.type = type;
-    lattice.angleDeg = args->angle;
-    lattice.size = args->size;
-    lattice.count = args->count;
-    const LatticeMesh initial = latticeOnSurface(surface, uv, lattice, args->input);
-    say(global,
-        std::string("initial ") + toString(type) + " lattice: " + std::to_string(initial.mesh.numVertices()) +
-            " vertices, " + std::to_string(initial.mesh.numFaces()) + " faces, edge " + sci(initial.size) +
-            (initial.droppedFaces ? ", " + std::to_string(initial.droppedFaces) + " faces dropped at the boundary"
-                                  : std::string()));
+    LatticeMesh initial;
+    if (args->init.empty()) {
+      const auto uv = conformalParameterization(surface, args->input);
+      elapsed("conformal parameterization");
+      LatticeOptions lattice;
+      lattice.type = type;
+      lattice.angleDeg = args->angle;
+      lattice.size = args->size;
+      lattice.count = args->count;
+      initial = latticeOnSurface(surface, uv, lattice, args->input);
+      say(global,
+          std::string("initial ") + toString(type) + " lattice: " + std::to_string(initial.mesh.numVertices()) +
+              " vertices, " + std::to_string(initial.mesh.numFaces()) + " faces, edge " + sci(initial.size) +
+              (initial.droppedFaces ? ", " + std::to_string(initial.droppedFaces) + " faces dropped at the boundary"
+                                    : std::string()));
+    } else {
+      PolygonMesh start = readMesh(args->init);
+      if (args->dual) {
+        validateMesh(start, MeshRequirements(), args->init);
+        if (!orientFacesConsistently(start)) throw InputError(args->init, "the mesh is not orientable");
+        start = dualMesh(start, args->init);
+      }
+      initial = meshOnSurface(start, *reference, args->init);
+      // A few singular vertices are fine; a mesh of another kind is a mistake.
+      const MeshTopology topology(initial.mesh, args->init);
+      const int regular = type == CasType::Quad ? 4 : type == CasType::Tri ? 6 : 3;
+      int interior = 0, singular = 0;
+      for (int v = 0; v < topology.numVertices(); ++v)
+        if (!topology.isBoundaryVertex(v)) {
+          ++interior;
+          singular += topology.valence(v) != regular;
+        }
+      if (interior == 0) throw InputError(args->init, "the initial mesh has no interior vertex");
+      if (2 * singular > interior)
+        throw InputError(args->init,
+                         std::to_string(singular) + " of its " + std::to_string(interior) +
+                             " interior vertices have another valence than " + std::to_string(regular) +
+                             ": it is not a " + toString(type) + " mesh" +
+                             (type == CasType::Hex && !args->dual ? " (a triangle mesh wants --dual)" : ""));
+      int onBoundary = 0;
+      for (char b : initial.onBoundary) onBoundary += b != 0;
+      say(global, std::string("initial mesh ") + (args->dual ? "(dual of " + args->init + ")" : args->init) + ": " +
+                      std::to_string(initial.mesh.numVertices()) + " vertices, " +
+                      std::to_string(initial.mesh.numFaces()) + " faces, median edge " + sci(initial.size) + ", " +
+                      std::to_string(onBoundary) + " vertices on the boundary of the surface");
+    }
     const double initSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
     GeneralCasOptions options;
