@@ -10,6 +10,7 @@
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Simple_cartesian.h>
 #include <CGAL/Surface_mesh.h>
+#include <CGAL/Surface_mesh_parameterization/ARAP_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/LSCM_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/parameterize.h>
 
@@ -24,13 +25,38 @@ using Mesh = CGAL::Surface_mesh<Kernel::Point_3>;
 using VertexIndex = Mesh::Vertex_index;
 } // namespace
 
+const char* toString(ParameterizationMethod method) {
+  return method == ParameterizationMethod::Arap ? "arap" : "lscm";
+}
+
+double totalAbsoluteCurvature(const PolygonMesh& triangles) {
+  const MeshTopology topology(triangles);
+  std::vector<double> angleSum(triangles.numVertices(), 0.0);
+  for (const auto& face : triangles.faces)
+    for (size_t i = 0; i < face.size(); ++i) {
+      const Eigen::Vector3d& p = triangles.vertices[face[i]];
+      const Eigen::Vector3d a = triangles.vertices[face[(i + 1) % face.size()]] - p;
+      const Eigen::Vector3d b = triangles.vertices[face[(i + face.size() - 1) % face.size()]] - p;
+      angleSum[face[i]] += std::atan2(a.cross(b).norm(), a.dot(b));
+    }
+  double total = 0;
+  for (int v = 0; v < topology.numVertices(); ++v)
+    if (!topology.isBoundaryVertex(v)) total += std::abs(2 * M_PI - angleSum[v]);
+  return total;
+}
+
 std::vector<Eigen::Vector2d> conformalParameterization(const PolygonMesh& triangles, const std::string& file,
                                                        double maxFoldedFraction) {
+  return parameterizeDisk(triangles, file, ParameterizationMethod::Lscm, maxFoldedFraction);
+}
+
+std::vector<Eigen::Vector2d> parameterizeDisk(const PolygonMesh& triangles, const std::string& file,
+                                              ParameterizationMethod method, double maxFoldedFraction) {
   const MeshTopology topology(triangles, file);
   const auto loops = topology.boundaryLoops();
   if (topology.numComponents() != 1 || loops.size() != 1 || topology.eulerCharacteristic() != 1) {
     std::ostringstream why;
-    why << "a conformal parameterization needs a connected disk-like surface (one boundary loop, Euler "
+    why << "a parameterization needs a connected disk-like surface (one boundary loop, Euler "
            "characteristic 1); this one has "
         << topology.numComponents() << " component(s), " << loops.size() << " boundary loop(s), Euler characteristic "
         << topology.eulerCharacteristic();
@@ -55,9 +81,12 @@ std::vector<Eigen::Vector2d> conformalParameterization(const PolygonMesh& triang
   // symmetric (lower-triangle) normal equations is several times faster on large surfaces.
   using Solver = CGAL::Eigen_solver_traits<Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>>>;
   using Lscm = SMP::LSCM_parameterizer_3<Mesh, SMP::Two_vertices_parameterizer_3<Mesh>, Solver>;
-  const SMP::Error_code status = SMP::parameterize(mesh, Lscm(), border, uvMap);
+  const SMP::Error_code status = method == ParameterizationMethod::Arap
+                                     ? SMP::parameterize(mesh, SMP::ARAP_parameterizer_3<Mesh>(), border, uvMap)
+                                     : SMP::parameterize(mesh, Lscm(), border, uvMap);
   if (status != SMP::OK)
-    throw InputError(file, std::string("the conformal parameterization failed: ") + SMP::get_error_message(status));
+    throw InputError(file, std::string("the ") + toString(method) +
+                               " parameterization failed: " + SMP::get_error_message(status));
 
   std::vector<Eigen::Vector2d> uv(triangles.numVertices());
   for (int v = 0; v < triangles.numVertices(); ++v) uv[v] = Eigen::Vector2d(uvMap[handle[v]].x(), uvMap[handle[v]].y());
@@ -71,7 +100,7 @@ std::vector<Eigen::Vector2d> conformalParameterization(const PolygonMesh& triang
     area2 += 0.5 * (e1.x() * e2.y() - e1.y() * e2.x());
   }
   if (!(std::abs(area2) > 0) || !std::isfinite(area2))
-    throw InputError(file, "the conformal parameterization is degenerate");
+    throw InputError(file, std::string("the ") + toString(method) + " parameterization is degenerate");
   const double flip = area2 < 0 ? -1.0 : 1.0;
   const double scale = std::sqrt(area3 / std::abs(area2));
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
@@ -86,8 +115,8 @@ std::vector<Eigen::Vector2d> conformalParameterization(const PolygonMesh& triang
     folded += (e1.x() * e2.y() - e1.y() * e2.x()) <= 0;
   }
   if (folded > maxFoldedFraction * triangles.numFaces())
-    throw InputError(file, "the conformal parameterization folds over in " + std::to_string(folded) + " of " +
-                               std::to_string(triangles.numFaces()) + " triangles");
+    throw InputError(file, std::string("the ") + toString(method) + " parameterization folds over in " +
+                               std::to_string(folded) + " of " + std::to_string(triangles.numFaces()) + " triangles");
   return uv;
 }
 

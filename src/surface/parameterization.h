@@ -21,4 +21,20 @@ namespace dupin {
 std::vector<Eigen::Vector2d> conformalParameterization(const PolygonMesh& triangles, const std::string& file,
                                                        double maxFoldedFraction = 0.01);
 
+/// How a disk is flattened: LSCM (conformal: angles kept, lengths scaled by a varying factor) or
+/// CGAL's as-rigid-as-possible local/global method (Liu et al. 2008; λ = 1000, started from
+/// LSCM): nearly isometric where Φ is nearly developable, so lattice edges keep their length.
+enum class ParameterizationMethod { Lscm, Arap };
+
+/// "lscm", "arap".
+const char* toString(ParameterizationMethod method);
+
+/// conformalParameterization() with a choice of method (same normalization and checks).
+std::vector<Eigen::Vector2d> parameterizeDisk(const PolygonMesh& triangles, const std::string& file,
+                                              ParameterizationMethod method, double maxFoldedFraction = 0.01);
+
+/// ∫|K| dA of a triangle mesh: the sum of |angle defect| over interior vertices (radians). Small
+/// values (≲ 0.1) mean a nearly developable surface.
+double totalAbsoluteCurvature(const PolygonMesh& triangles);
+
 } // namespace dupin

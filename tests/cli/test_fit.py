@@ -109,6 +109,13 @@ class FitEndToEnd(unittest.TestCase):
         doc = self.check("quad", ("--angle", 60))
         self.assertEqual(doc["angle_deg"], 60)
 
+    def test_quad_arap(self):
+        # As rigid as possible instead of conformal: still a valid CAS on the surface.
+        p = run("-v", "fit", self.surface, "--type", "quad", "--count", 300, "--parameterization", "arap",
+                "-o", os.path.join(self.tmp, "quad_arap_log"), "--no-png")
+        self.assertIn("arap parameterization", p.stderr)
+        self.check("quad", ("--parameterization", "arap"), name="quad_arap")
+
     def test_hex(self):
         doc = self.check("hex")
         self.assertIsNone(doc["metrics"]["s_delta_e"])

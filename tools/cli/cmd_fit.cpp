@@ -37,6 +37,7 @@ struct FitArgs {
   std::string solver = "auto";
   std::string init;
   bool dual = false;
+  std::string parameterization = "auto";
 };
 
 std::string column(double x) {
@@ -76,6 +77,12 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
   sub->add_flag("--dual", args->dual,
                 "With --init: start from the dual of that mesh (a triangle mesh gives a hex mesh)")
       ->needs(init);
+  sub->add_option("--parameterization", args->parameterization,
+                  "How the lattice is carried to the surface: lscm (conformal), arap (as rigid as possible: edge "
+                  "lengths kept on nearly developable surfaces), or auto (arap when the total absolute Gaussian "
+                  "curvature is below 0.1)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "lscm", "arap"}));
   sub->add_option("--max-rounds", args->maxRounds, "Rounds of growing constraint weights (x10 each)")
       ->capture_default_str()
       ->check(CLI::Range(1, 30));
@@ -116,8 +123,17 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
                     std::to_string(surface.numFaces()) + " triangles");
     LatticeMesh initial;
     if (args->init.empty()) {
-      const auto uv = conformalParameterization(surface, args->input);
-      elapsed("conformal parameterization");
+      ParameterizationMethod method =
+          args->parameterization == "arap" ? ParameterizationMethod::Arap : ParameterizationMethod::Lscm;
+      if (args->parameterization == "auto") {
+        const double curvature = totalAbsoluteCurvature(surface);
+        if (curvature < 0.1) method = ParameterizationMethod::Arap;
+        logMessage(log, LogLevel::Info,
+                   "fit: total absolute Gaussian curvature " + sci(curvature) + ": " + toString(method) +
+                       " parameterization");
+      }
+      const auto uv = parameterizeDisk(surface, args->input, method);
+      elapsed(std::string(toString(method)) + " parameterization");
       LatticeOptions lattice;
       lattice.type = type;
       lattice.angleDeg = args->angle;
