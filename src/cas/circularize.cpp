@@ -161,7 +161,10 @@ public:
     const Vec3 x = origin_ + diagonal_ * v;
     const double k = *weight_ * scale_;
     if (!boundary_) {
-      const SurfacePoint sp = surface_->closestPoint(x);
+      // The previous result of this vertex prunes the search (Ceres evaluates each residual block
+      // from one thread at a time, so the hint needs no lock).
+      const SurfacePoint sp = hint_.face >= 0 ? surface_->closestPoint(x, hint_) : surface_->closestPoint(x);
+      hint_ = sp;
       const Vec3 q = (sp.point - origin_) / diagonal_;
       residuals[0] = k * sp.normal.dot(v - q);
       if (jacobians && jacobians[0]) Eigen::Map<Vec3>{jacobians[0]} = k * sp.normal;
@@ -183,6 +186,7 @@ private:
   const double* weight_;
   double scale_;
   bool boundary_;
+  mutable SurfacePoint hint_;
 };
 
 // ---------------------------------------------------------------------------------------------

@@ -48,7 +48,7 @@ struct GeneralCasOptions {
   /// much cheaper on large problems); Auto = Cholesky up to `directLimit` unknowns.
   enum class Solver { Auto, Cholesky, ConjugateGradients } solver = Solver::Auto;
   int directLimit = 20000;
-  int cgIterations = 20; ///< conjugate-gradient iterations per step at most
+  int cgIterations = 30; ///< conjugate-gradient iterations per step at most
   /// Stop when all three hold (s_pl in degrees; s_cons, s_ang dimensionless).
   double goalPlDeg = 5e-5, goalCons = 5e-7, goalAng = 5e-5;
   std::string validate() const;

@@ -32,6 +32,13 @@ public:
   virtual ~ReferenceSurface() = default;
   /// π(x): the closest point of Φ and the tangent plane there.
   virtual SurfacePoint closestPoint(const Eigen::Vector3d& x) const = 0;
+  /// π(x) given an earlier result for a nearby point (e.g. the same vertex one iteration ago):
+  /// the same point, found faster (the search is pruned by the distance to the hint). The default
+  /// ignores the hint.
+  virtual SurfacePoint closestPoint(const Eigen::Vector3d& x, const SurfacePoint& hint) const {
+    (void)hint;
+    return closestPoint(x);
+  }
   /// Whether Φ has a boundary.
   virtual bool hasBoundary() const = 0;
   /// π∂(x): the closest point of ∂Φ with the boundary tangent. Requires hasBoundary().

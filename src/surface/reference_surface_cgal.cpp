@@ -84,6 +84,7 @@ public:
   TriangleMeshSurface& operator=(const TriangleMeshSurface&) = delete;
 
   SurfacePoint closestPoint(const Eigen::Vector3d& x) const override;
+  SurfacePoint closestPoint(const Eigen::Vector3d& x, const SurfacePoint& hint) const override;
   bool hasBoundary() const override { return !segments_.empty(); }
   BoundaryPoint closestBoundaryPoint(const Eigen::Vector3d& x) const override;
   double diagonal() const override { return diagonal_; }
@@ -95,6 +96,8 @@ private:
   std::vector<std::array<int, 3>> triangles_;
   std::vector<Triangle> treeTriangles_;
   std::vector<int> treeTriangleIndex_; ///< triangle index of each tree triangle
+  std::vector<int> treePosition_;      ///< tree triangle of each triangle, -1 for those without area
+  SurfacePoint surfacePoint(const Point& point, int f) const;
   TriangleTree triangleTree_;
   std::vector<BoundarySegment> segments_;
   std::vector<Segment> treeSegments_;
@@ -142,6 +145,7 @@ TriangleMeshSurface::TriangleMeshSurface(const PolygonMesh& mesh, const std::str
   vertexNormals_ = vertexNormals(clean);
   triangles_.reserve(all.faces.size());
   faceNormals_.reserve(all.faces.size());
+  treePosition_.assign(all.faces.size(), -1);
   for (int f = 0; f < all.numFaces(); ++f) {
     const auto& t = all.faces[f];
     triangles_.push_back({t[0], t[1], t[2]});
@@ -152,6 +156,7 @@ TriangleMeshSurface::TriangleMeshSurface(const PolygonMesh& mesh, const std::str
     if (area2 > kDegenerateArea * diagonal_ * diagonal_) {
       treeTriangles_.emplace_back(toPoint(a), toPoint(vertices_[t[1]]), toPoint(vertices_[t[2]]));
       treeTriangleIndex_.push_back(f);
+      treePosition_[f] = static_cast<int>(treeTriangleIndex_.size()) - 1;
     }
   }
   if (treeTriangles_.empty()) throw InputError(file, "every triangle is degenerate (zero area)");
@@ -208,10 +213,7 @@ void requireFinite(const Eigen::Vector3d& x, const char* what) {
   if (!x.allFinite()) throw std::invalid_argument(std::string(what) + ": the query point is not finite");
 }
 
-SurfacePoint TriangleMeshSurface::closestPoint(const Eigen::Vector3d& x) const {
-  requireFinite(x, "closestPoint");
-  const auto [point, primitive] = triangleTree_.closest_point_and_primitive(toPoint(x));
-  const int f = treeTriangleIndex_[primitive - treeTriangles_.begin()];
+SurfacePoint TriangleMeshSurface::surfacePoint(const Point& point, int f) const {
   const auto& t = triangles_[f];
   SurfacePoint result;
   result.point = toEigen(point);
@@ -221,6 +223,22 @@ SurfacePoint TriangleMeshSurface::closestPoint(const Eigen::Vector3d& x) const {
   // Vertex normals can cancel (a fold, or a vertex shared by opposite sheets): fall back to the face.
   result.normal = n.norm() > 1e-6 ? Eigen::Vector3d(n.normalized()) : faceNormals_[f];
   return result;
+}
+
+SurfacePoint TriangleMeshSurface::closestPoint(const Eigen::Vector3d& x) const {
+  requireFinite(x, "closestPoint");
+  const auto [point, primitive] = triangleTree_.closest_point_and_primitive(toPoint(x));
+  return surfacePoint(point, treeTriangleIndex_[primitive - treeTriangles_.begin()]);
+}
+
+SurfacePoint TriangleMeshSurface::closestPoint(const Eigen::Vector3d& x, const SurfacePoint& hint) const {
+  if (hint.face < 0 || hint.face >= static_cast<int>(treePosition_.size()) || treePosition_[hint.face] < 0 ||
+      !hint.point.allFinite())
+    return closestPoint(x);
+  requireFinite(x, "closestPoint");
+  const auto start = std::make_pair(toPoint(hint.point), treeTriangles_.begin() + treePosition_[hint.face]);
+  const auto [point, primitive] = triangleTree_.closest_point_and_primitive(toPoint(x), start);
+  return surfacePoint(point, treeTriangleIndex_[primitive - treeTriangles_.begin()]);
 }
 
 BoundaryPoint TriangleMeshSurface::closestBoundaryPoint(const Eigen::Vector3d& x) const {

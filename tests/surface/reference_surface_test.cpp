@@ -126,6 +126,31 @@ TEST(ReferenceSurface, ClosestPointIsNeverFartherThanBruteForce) {
   EXPECT_NEAR(surface->diagonal(), boundingBoxDiagonal(mesh.vertices), 1e-15);
 }
 
+TEST(ReferenceSurface, HintedClosestPointIsTheSameAsBruteForce) {
+  // The hint (an earlier result, near or far) only prunes the search: the distance found is the
+  // brute-force one, whatever the hint.
+  const HyperbolicParaboloid saddle(0.8, 1.1, 1);
+  const PolygonMesh mesh = saddle.mesh(4);
+  const auto surface = ReferenceSurface::fromMesh(mesh);
+  test::Rng rng(4);
+  SurfacePoint previous = surface->closestPoint(rng.point(2.0));
+  for (int i = 0; i < 3000; ++i) {
+    const Eigen::Vector3d x = i % 2 ? previous.point + 0.01 * rng.point() : rng.point(2.0);
+    const SurfacePoint hinted = surface->closestPoint(x, previous);
+    double toTriangle = std::numeric_limits<double>::infinity();
+    for (const auto& f : mesh.faces) {
+      const auto& v = mesh.vertices;
+      toTriangle = std::min(toTriangle, (x - closestOnTriangle(x, v[f[0]], v[f[1]], v[f[2]])).norm());
+    }
+    ASSERT_NEAR((x - hinted.point).norm(), toTriangle, 1e-12);
+    ASSERT_NEAR(hinted.normal.norm(), 1, 1e-12);
+    previous = hinted;
+  }
+  // A hint without a face (analytic surfaces, or none yet) falls back to the plain query.
+  const Eigen::Vector3d x(0.3, -0.2, 0.5);
+  EXPECT_LT((surface->closestPoint(x, SurfacePoint()).point - surface->closestPoint(x).point).norm(), 1e-15);
+}
+
 /// The normal at a vertex is its vertex normal, at an edge midpoint the mean of the two: checks
 /// that barycentric weights go to the right corners.
 TEST(ReferenceSurface, NormalsInterpolateVertexNormals) {
