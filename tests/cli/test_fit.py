@@ -153,6 +153,8 @@ class FitEndToEnd(unittest.TestCase):
         # --dual needs --init; --init excludes --count.
         run("fit", self.surface, "--type", "hex", "--dual", "--count", 100, "-o", out, "--no-png", expect=2)
         run("fit", self.surface, "--type", "hex", "--init", coarse, "--count", 100, "-o", out, "--no-png", expect=2)
+        run("fit", self.surface, "--type", "hex", "--init", coarse, "--dual", "--parameterization", "arap",
+            "-o", out, "--no-png", expect=2)
         # A mesh lifted away from the surface (wrong units or the wrong surface).
         lifted = os.path.join(self.tmp, "lifted.obj")
         with open(coarse) as f, open(lifted, "w") as g:

@@ -77,12 +77,14 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
   sub->add_flag("--dual", args->dual,
                 "With --init: start from the dual of that mesh (a triangle mesh gives a hex mesh)")
       ->needs(init);
-  sub->add_option("--parameterization", args->parameterization,
-                  "How the lattice is carried to the surface: lscm (conformal), arap (as rigid as possible: edge "
-                  "lengths kept on nearly developable surfaces), or auto (arap when the total absolute Gaussian "
-                  "curvature is below 0.1)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"auto", "lscm", "arap"}));
+  auto* parameterization =
+      sub->add_option("--parameterization", args->parameterization,
+                      "How the lattice is carried to the surface: lscm (conformal), arap (as rigid as possible: edge "
+                      "lengths kept on nearly developable surfaces), or auto (arap when the total absolute Gaussian "
+                      "curvature is below 0.1)")
+          ->capture_default_str()
+          ->check(CLI::IsMember({"auto", "lscm", "arap"}));
+  parameterization->excludes(init);
   sub->add_option("--max-rounds", args->maxRounds, "Rounds of growing constraint weights (x10 each)")
       ->capture_default_str()
       ->check(CLI::Range(1, 30));
@@ -146,13 +148,13 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
               (initial.droppedFaces ? ", " + std::to_string(initial.droppedFaces) + " faces dropped at the boundary"
                                     : std::string()));
     } else {
-      PolygonMesh start = readMesh(args->init);
+      PolygonMesh given = readMesh(args->init);
       if (args->dual) {
-        validateMesh(start, MeshRequirements(), args->init);
-        if (!orientFacesConsistently(start)) throw InputError(args->init, "the mesh is not orientable");
-        start = dualMesh(start, args->init);
+        validateMesh(given, MeshRequirements(), args->init);
+        if (!orientFacesConsistently(given)) throw InputError(args->init, "the mesh is not orientable");
+        given = dualMesh(given, args->init);
       }
-      initial = meshOnSurface(start, *reference, args->init);
+      initial = meshOnSurface(given, *reference, args->init);
       // A few singular vertices are fine; a mesh of another kind is a mistake.
       const MeshTopology topology(initial.mesh, args->init);
       const int regular = type == CasType::Quad ? 4 : type == CasType::Tri ? 6 : 3;
