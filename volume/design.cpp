@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -48,6 +49,9 @@ double number(const json& j, const std::string& file, const std::string& key) {
 
 int integer(const json& j, const std::string& file, const std::string& key) {
   if (!j.is_number_integer()) bad(file, key, "expected an integer");
+  // Compared as JSON numbers: get<int>() would wrap 4294967297 to 1.
+  if (j < std::numeric_limits<int>::min() || j > std::numeric_limits<int>::max())
+    bad(file, key, "integer out of range");
   return j.get<int>();
 }
 
@@ -420,7 +424,7 @@ Design designFromJson(const json& doc, const std::string& path, bool requireBase
       if (!base.contains("rows") || !base.contains("cols")) bad(path, "base", "give both 'rows' and 'cols'");
       for (const char* key : {"rows", "cols"}) {
         const json& value = base[key];
-        if (!value.is_number_integer() || value.get<long long>() < 1 || value.get<long long>() > 100000)
+        if (!value.is_number_integer() || value < 1 || value > 100000)
           bad(path, std::string("base.") + key, "expected an integer in 1 .. 100000");
       }
       surface.network.rows = base["rows"].get<int>();

@@ -114,8 +114,7 @@ VolumeStructure volumeFromJson(const json& doc, const std::string& name) {
   if (!format.is_string() || format.get<std::string>() != "dupin.volume")
     bad(name, "format", "expected \"dupin.volume\"");
   const json& version = member(doc, "version", name);
-  if (!version.is_number_integer() || version.get<int>() != kVolumeJsonVersion)
-    bad(name, "version", "unsupported version");
+  if (!version.is_number_integer() || version != kVolumeJsonVersion) bad(name, "version", "unsupported version");
   const json& layers = member(doc, "layers", name);
   if (!layers.is_array() || layers.size() < 2) bad(name, "layers", "expected at least two vertex layers");
   // Derived keys are recomputed, not read, but must still say what the documented format says.

@@ -110,7 +110,7 @@ CyclidicCas casFromJson(const json& doc, const std::string& name) {
   const json& format = member(doc, "format", name, "");
   if (!format.is_string() || format.get<std::string>() != "dupin.cas") bad(name, "format", "expected \"dupin.cas\"");
   const json& version = member(doc, "version", name, "");
-  if (!version.is_number_integer() || version.get<int>() != kCasJsonVersion)
+  if (!version.is_number_integer() || version != kCasJsonVersion)
     bad(name, "version", "unsupported version (this dupin reads version " + std::to_string(kCasJsonVersion) + ")");
 
   PolygonMesh mesh;

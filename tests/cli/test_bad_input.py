@@ -355,6 +355,7 @@ class BadInput(unittest.TestCase):
             (lambda d: d["edges"][0].pop("a_vw"), "a_vw"),
             (lambda d: d["edges"][0].__setitem__("w", "3"), "edges[0]"),
             (lambda d: d.update(version=1.5), "version"),
+            (lambda d: d.update(version=2 ** 32 + 1), "version"),  # not read as 1 (int wrap-around)
             (lambda d: d.update(format=["dupin.cas"]), "format"),
         ]
         for change, key in cas_cases:
@@ -364,6 +365,11 @@ class BadInput(unittest.TestCase):
                 self.refuse(["volume", self.write("cas.json", text), "--thickness", "0.1", "-o", self.path("out")],
                             "cas.json", key)
         self.refuse(["info", self.write("cas.json", "[1, 2, 3]")], "cas.json", "not an object")
+        # dupin render reads the format key with the same JSON reader: a number beyond double is bad JSON.
+        for text in ('{"format": "dupin.cas", "version": 2e936}', '{"format": '):
+            with self.subTest(render=text):
+                self.refuse(["render", self.write("cas.json", text), "-o", self.path("out.png")], "cas.json",
+                            "invalid JSON")
 
         def volume_with(change):
             doc = copy.deepcopy(self.volume)
@@ -379,6 +385,7 @@ class BadInput(unittest.TestCase):
             (lambda d: d.update(frames=d["frames"][:3]), "frames"),
             (lambda d: d.update(num_layers="1"), "num_layers"),
             (lambda d: d.update(num_layers=7), "num_layers"),
+            (lambda d: d.update(version=2 ** 32 + 1), "version"),
             (lambda d: d["cells"].__setitem__(0, 17), "cells[0]"),
             (lambda d: d["cells"][0].__setitem__("vertices", [0, 1]), "cells[0]"),
         ]
@@ -407,6 +414,8 @@ class BadInput(unittest.TestCase):
             ({"base": base, "layers": [{"thickness": 0.1}], "outputs": {"vtk": {"subdivide": 2.5}}},
              "outputs.vtk.subdivide"),
             ({"base": base, "layers": [{"thickness": 0.1}], "outputs": []}, "outputs"),
+            ({"base": base, "layers": [{"thickness": 0.1}], "outputs": {"vtk": {"subdivide": 2 ** 32 + 2}}},
+             "outputs.vtk.subdivide"),
         ]
         for doc, key in cases:
             self.refuse_design(doc, key)

@@ -3,6 +3,7 @@
 
 #include "cas/cas_json.h"
 #include "common/error.h"
+#include "common/json_file.h"
 #include "viz/render.h"
 #include "volume/volume_json.h"
 
@@ -34,14 +35,7 @@ std::pair<int, int> parseSize(const std::string& text) {
 
 /// "dupin.cas" or "dupin.volume" from a JSON file's "format" key.
 std::string jsonFormat(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open file");
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path, std::string("invalid JSON: ") + e.what());
-  }
+  const nlohmann::json doc = readJsonFile(path); // InputError for unreadable files and bad JSON
   if (!doc.is_object() || !doc.contains("format") || !doc["format"].is_string())
     throw InputError(path, "key 'format': missing (expected a cas.json or volume.json written by dupin)");
   return doc["format"].get<std::string>();
