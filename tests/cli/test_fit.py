@@ -139,6 +139,40 @@ class FitEndToEnd(unittest.TestCase):
         doc = self.check("quad", source=("--init", quads), name="quad_network")
         self.assertGreater(len(doc["vertices"]), 50)
 
+    def test_quad_from_a_mesh_with_a_singular_vertex(self):
+        # Five quad grids around the origin (a valence-5 vertex) on z = (x²/1.2² − y²/1.6²) / 2.
+        n, sectors, radius = 5, 5, 0.8
+        index, vertices, faces = {}, [], []
+
+        def vertex(x, y):
+            key = (round(x, 9), round(y, 9))
+            if key not in index:
+                index[key] = len(vertices)
+                vertices.append((x, y, 0.5 * (x * x / 1.44 - y * y / 2.56)))
+            return index[key] + 1
+
+        for i in range(sectors):
+            t0, t1 = 2 * math.pi * i / sectors, 2 * math.pi * (i + 1) / sectors
+            p = (radius * math.cos(t0), radius * math.sin(t0))
+            r = (radius * math.cos(t1), radius * math.sin(t1))
+            q = (radius * math.cos((t0 + t1) / 2), radius * math.sin((t0 + t1) / 2))
+
+            def at(si, ti):
+                s_, t_ = si / n, ti / n
+                return vertex(*[s_ * (1 - t_) * p[k] + s_ * t_ * q[k] + (1 - s_) * t_ * r[k] for k in range(2)])
+
+            for si in range(n):
+                for ti in range(n):
+                    faces.append((at(si, ti), at(si + 1, ti), at(si + 1, ti + 1), at(si, ti + 1)))
+        star = os.path.join(self.tmp, "star.obj")
+        with open(star, "w") as f:
+            f.writelines(f"v {x} {y} {z}\n" for x, y, z in vertices)
+            f.writelines("f " + " ".join(map(str, face)) + "\n" for face in faces)
+        doc = self.check("quad", source=("--init", star), name="quad_star")
+        self.assertEqual(doc["metrics"]["singular_vertices"], 1)
+        p = run("info", os.path.join(self.tmp, "quad_star", "cas.json"))
+        self.assertIn("1 singular vertices", p.stdout)
+
     def test_bad_initial_meshes(self):
         out = os.path.join(self.tmp, "bad_init")
         coarse = os.path.join(self.tmp, "coarse_bad.obj")

@@ -71,6 +71,10 @@ static void describeGeneralCas(const std::string& path) {
   std::printf("  s_prox %s, s_pl %s deg, s_cons %s, s_ang %s, s_delta_v %s, s_delta_e %s\n", number("s_prox").c_str(),
               number("s_pl_deg").c_str(), number("s_cons").c_str(), number("s_ang").c_str(),
               number("s_delta_v").c_str(), number("s_delta_e").c_str());
+  const std::string singular = number("singular_vertices");
+  if (singular != "?" && singular != "0")
+    std::printf("  %s singular vertices (interior, another valence than the type's; angles 360/k there)\n",
+                singular.c_str());
 }
 
 CommandRunner registerInfo(CLI::App& app, const GlobalOptions& global) {
