@@ -291,7 +291,7 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
   if (type == CasType::Quad) allowed = {alpha, M_PI - alpha};
   if (type == CasType::Hex) allowed = {2 * M_PI / 3};
   if (type == CasType::Tri) allowed = {M_PI / 3};
-  const int regularValence = type == CasType::Quad ? 4 : type == CasType::Tri ? 6 : 3;
+  const int regular = regularValence(type);
   int singular = 0; // interior vertices of another valence (user-supplied meshes)
   for (int v = 0; v < nv; ++v) {
     const auto& fan = topo.fan(v);
@@ -313,7 +313,7 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
     // of a planar node add up to 360°).
     if (interior && initial.latticeVertex[v]) {
       const bool fromLattice = !initial.uv.empty();
-      if (!fromLattice && k != regularValence) ++singular;
+      if (!fromLattice && k != regular) ++singular;
       for (int i = 0; i < k; ++i) {
         const int h1 = fan[i], h2 = fan[(i + 1) % k];
         double angle = 0;
@@ -321,7 +321,7 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
           const Eigen::Vector2d d1 = initial.uv[topo.target(h1)] - initial.uv[v];
           const Eigen::Vector2d d2 = initial.uv[topo.target(h2)] - initial.uv[v];
           angle = std::acos(std::clamp(d1.normalized().dot(d2.normalized()), -1.0, 1.0));
-        } else if (k == regularValence) {
+        } else if (k == regular) {
           angle = std::acos(
               std::clamp(Eigen::Map<const Vec3>(pb.ah(h1)).dot(Eigen::Map<const Vec3>(pb.ah(h2))), -1.0, 1.0));
         } else {
@@ -341,16 +341,16 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
         for (int h : fan) term.push_back(topo.target(h));
         pb.laplacian.push_back(term);
       }
-    } else if (interior && k == regularValence && initial.latticeVertex[v]) {
+    } else if (interior && k == regular && initial.latticeVertex[v]) {
       for (int i = 0; i < k / 2; ++i) {
         const int hu = fan[i], hw = fan[i + k / 2];
         const int u = topo.target(hu), w = topo.target(hw);
         pb.secondDiff.push_back({u, v, w});
         // Continue the line past w: the edge of w opposite to w -> v.
-        if (!topo.isBoundaryVertex(w) && topo.valence(w) == regularValence && initial.latticeVertex[w]) {
+        if (!topo.isBoundaryVertex(w) && topo.valence(w) == regular && initial.latticeVertex[w]) {
           const auto& fw = topo.fan(w);
           const int back = static_cast<int>(std::find(fw.begin(), fw.end(), topo.twin(hw)) - fw.begin());
-          const int hz = fw[(back + regularValence / 2) % regularValence];
+          const int hz = fw[(back + regular / 2) % regular];
           const int z = topo.target(hz);
           // u -> v -> w -> z: halfedges u->v, v->w, w->z.
           pb.tangentDiff.push_back({u, v, w, z, topo.twin(hu), hw, hz});

@@ -9,9 +9,12 @@
 /// images in the bisector plane of v, w); f_Δ: second differences of vertices and of the tangent
 /// intersection points s_uv along smooth flow lines (quad, tri), the graph Laplacian for hex;
 /// f_ang: ⟨a_uv, a_uw⟩ − cos φ for the prescribed angle φ between consecutive edges.
-/// Ceres Levenberg–Marquardt with sparse normal Cholesky (SuiteSparse), automatic derivatives;
-/// f_prox and f_Δ have weight 100, the constraint weights start at 1 and grow ×10 per round (paper
-/// §2.1 and Figure 23). Lengths are normalized by Φ's bounding-box diagonal inside.
+/// Ceres Levenberg–Marquardt: sparse normal Cholesky (SuiteSparse) on small problems, conjugate
+/// gradients on the normal equations above GeneralCasOptions::directLimit unknowns; hand-derived
+/// Jacobians for f_cons and the tangent-point f_Δ, automatic ones for the rest. f_prox and f_Δ have
+/// weight 100, the constraint weights start at GeneralCasOptions::constraintWeight and grow ×10 per
+/// round (paper §2.1 and Figure 23, which starts at 1). Lengths are normalized by Φ's bounding-box
+/// diagonal inside.
 #include "cas/lattice.h"
 #include "common/log.h"
 #include "geometry/circular_arc.h"

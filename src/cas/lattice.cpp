@@ -30,6 +30,10 @@ const char* toString(CasType type) {
   return "?";
 }
 
+int regularValence(CasType type) {
+  return type == CasType::Quad ? 4 : type == CasType::Tri ? 6 : 3;
+}
+
 std::string LatticeOptions::validate() const {
   if ((size > 0) == (count > 0)) return "give either a size > 0 or a count > 0";
   if (!std::isfinite(size) || size < 0) return "size must be a positive length";
@@ -501,7 +505,8 @@ LatticeMesh latticeOnSurface(const PolygonMesh& triangles, const std::vector<Vec
   return result;
 }
 
-LatticeMesh meshOnSurface(const PolygonMesh& input, const ReferenceSurface& reference, const std::string& file) {
+LatticeMesh meshOnSurface(const PolygonMesh& input, CasType type, const ReferenceSurface& reference,
+                          const std::string& file) {
   LatticeMesh result;
   result.mesh = input;
   MeshRequirements requirements;
@@ -512,6 +517,20 @@ LatticeMesh meshOnSurface(const PolygonMesh& input, const ReferenceSurface& refe
     if (topology.numComponents() != 1)
       throw InputError(file, "the initial mesh has " + std::to_string(topology.numComponents()) +
                                  " pieces; give one connected mesh");
+    // A few singular vertices are fine; a mesh of another kind is a mistake.
+    const int regular = regularValence(type);
+    int interior = 0, singular = 0;
+    for (int v = 0; v < topology.numVertices(); ++v)
+      if (!topology.isBoundaryVertex(v)) {
+        ++interior;
+        singular += topology.valence(v) != regular;
+      }
+    if (interior == 0) throw InputError(file, "the initial mesh has no interior vertex");
+    if (2 * singular > interior)
+      throw InputError(file, std::to_string(singular) + " of its " + std::to_string(interior) +
+                                 " interior vertices have another valence than " + std::to_string(regular) +
+                                 ": it is not a " + toString(type) + " mesh" +
+                                 (type == CasType::Hex ? " (from a triangle mesh, take its dual: --dual)" : ""));
   }
   const int nv = result.mesh.numVertices();
   const double diagonal = reference.diagonal();

@@ -20,6 +20,9 @@ enum class CasType { Quad, Hex, Tri };
 /// "quad", "hex", "tri".
 const char* toString(CasType type);
 
+/// The valence of a regular interior vertex: 4 (quad), 3 (hex), 6 (tri).
+int regularValence(CasType type);
+
 struct LatticeOptions {
   CasType type = CasType::Quad;
   double angleDeg = 90; ///< quad lattice: angle between the two edge families, in (0, 180)
@@ -50,8 +53,10 @@ LatticeMesh latticeOnSurface(const PolygonMesh& triangles, const std::vector<Eig
 /// within a quarter of the median edge of ∂Φ are put on ∂Φ (onBoundary); the others stay free. All
 /// vertices count as lattice vertices, `uv` is empty: fitGeneralCas() then takes the angles from
 /// the type (and from the mesh for quads with α ≠ 90°), and 360°/k at singular interior vertices of
-/// valence k. Throws InputError naming `file` for an invalid mesh or one far from Φ (a vertex
-/// farther than 5 % of Φ's diagonal: wrong units or the wrong surface).
-LatticeMesh meshOnSurface(const PolygonMesh& mesh, const ReferenceSurface& reference, const std::string& file);
+/// valence k. Throws InputError naming `file` for an invalid mesh, one far from Φ (a vertex
+/// farther than 5 % of Φ's diagonal: wrong units or the wrong surface), or one of another kind than
+/// `type` (more than half of its interior vertices singular, or none inside).
+LatticeMesh meshOnSurface(const PolygonMesh& mesh, CasType type, const ReferenceSurface& reference,
+                          const std::string& file);
 
 } // namespace dupin

@@ -249,7 +249,7 @@ TEST(GeneralCas, UserMeshWithASingularVertexGetsAnglesOf360OverK) {
   const auto reference = ReferenceSurface::fromMesh(surfaceMesh, "saddle");
   for (int sectors : {3, 5}) {
     const PolygonMesh star = starOfQuads(sectors, 6, 0.8, saddle, a, b);
-    const LatticeMesh initial = meshOnSurface(star, *reference, "star.obj");
+    const LatticeMesh initial = meshOnSurface(star, CasType::Quad, *reference, "star.obj");
     for (char boundary : initial.onBoundary) EXPECT_FALSE(boundary); // ∂Φ is the unit circle, the star ends at 0.8
     const GeneralCas cas = fitGeneralCas(initial, CasType::Quad, 90, *reference, GeneralCasOptions());
     EXPECT_EQ(cas.metrics.singularVertices, 1);
@@ -287,7 +287,7 @@ TEST(GeneralCas, HexFromTheDualOfATriangleMesh) {
   const HyperbolicParaboloid saddle(a, b, 1.0);
   const PolygonMesh surfaceMesh = saddle.mesh(30);
   const auto reference = ReferenceSurface::fromMesh(surfaceMesh, "saddle");
-  const LatticeMesh initial = meshOnSurface(dualMesh(saddle.mesh(10)), *reference, "dual");
+  const LatticeMesh initial = meshOnSurface(dualMesh(saddle.mesh(10)), CasType::Hex, *reference, "dual");
   const GeneralCas cas = fitGeneralCas(initial, CasType::Hex, 120, *reference, GeneralCasOptions());
   const Measured m = measure(cas, saddle, reference->diagonal(), CasType::Hex, 120);
   std::printf("[ measure  ] hex from a dual: |V| %d, s_prox %.2g, s_pl %.2g deg, s_cons %.2g, s_ang %.2g\n",
@@ -305,7 +305,7 @@ TEST(GeneralCas, UserMeshFarFromTheSurfaceIsRefused) {
   PolygonMesh lifted = saddle.mesh(6);
   for (auto& p : lifted.vertices) p.z() += 0.5; // 0.5 above a surface of diagonal ~2.8
   try {
-    meshOnSurface(lifted, *reference, "lifted.obj");
+    meshOnSurface(lifted, CasType::Tri, *reference, "lifted.obj");
     ADD_FAILURE() << "no error";
   } catch (const InputError& error) {
     EXPECT_EQ(error.file(), "lifted.obj");

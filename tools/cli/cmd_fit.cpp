@@ -154,23 +154,7 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
         if (!orientFacesConsistently(given)) throw InputError(args->init, "the mesh is not orientable");
         given = dualMesh(given, args->init);
       }
-      initial = meshOnSurface(given, *reference, args->init);
-      // A few singular vertices are fine; a mesh of another kind is a mistake.
-      const MeshTopology topology(initial.mesh, args->init);
-      const int regular = type == CasType::Quad ? 4 : type == CasType::Tri ? 6 : 3;
-      int interior = 0, singular = 0;
-      for (int v = 0; v < topology.numVertices(); ++v)
-        if (!topology.isBoundaryVertex(v)) {
-          ++interior;
-          singular += topology.valence(v) != regular;
-        }
-      if (interior == 0) throw InputError(args->init, "the initial mesh has no interior vertex");
-      if (2 * singular > interior)
-        throw InputError(args->init,
-                         std::to_string(singular) + " of its " + std::to_string(interior) +
-                             " interior vertices have another valence than " + std::to_string(regular) +
-                             ": it is not a " + toString(type) + " mesh" +
-                             (type == CasType::Hex && !args->dual ? " (a triangle mesh wants --dual)" : ""));
+      initial = meshOnSurface(given, type, *reference, args->init);
       int onBoundary = 0;
       for (char b : initial.onBoundary) onBoundary += b != 0;
       say(global, std::string("initial mesh ") + (args->dual ? "(dual of " + args->init + ")" : args->init) + ": " +
