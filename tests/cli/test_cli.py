@@ -11,6 +11,7 @@ import sys
 import tempfile
 import unittest
 
+from command import run_command
 from geometry_oracles import circle_distance, cross, dot, norm, sub
 
 DUPIN = None
@@ -18,11 +19,7 @@ DATA = None
 
 
 def run(*args, expect=0):
-    p = subprocess.run([DUPIN, *map(str, args)], capture_output=True, text=True, timeout=300)
-    if expect is not None and p.returncode != expect:
-        raise AssertionError(f"dupin {' '.join(map(str, args))}: exit {p.returncode}, expected {expect}\n"
-                             f"stdout: {p.stdout}\nstderr: {p.stderr}")
-    return p
+    return run_command(DUPIN, *args, expect=expect, timeout=300)
 
 
 def bernstein(t):

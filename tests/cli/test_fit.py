@@ -8,22 +8,18 @@ import json
 import math
 import os
 import shutil
-import subprocess
 import sys
 import tempfile
 import unittest
 
+from command import run_command
 from geometry_oracles import cross, dot, norm, sub
 
 DUPIN = None
 
 
 def run(*args, expect=0):
-    p = subprocess.run([DUPIN, *map(str, args)], capture_output=True, text=True, timeout=600)
-    if expect is not None and p.returncode != expect:
-        raise AssertionError(f"dupin {' '.join(map(str, args))}: exit {p.returncode}, expected {expect}\n"
-                             f"stdout: {p.stdout}\nstderr: {p.stderr}")
-    return p
+    return run_command(DUPIN, *args, expect=expect, timeout=600)
 
 
 def scale(a, s):

@@ -7,10 +7,11 @@ import json
 import math
 import os
 import shutil
-import subprocess
 import sys
 import tempfile
 import unittest
+
+from command import run_command
 
 DUPIN = None
 DATA = None
@@ -18,11 +19,7 @@ A, B = 1.2, 1.6  # the saddle of `dupin surface saddle --axes 1.2,1.6`
 
 
 def run(*args, expect=0):
-    p = subprocess.run([DUPIN, *map(str, args)], capture_output=True, text=True, timeout=300)
-    if expect is not None and p.returncode != expect:
-        raise AssertionError(f"dupin {' '.join(map(str, args))}: exit {p.returncode}, expected {expect}\n"
-                             f"stdout: {p.stdout}\nstderr: {p.stderr}")
-    return p
+    return run_command(DUPIN, *args, expect=expect, timeout=300)
 
 
 def read_obj(path):

@@ -14,10 +14,11 @@ import math
 import os
 import random
 import shutil
-import subprocess
 import sys
 import tempfile
 import time
+
+from command import run_command
 import unittest
 
 from geometry_oracles import circle_distance, cross, dot, norm, sub
@@ -26,12 +27,8 @@ ARGS = None
 TIMINGS = {}
 
 
-def run(*args, expect=0, env=None, timeout=300):
-    p = subprocess.run([*map(str, args)], capture_output=True, text=True, timeout=timeout, env=env)
-    if expect is not None and p.returncode != expect:
-        raise AssertionError(f"{' '.join(map(str, args))}: exit {p.returncode}, expected {expect}\n"
-                             f"stdout: {p.stdout}\nstderr: {p.stderr}")
-    return p
+def run(command, *args, expect=0, env=None, timeout=300):
+    return run_command(command, *args, expect=expect, timeout=timeout, env=env)
 
 
 def dupin(*args, **kw):
