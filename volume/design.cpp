@@ -3,6 +3,7 @@
 #include "common/error.h"
 #include "common/expression.h"
 #include "common/json_file.h"
+#include "common/units.h"
 #include "mesh/mesh_topology.h"
 
 #include <algorithm>
@@ -250,6 +251,16 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
     double mean = 0;
     for (int v = 0; v < n; ++v)
       mean += (target.target.empty() ? 0.5 * (target.lower[v] + target.upper[v]) : target.target[v]) / n;
+    if (diagonal > 0 &&
+        (mean < options.minRelativeThickness * diagonal || mean > options.maxRelativeThickness * diagonal))
+      logMessage(options.log, LogLevel::Warning,
+                 "layer " + std::to_string(k + 1) + ": a thickness of " + formatLength(mean, options.units) + " is " +
+                     sci(mean / diagonal) + " of the size of the structure (bounding-box diagonal " +
+                     formatLength(diagonal, options.units) + "; expected " + sci(options.minRelativeThickness) +
+                     " .. " + sci(options.maxRelativeThickness) + "): " +
+                     (options.units.empty() ? "are the thickness and the model in the same units? (say which with "
+                                              "\"units\" in the design or --units)"
+                                            : "are the model's coordinates really in " + options.units + "?"));
     std::vector<Eigen::Vector3d> initial(n);
     for (int v = 0; v < n; ++v) initial[v] = below.vertices[v] + mean * frames[v].col(2);
     LayerReport rep;
@@ -303,16 +314,45 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
   }
   VolumeStructure vol = buildVolumeStructure(cas, layers);
   computeVolumeMetrics(vol);
-  // Never return an invalid structure: every cell must have positive volume. A fold is the wish's
-  // fault (a layer thicker than a radius of curvature on the normal side): bad input, naming its file.
+  // Never return an invalid structure: every cell must have positive volume.
+  const int nf = vol.numBaseFaces();
+  std::vector<int> inverted;
   for (size_t c = 0; c < vol.cellMetrics.size(); ++c)
-    if (!(vol.cellMetrics[c].volume > 0.0)) {
-      const int nf = vol.numBaseFaces();
-      throw InputError(wishes[c / nf].source, "layer " + std::to_string(c / nf + 1) + ": cell over face " +
-                                                  std::to_string(c % nf) + " is inverted (volume " +
-                                                  sci(vol.cellMetrics[c].volume) +
-                                                  "): the layers fold; ask for thinner or smoother layers");
+    if (!(vol.cellMetrics[c].volume > 0.0)) inverted.push_back(static_cast<int>(c));
+  if (!inverted.empty()) {
+    // Who is to blame? A cell of the first layer that folds even over a hair-thin exact offset
+    // (1e-4 diagonals) is folded by its CAS patch (a wild arc, a crossed face), at any thickness.
+    std::vector<int> foldedByCas;
+    if (inverted.front() < nf) {
+      std::vector<Eigen::Vector3d> thin(n);
+      for (int v = 0; v < n; ++v) thin[v] = cas.mesh.vertices[v] + 1e-4 * diagonal * cas.frames[v].col(2);
+      VolumeStructure probe = buildVolumeStructure(cas, {thin});
+      computeVolumeMetrics(probe);
+      for (int c : inverted)
+        if (c < nf && !(probe.cellMetrics[c].volume > 0.0)) foldedByCas.push_back(c);
     }
+    std::string faces;
+    const std::vector<int>& list = foldedByCas.empty() ? inverted : foldedByCas;
+    for (size_t i = 0; i < list.size() && i < 5; ++i) faces += (i ? ", " : "") + std::to_string(list[i] % nf);
+    if (list.size() > 5) faces += ", ... (" + std::to_string(list.size()) + " cells)";
+    if (!foldedByCas.empty())
+      throw ComputationError(
+          "the cyclidic CAS" + (options.casSource.empty() ? std::string() : " of " + options.casSource) +
+          " cannot carry layers: the cells over face(s) " + faces + " fold at any thickness (even at " +
+          formatLength(1e-4 * diagonal, options.units) + "), so the thickness is not the cause: " +
+          (cas.metrics.numLongArcs > 0
+               ? "the CAS has " + std::to_string(cas.metrics.numLongArcs) + " arcs of 180 degrees or more and "
+               : std::string()) +
+          "its patches fold (a crossed face or wild arcs): the base mesh is not a fair circular mesh");
+    const int c = inverted.front();
+    throw InputError(
+        wishes[c / nf].source,
+        "layer " + std::to_string(c / nf + 1) + ": the cell(s) over face(s) " + faces + " are inverted (volume " +
+            sci(vol.cellMetrics[c].volume) + ", thickness " +
+            formatLength(vol.metrics.layerThicknessMax.empty() ? 0.0 : vol.metrics.layerThicknessMax[c / nf],
+                         options.units) +
+            "): the layers fold; ask for thinner or smoother layers");
+  }
   vol.metrics.maxThicknessError = maxErr;
   vol.metrics.rmsThicknessError =
       n && !wishes.empty() ? std::sqrt(sumSq / (static_cast<double>(n) * wishes.size())) : 0.0;
@@ -390,10 +430,17 @@ Design designFromJson(const json& doc, const std::string& path, bool requireBase
   Design d;
   d.file = path;
   d.folder = std::filesystem::path(path).parent_path().string();
-  allowOnly(doc, {"name", "base", "cas", "layers", "solver", "outputs"}, path, "");
+  allowOnly(doc, {"name", "units", "base", "cas", "layers", "solver", "outputs"}, path, "");
   if (doc.contains("name")) {
     if (!doc["name"].is_string()) bad(path, "name", "expected a string");
     d.name = doc["name"].get<std::string>();
+  }
+  if (doc.contains("units")) {
+    std::string all;
+    for (const auto& u : lengthUnits()) all += (all.empty() ? "" : ", ") + u;
+    if (!doc["units"].is_string() || !isLengthUnit(doc["units"].get<std::string>()))
+      bad(path, "units", "expected the length unit of the coordinates: one of " + all);
+    d.units = doc["units"].get<std::string>();
   }
   if (!doc.contains("base") && requireBase)
     bad(path, "base", "missing (give {\"mesh\": FILE}, {\"generate\": {...}} or {\"surface\": FILE, ...})");

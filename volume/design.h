@@ -55,13 +55,21 @@ struct LayerReport {
 struct StackOptions {
   double tolerance = 1e-10; ///< required face circularity, relative
   int threads = 2;          ///< Ceres threads of the layer solves
+  std::string units;        ///< length units for messages (common/units.h); empty: not given
+  std::string casSource;    ///< where the CAS came from (a cas.json, a mesh), named in errors about it
+  /// A layer whose mean thickness is below `minRelativeThickness` or above `maxRelativeThickness`
+  /// times the bounding-box diagonal of the CAS gets a warning (the design's units may be wrong).
+  double minRelativeThickness = 1e-4, maxRelativeThickness = 0.2;
   LogFn log;
 };
 
 /// Stacks the layers over the CAS: constant wishes are exact offsets along the frames of the layer
 /// below, the others are solved (solveLayer). Throws ComputationError if a layer cannot be made
 /// circular to the tolerance, InputError (naming the wish's `source`) if a thickness is absurd
-/// (over 1e6 bounding-box diagonals) or the cells fold (an inverted cell). Returns the structure
+/// (over 1e6 bounding-box diagonals) or the cells fold (an inverted cell); when the cells of the
+/// first layer fold even at a thickness of 1e-4 diagonals the CAS itself is the cause, and the error
+/// is a ComputationError that says so. Warns (options.log) when a layer's mean thickness is outside
+/// [minRelativeThickness, maxRelativeThickness] diagonals. Returns the structure
 /// with cells and metrics (thickness errors set).
 VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<LayerWish>& wishes,
                                       const StackOptions& options, std::vector<LayerReport>* reports);
@@ -76,6 +84,7 @@ CircularNetSpec circularNetSpecFromJson(const nlohmann::json& recipe, const std:
 struct Design {
   std::string file, folder;
   std::string name;
+  std::string units;                       ///< "units": m, cm, mm, km, ft or in; empty if not given (common/units.h)
   std::optional<std::string> meshPath;     ///< base: a circular mesh file
   std::optional<CircularNetSpec> generate; ///< or a generate recipe
   /// or a reference surface Φ: network (curvature lines) -> circularize (near Φ) -> base mesh

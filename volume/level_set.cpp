@@ -154,10 +154,14 @@ LevelSetSummary writeShellLevelSets(const std::string& path, const VolumeStructu
     for (int v = 0; v < vol.numBaseVertices(); ++v)
       thinnest =
           std::min(thinnest, (vol.vertices[vol.vertexIndex(k + 1, v)] - vol.vertices[vol.vertexIndex(k, v)]).norm());
-  if (thinnest < 2.0 * voxel)
+  // Two voxels across is the least a narrow-band level set resolves; a layer of exactly two voxels
+  // (e.g. 0.08 at voxel 0.04) is fine, so rounding in the chord does not count.
+  if (thinnest < 2.0 * voxel * (1.0 - 1e-9))
     logMessage(log, LogLevel::Warning,
-               "level sets: the thinnest layer (" + formatNumber(thinnest) + ") is less than 2 voxels (voxel " +
-                   formatNumber(voxel) + "); its level set will be coarse");
+               "level sets: the thinnest layer (" + formatNumber(thinnest) + ") is only " +
+                   formatNumber(thinnest / voxel) + " voxels thick (voxel " + formatNumber(voxel) +
+                   "); its level set will be coarse: a voxel of at most " + formatNumber(thinnest / 2) +
+                   " resolves it with 2 voxels (--voxel)");
 
   auto t0 = Clock::now();
   summary.subdivisions = subdivisionsForChordError(vol, options.maxChordErrorVoxels * voxel, options.maxSubdivisions,

@@ -595,14 +595,25 @@ NetworkResult curvatureNetwork(const PolygonMesh& surface, const NetworkOptions&
     result.maxAngleError = std::max(result.maxAngleError, angle);
   }
   result.meanAngleError = edges.empty() ? 0.0 : angleSum / static_cast<double>(edges.size());
+  {
+    double surfaceArea = 0, quadArea = 0;
+    for (int f = 0; f < numF; ++f) surfaceArea += frames[f].area;
+    const auto& q = result.quads.vertices;
+    auto triangle = [&](int a, int b, int c) { return 0.5 * (q[b] - q[a]).cross(q[c] - q[a]).norm(); };
+    for (const auto& face : result.quads.faces)
+      quadArea += 0.5 * (triangle(face[0], face[1], face[2]) + triangle(face[0], face[2], face[3]) +
+                         triangle(face[1], face[2], face[3]) + triangle(face[1], face[3], face[0]));
+    result.coveredAreaFraction = surfaceArea > 0 ? quadArea / surfaceArea : 0.0;
+  }
   result.seconds = seconds(start);
 
   std::ostringstream summary;
   summary << "network: " << result.quads.numVertices() << " vertices, " << result.quads.numFaces() << " quads (grid "
           << cols << " × " << rows << ", step " << format(result.du) << " × " << format(result.dv) << "); "
-          << result.umbilicVertices << " umbilic vertices in " << result.umbilicRegions.size() << " region(s); "
-          << result.flippedTriangles << " folded triangles; edges vs field: mean " << format(result.meanAngleError)
-          << "°, max " << format(result.maxAngleError) << "°; " << format(result.seconds) << " s";
+          << format(100 * result.coveredAreaFraction) << " % of the area covered; " << result.umbilicVertices
+          << " umbilic vertices in " << result.umbilicRegions.size() << " region(s); " << result.flippedTriangles
+          << " folded triangles; edges vs field: mean " << format(result.meanAngleError) << "°, max "
+          << format(result.maxAngleError) << "°; " << format(result.seconds) << " s";
   logMessage(log, LogLevel::Info, summary.str());
   return result;
 }

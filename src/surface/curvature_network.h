@@ -79,6 +79,9 @@ struct NetworkResult {
   int flippedTriangles = 0; ///< triangles with an inverted or degenerate (u, v) image; no grid point is taken from them
   /// Area fraction of Φ in the network's domain: the largest connected region of unfolded triangles.
   double domainAreaFraction = 0;
+  /// Area fraction of Φ covered by the quads: their area (each quad as the mean of its two
+  /// triangulations) over the area of Φ. This, not the domain, is what the network covers.
+  double coveredAreaFraction = 0;
   int droppedQuads = 0;      ///< complete grid cells dropped to keep the network manifold and connected
   double meanAngleError = 0; ///< degrees: network edges against the field at their midpoints
   double maxAngleError = 0;

@@ -37,3 +37,7 @@ set_tests_properties(viz_end_to_end PROPERTIES LABELS "cli;viz" TIMEOUT 600 RESO
 add_test(NAME pvpython_render COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_viz.py ${_dupin_viz_args}
                                       ParaViewRender)
 set_tests_properties(pvpython_render PROPERTIES LABELS "cli;viz;paraview" TIMEOUT 300 RESOURCE_LOCK xvfb)
+# Output folders (manifest, --force, stale files, failed runs), units and their warnings (issue 12).
+add_test(NAME cli_output_folders COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_output_folders.py
+                                         $<TARGET_FILE:dupin> ${PROJECT_SOURCE_DIR}/data)
+set_tests_properties(cli_output_folders PROPERTIES LABELS cli TIMEOUT 600)

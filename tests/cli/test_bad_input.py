@@ -84,9 +84,11 @@ class BadInput(unittest.TestCase):
         os.mkdir(cls.fixtures)
         cls.good_obj = os.path.join(cls.fixtures, "dome.obj")
         subprocess.run([DUPIN, "-q", "generate", "dome", "--rows", "3", "--cols", "4", "-o", cls.good_obj], check=True)
-        subprocess.run([DUPIN, "-q", "cas", cls.good_obj, "-o", cls.fixtures, "--no-vtk"], check=True)
+        # The fixtures folder holds the input mesh too: --force (docs/output-folders.md).
+        subprocess.run([DUPIN, "-q", "cas", cls.good_obj, "-o", cls.fixtures, "--no-vtk", "--force"], check=True)
         cls.cas_json = os.path.join(cls.fixtures, "cas.json")
-        subprocess.run([DUPIN, "-q", "volume", cls.cas_json, "--thickness", "0.2", "-o", cls.fixtures], check=True)
+        subprocess.run([DUPIN, "-q", "volume", cls.cas_json, "--thickness", "0.2", "-o", cls.fixtures, "--force"],
+                       check=True)
         with open(cls.cas_json) as f:
             cls.cas = json.load(f)
         with open(os.path.join(cls.fixtures, "volume.json")) as f:
@@ -131,8 +133,10 @@ class BadInput(unittest.TestCase):
         for mark in SANITIZER_MARKS:
             self.assertNotIn(mark, err, context)
         self.assertEqual(quiet.returncode, 2, context)
-        lines = err.splitlines()
-        self.assertEqual(len(lines), 1, "one line on stderr: " + context)
+        # Warnings that came before the refusal (e.g. a layer thick for the model's size) may precede it.
+        lines = [l for l in err.splitlines() if not l.startswith("dupin: warning: ")]
+        self.assertEqual(len(lines), 1, "one error line on stderr: " + context)
+        self.assertTrue(err.splitlines()[-1] == lines[0], "the error is the last line: " + context)
         line = lines[0]
         self.assertTrue(line.startswith("dupin: error: "), context)
         self.assertIn(str(file), line, "the message names the file: " + context)
@@ -440,13 +444,13 @@ class BadInput(unittest.TestCase):
                      ["circularize", self.good_obj, "-o", os.path.join(below, "c.obj")]):
             with self.subTest(command=args[0]):
                 self.refuse(args, below, "not a directory")
-        # The output name is taken by a folder: the temporary file must not stay.
+        # The output name is taken by a folder: refused before anything moves, no temporary stays.
         out = os.path.dirname(self.path("x"))
         os.mkdir(os.path.join(out, "cas.json"))
-        self.refuse(["cas", self.good_obj, "-o", out], os.path.join(out, "cas.json"), "rename")
+        self.refuse(["cas", self.good_obj, "-o", out], os.path.join(out, "cas.json"), "is a folder")
         os.mkdir(os.path.join(out, "volume.json"))
         self.refuse(["volume", self.cas_json, "--thickness", "0.1", "-o", out], os.path.join(out, "volume.json"),
-                    "rename")
+                    "is a folder")
         taken = self.path("taken.obj")
         os.mkdir(taken)
         self.refuse(["generate", "torus", "-o", taken], taken, "")

@@ -227,8 +227,8 @@ class DupinVolumeCli(unittest.TestCase):
         cls.tmp = tempfile.mkdtemp(prefix="dupin_vol_")
         net = os.path.join(cls.tmp, "roof.obj")
         run("generate", "dome", "--rows", 5, "--cols", 7, "--invert", "13,-21,17,25", "-o", net)
-        run("cas", net, "-o", cls.tmp, "--no-vtk")
-        cls.cas = os.path.join(cls.tmp, "cas.json")
+        run("cas", net, "-o", os.path.join(cls.tmp, "cas"), "--no-vtk")
+        cls.cas = os.path.join(cls.tmp, "cas", "cas.json")
         cls.design = os.path.join(cls.tmp, "design.json")
         with open(cls.design, "w") as f:
             json.dump({"layers": [{"thickness": "0.25 + 0.02*h"}, {"min": 0.2, "max": 0.3}, {"thickness": 0.15}]}, f)

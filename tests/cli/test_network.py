@@ -120,6 +120,32 @@ class NetworkFromSurface(unittest.TestCase):
         for p in vertices:
             self.assertLess(saddle_distance(p), 1e-3)
 
+    def test_printed_coverage_is_the_area_fraction_under_the_quads(self):
+        # Issue 12: "% of the surface" must be the area the quads cover, not the (u, v) domain.
+        import re
+
+        def tri_area(a, b, c):
+            u = [b[i] - a[i] for i in range(3)]
+            v = [c[i] - a[i] for i in range(3)]
+            w = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+            return 0.5 * math.sqrt(sum(x * x for x in w))
+
+        sv, sf = read_obj(self.surface)
+        surface_area = sum(tri_area(*(sv[i] for i in f)) for f in sf)
+        qv, qf = read_obj(self.network)
+        # Each quad by its two triangulations; the saddle's quads are nearly planar, so they agree.
+        quad_area = sum(0.5 * (tri_area(qv[a], qv[b], qv[c]) + tri_area(qv[a], qv[c], qv[d]) +
+                               tri_area(qv[b], qv[c], qv[d]) + tri_area(qv[b], qv[d], qv[a])) for a, b, c, d in qf)
+        m = re.search(r"covered\s+([0-9.e+-]+) %", self.result.stdout)
+        self.assertIsNotNone(m, self.result.stdout)
+        printed = float(m.group(1))
+        expected = 100 * quad_area / surface_area
+        print(f"[ measure  ] saddle network covers {expected:.1f} % of the area (printed {printed} %)")
+        self.assertAlmostEqual(printed, expected, delta=0.01 * expected)
+        # A 14 x 14 grid over a round saddle cannot reach its rim: the honest figure is below 100 %.
+        self.assertLess(printed, 95)
+        self.assertGreater(printed, 50)
+
     def test_summary_names_umbilics_and_angle(self):
         self.assertIn("edge angle to the field", self.result.stdout)
         self.assertIn("umbilic vertices", self.result.stdout)

@@ -1,9 +1,9 @@
 #include "cli/cli_common.h"
 
 #include "common/error.h"
+#include "common/units.h"
 
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 #include <vector>
 
@@ -18,32 +18,17 @@ LogFn terminalLogger(const GlobalOptions& options) {
   };
 }
 
-namespace {
-/// Folders created by ensureDirectory() in this run, outermost first.
-std::vector<std::filesystem::path>& createdDirectories() {
-  static std::vector<std::filesystem::path> dirs;
-  return dirs;
-}
-} // namespace
-
-void ensureDirectory(const std::string& dir) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  std::vector<fs::path> missing; // innermost first
-  fs::path p = fs::absolute(dir, ec).lexically_normal();
-  if (!p.has_filename()) p = p.parent_path(); // "out/" names the folder "out"
-  for (; !ec && !p.empty() && !fs::exists(p, ec) && p != p.parent_path(); p = p.parent_path()) missing.push_back(p);
-  fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir)) throw OutputError(dir, "cannot create output folder: " + ec.message());
-  createdDirectories().insert(createdDirectories().end(), missing.rbegin(), missing.rend());
+void addForceOption(CLI::App* sub, bool& force) {
+  sub->add_flag("--force", force,
+                "Write into an output folder that holds files dupin did not write (they are kept; dupin replaces "
+                "only files of the same name and the files listed in its manifest .dupin-manifest.json)");
 }
 
-void removeCreatedDirectories() {
-  std::error_code ec;
-  auto& dirs = createdDirectories();
-  // remove() deletes a folder only if it is empty: whatever a command wrote stays.
-  for (auto it = dirs.rbegin(); it != dirs.rend(); ++it) std::filesystem::remove(*it, ec);
-  dirs.clear();
+void addUnitsOption(CLI::App* sub, std::string& units) {
+  sub->add_option("--units", units,
+                  "Length unit of the coordinates, for printed lengths and the thickness checks (overrides the "
+                  "design's \"units\")")
+      ->check(CLI::IsMember(lengthUnits()));
 }
 
 std::string sci(double x) {

@@ -32,12 +32,11 @@ using CommandRunner = std::function<int()>;
 /// Logger printing to stderr ("dupin: warning: ..."), honouring --quiet/--verbose.
 LogFn terminalLogger(const GlobalOptions& options);
 
-/// Creates OUTDIR (and parents); throws OutputError if it cannot.
-void ensureDirectory(const std::string& dir);
+/// Adds --force to a command that writes an output folder (src/common/output_folder.h).
+void addForceOption(CLI::App* sub, bool& force);
 
-/// Removes the folders ensureDirectory() created in this run if they are still empty, so that a
-/// failed command leaves nothing behind (called by main on failure).
-void removeCreatedDirectories();
+/// Adds --units (the length unit of the coordinates, common/units.h) to a command.
+void addUnitsOption(CLI::App* sub, std::string& units);
 
 /// A number in short scientific form for tables ("%.3g").
 std::string sci(double x);

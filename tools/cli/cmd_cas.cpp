@@ -3,6 +3,7 @@
 
 #include "cas/cas_json.h"
 #include "common/error.h"
+#include "common/output_folder.h"
 #include "mesh/polygon_mesh.h"
 #include "viz/cas_vtk.h"
 
@@ -20,6 +21,7 @@ struct CasArgs {
   double tolerance = 1e-9;
   std::vector<double> offsets;
   bool noVtk = false;
+  bool force = false;
 };
 
 void printMetrics(const GlobalOptions& g, const CasMetrics& m, const HolonomyReport& h) {
@@ -70,10 +72,12 @@ CommandRunner registerCas(CLI::App& app, const GlobalOptions& global) {
                   "Also write constant-distance offsets v + d n_v (mesh units), e.g. --offsets 0.1,0.2")
       ->delimiter(',');
   sub->add_flag("--no-vtk", args->noVtk, "Do not write the .vtu files");
+  addForceOption(sub, args->force);
   return [args, &global]() {
     const auto t0 = std::chrono::steady_clock::now();
     const LogFn log = terminalLogger(global);
-    ensureDirectory(args->outdir); // fail early, before the work
+    OutputFolder folder(args->outdir, "cas", args->force); // fail early, before the work
+    const std::string& outdir = folder.staging();
     const PolygonMesh mesh = readMesh(args->input);
     say(global, "read " + args->input + ": " + std::to_string(mesh.numVertices()) + " vertices, " +
                     std::to_string(mesh.numFaces()) + " faces");
@@ -83,13 +87,13 @@ CommandRunner registerCas(CLI::App& app, const GlobalOptions& global) {
     printMetrics(global, cas.metrics, cas.holonomy);
     std::vector<std::string> written;
     auto writeOne = [&](const CyclidicCas& c, const std::string& stem) {
-      writeCasJson(args->outdir + "/" + stem + ".json", c, args->input);
-      written.push_back(args->outdir + "/" + stem + ".json");
+      writeCasJson(outdir + "/" + stem + ".json", c, args->input);
+      written.push_back(outdir + "/" + stem + ".json");
       PolygonMesh out = c.mesh;
-      writeMesh(args->outdir + "/" + stem + ".obj", out);
-      written.push_back(args->outdir + "/" + stem + ".obj");
+      writeMesh(outdir + "/" + stem + ".obj", out);
+      written.push_back(outdir + "/" + stem + ".obj");
       if (!args->noVtk)
-        for (const auto& f : writeCasVtk(args->outdir + "/" + stem, c)) written.push_back(f);
+        for (const auto& f : writeCasVtk(outdir + "/" + stem, c)) written.push_back(f);
     };
     writeOne(cas, "cas");
     for (size_t i = 0; i < args->offsets.size(); ++i) {
@@ -98,8 +102,9 @@ CommandRunner registerCas(CLI::App& app, const GlobalOptions& global) {
                       sci(off.metrics.maxCircularity) + ", s_symm " + sci(off.metrics.sSymm));
       writeOne(off, "cas_" + offsetTag(i));
     }
+    folder.commit();
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    for (const auto& f : written) say(global, "wrote " + f);
+    for (const auto& f : written) say(global, "wrote " + folder.finalOf(f));
     say(global, "done in " + sci(secs) + " s. Open the .vtu files in ParaView (Nonlinear Subdivision Level >= 3).");
     return kExitOk;
   };

@@ -6,6 +6,7 @@
 #include "cas/lattice.h"
 #include "common/atomic_file.h"
 #include "common/error.h"
+#include "common/output_folder.h"
 #include "mesh/mesh_topology.h"
 #include "mesh/polygon_mesh.h"
 #include "surface/parameterization.h"
@@ -38,6 +39,7 @@ struct FitArgs {
   std::string init;
   bool dual = false;
   std::string parameterization = "auto";
+  bool force = false;
 };
 
 std::string column(double x) {
@@ -99,6 +101,7 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "cholesky", "cg"}));
   sub->add_flag("--no-png", args->noPng, "Skip the picture");
+  addForceOption(sub, args->force);
   return [args, &global]() {
     const auto start = std::chrono::steady_clock::now();
     if (!(args->size > 0) && args->count <= 0 && args->init.empty())
@@ -106,6 +109,8 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
     if (!args->noPng && !displayAvailable())
       throw InputError("<arguments>", "the picture needs a display: run under xvfb-run -a, or pass --no-png");
     const LogFn log = terminalLogger(global);
+    OutputFolder folder(args->outdir, "fit", args->force); // refuse an unusable folder before the work
+    const std::string& outdir = folder.staging();
     auto elapsed = [&](const std::string& what) {
       logMessage(log, LogLevel::Debug,
                  "fit: " + what + " after " +
@@ -175,11 +180,10 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
     const GeneralCasMetrics& m = cas.metrics;
     elapsed("optimization");
 
-    ensureDirectory(args->outdir);
     std::vector<std::string> written;
-    writeGeneralCasJson(args->outdir + "/cas.json", cas, args->input);
-    written.push_back(args->outdir + "/cas.json");
-    for (const auto& f : writeGeneralCasVtk(args->outdir + "/cas", cas)) written.push_back(f);
+    writeGeneralCasJson(outdir + "/cas.json", cas, args->input);
+    written.push_back(outdir + "/cas.json");
+    for (const auto& f : writeGeneralCasVtk(outdir + "/cas", cas)) written.push_back(f);
     nlohmann::json row = {{"type", toString(type)},
                           {"V", m.numVertices},
                           {"s_prox", m.sProx},
@@ -193,15 +197,16 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
                           {"iterations", m.iterations},
                           {"rounds", m.rounds}};
     elapsed("cas.json and VTK files written");
-    writeFileAtomically(args->outdir + "/figure23.json", [&](std::ostream& out) { out << row.dump(2) << '\n'; });
-    written.push_back(args->outdir + "/figure23.json");
+    writeFileAtomically(outdir + "/figure23.json", [&](std::ostream& out) { out << row.dump(2) << '\n'; });
+    written.push_back(outdir + "/figure23.json");
     if (!args->noPng) {
       RenderOptions render;
       render.width = 1600;
       render.height = 1000;
-      renderToPng(args->outdir + "/fit.png", fileScene(args->outdir + "/cas_arcs.vtu"), render);
-      written.push_back(args->outdir + "/fit.png");
+      renderToPng(outdir + "/fit.png", fileScene(outdir + "/cas_arcs.vtu"), render);
+      written.push_back(outdir + "/fit.png");
     }
+    folder.commit();
     if (!global.quiet) {
       std::printf("\n%s CAS on %s (Figure 23 columns; lengths relative to the bounding-box diagonal)\n", toString(type),
                   args->input.c_str());
@@ -211,7 +216,7 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
                   column(m.sPlDeg).c_str(), column(m.sCons).c_str(), column(m.sAng).c_str(), column(m.sDeltaV).c_str(),
                   column(m.sDeltaE).c_str(), sci(m.seconds + initSeconds).c_str(), m.iterations, m.rounds);
       std::printf("files:\n");
-      for (const auto& f : written) std::printf("  %s\n", f.c_str());
+      for (const auto& f : written) std::printf("  %s\n", folder.finalOf(f).c_str());
     }
     return static_cast<int>(kExitOk);
   };

@@ -53,7 +53,8 @@ void printSummary(const GlobalOptions& g, const NetworkResult& r) {
     row("  region " + std::to_string(k + 1), std::to_string(u.vertices) + " vertices", at.str());
   }
   row("vertices without estimate", std::to_string(r.unfittedVertices));
-  row("domain", sci(100 * r.domainAreaFraction) + " %", "of the area: the largest unfolded region");
+  row("covered", sci(100 * r.coveredAreaFraction) + " %", "of the surface's area lies under the quads");
+  row("domain", sci(100 * r.domainAreaFraction) + " %", "of the area: the largest unfolded region (the quads' limit)");
   row("folded triangles", std::to_string(r.flippedTriangles), "of the (u, v) map; no grid points taken from them");
   row("combing seams", std::to_string(r.combingSeams), "edges where the direction field flips");
   row("dropped cells", std::to_string(r.droppedQuads), "to keep the network manifold and connected");

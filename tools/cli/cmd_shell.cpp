@@ -6,6 +6,8 @@
 #include "cas/cas_json.h"
 #include "cas/circularize.h"
 #include "common/error.h"
+#include "common/output_folder.h"
+#include "common/units.h"
 #include "mesh/circular_nets.h"
 #include "mesh/polygon_mesh.h"
 #include "surface/curvature_network.h"
@@ -22,10 +24,10 @@ namespace dupin::cli {
 
 namespace {
 struct ShellArgs {
-  std::string design, outdir;
+  std::string design, outdir, units;
   double voxel = 0.0;
   int subdivide = -1;
-  bool noVdb = false, noTets = false, noPng = false;
+  bool noVdb = false, noTets = false, noPng = false, force = false;
 };
 
 /// Stage timer printing "[k/n] what ... s".
@@ -74,17 +76,22 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
   sub->add_flag("--no-vdb", args->noVdb, "Skip the OpenVDB level sets");
   sub->add_flag("--no-tets", args->noTets, "Skip the TetGen mesh");
   sub->add_flag("--no-png", args->noPng, "Skip the picture");
+  addForceOption(sub, args->force);
+  addUnitsOption(sub, args->units);
   return [args, &global]() {
     const auto start = std::chrono::steady_clock::now();
     const LogFn log = terminalLogger(global);
     Design design = readDesign(args->design);
+    if (!args->units.empty()) design.units = args->units;
+    const std::string& units = design.units;
     if (args->voxel > 0) design.outputs.voxel = args->voxel;
     if (args->subdivide >= 0) design.outputs.subdivide = args->subdivide;
     if (args->noVdb) design.outputs.vdb = false;
     if (args->noTets) design.outputs.tets = false;
     if (args->noPng) design.outputs.png = false;
     checkShellOutputsPossible(design);
-    ensureDirectory(args->outdir);
+    OutputFolder folder(args->outdir, "shell", args->force);
+    const std::string& outdir = folder.staging(); // files appear in args->outdir at commit()
     Stages stages(global, design.surface ? 6 : 4);
     std::vector<std::string> written;
 
@@ -98,9 +105,9 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
       const NetworkResult net = curvatureNetwork(surfaceMesh, base.network, base.path, log);
       network = net.quads;
       stages.end(std::to_string(network.numVertices()) + " vertices, " + std::to_string(network.numFaces()) +
-                 " quads over " + sci(100 * net.domainAreaFraction) + " % of the surface; edges vs principal " +
-                 "directions mean " + sci(net.meanAngleError) + " deg; " + std::to_string(net.umbilicVertices) +
-                 " umbilic vertices");
+                 " quads covering " + sci(100 * net.coveredAreaFraction) +
+                 " % of the surface's area; edges vs principal " + "directions mean " + sci(net.meanAngleError) +
+                 " deg; " + std::to_string(net.umbilicVertices) + " umbilic vertices");
 
       stages.begin("circularize near the surface");
       const auto reference = ReferenceSurface::fromMesh(surfaceMesh, base.path);
@@ -140,6 +147,8 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
     StackOptions stack;
     stack.tolerance = design.solveTolerance;
     stack.threads = global.threads;
+    stack.units = units;
+    stack.casSource = source;
     stack.log = log;
     std::vector<LayerReport> reports;
     const VolumeStructure vol = buildLayeredStructure(cas, wishes, stack, &reports);
@@ -151,19 +160,20 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
     nlohmann::json solveInfo = nlohmann::json::array();
     for (const auto& r : reports) solveInfo.push_back(r.toJson());
     if (design.surface) {
-      writeMesh(args->outdir + "/network.obj", network);
-      writeMesh(args->outdir + "/circular.obj", mesh);
-      written.push_back(args->outdir + "/network.obj");
-      written.push_back(args->outdir + "/circular.obj");
+      writeMesh(outdir + "/network.obj", network);
+      writeMesh(outdir + "/circular.obj", mesh);
+      written.push_back(outdir + "/network.obj");
+      written.push_back(outdir + "/circular.obj");
     }
     if (design.outputs.cas) {
-      writeCasJson(args->outdir + "/cas.json", cas, source);
-      written.push_back(args->outdir + "/cas.json");
+      writeCasJson(outdir + "/cas.json", cas, source);
+      written.push_back(outdir + "/cas.json");
     }
-    writeVolumeJson(args->outdir + "/volume.json", vol, design.file, solveInfo);
-    written.push_back(args->outdir + "/volume.json");
-    ShellOutputReport extra = writeShellOutputs(args->outdir, design, cas, vol, global, log);
+    writeVolumeJson(outdir + "/volume.json", vol, design.file, solveInfo);
+    written.push_back(outdir + "/volume.json");
+    ShellOutputReport extra = writeShellOutputs(outdir, design, cas, vol, global, log);
     for (const auto& f : extra.files) written.push_back(f);
+    folder.commit();
     stages.end();
 
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -176,18 +186,21 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
       std::printf("  %-34s %s\n", "max face circularity (all faces)", sci(m.maxFaceCircularity).c_str());
       std::printf("  %-34s %s\n", "max holonomy", sci(m.maxHolonomy).c_str());
       std::printf("  %-34s %s\n", "max cell orthogonality error", sci(m.maxCellOrthogonalityError).c_str());
-      std::printf("  %-34s %s m^3 (min cell %s)\n", "volume", sci(m.totalVolume).c_str(), sci(m.minCellVolume).c_str());
+      std::printf("  %-34s %s (min cell %s)\n", "volume", formatVolume(m.totalVolume, units).c_str(),
+                  formatVolume(m.minCellVolume, units).c_str());
+      std::printf("  %-34s %s\n", "size (bounding-box diagonal)", formatLength(m.diagonal, units).c_str());
       for (const auto& r : reports)
-        std::printf("  layer %-28d %s: thickness %s..%s, error max %s rms %s\n", r.layer, r.wish.c_str(),
-                    sci(m.layerThicknessMin[r.layer - 1]).c_str(), sci(m.layerThicknessMax[r.layer - 1]).c_str(),
-                    sci(r.maxThicknessError).c_str(), sci(r.rmsThicknessError).c_str());
+        std::printf("  layer %-28d %s: thickness %s .. %s, error max %s rms %s\n", r.layer, r.wish.c_str(),
+                    formatLength(m.layerThicknessMin[r.layer - 1], units).c_str(),
+                    formatLength(m.layerThicknessMax[r.layer - 1], units).c_str(),
+                    formatLength(r.maxThicknessError, units).c_str(), formatLength(r.rmsThicknessError, units).c_str());
       for (const auto& line : extra.summary) std::printf("  %s\n", line.c_str());
       std::printf("  times:");
       for (const auto& [what, s] : stages.times()) std::printf(" %s %.2f s;", what.c_str(), s);
       for (const auto& [what, s] : extra.times) std::printf(" %s %.2f s;", what.c_str(), s);
       std::printf(" total %.2f s\n", total);
       std::printf("files:\n");
-      for (const auto& f : written) std::printf("  %s\n", f.c_str());
+      for (const auto& f : written) std::printf("  %s\n", folder.finalOf(f).c_str());
       std::printf("Open in ParaView: paraview %s/cells.vtu %s/layers.vtm  (set Nonlinear Subdivision Level >= 2)\n",
                   args->outdir.c_str(), args->outdir.c_str());
     }

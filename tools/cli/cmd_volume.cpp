@@ -4,6 +4,8 @@
 #include "cas/cas_json.h"
 #include "common/error.h"
 #include "common/expression.h"
+#include "common/output_folder.h"
+#include "common/units.h"
 #include "mesh/mesh_topology.h"
 #include "volume/design.h"
 #include "volume/layer_solver.h"
@@ -22,10 +24,11 @@ namespace dupin::cli {
 
 namespace {
 struct VolumeArgs {
-  std::string input, outdir, fieldFile, designFile;
+  std::string input, outdir, fieldFile, designFile, units;
   int layers = 0;
   std::vector<double> thickness;
   double tolerance = 1e-10;
+  bool force = false;
 };
 
 /// Per-vertex numbers from a text file: N values (every layer) or N lines of L values.
@@ -56,15 +59,19 @@ CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--tolerance", args->tolerance, "Required face circularity, relative to the bounding-box diagonal")
       ->capture_default_str()
       ->check(CLI::Range(1e-16, 1e-3));
+  addForceOption(sub, args->force);
+  addUnitsOption(sub, args->units);
   return [args, &global]() {
     const auto t0 = std::chrono::steady_clock::now();
     const LogFn log = terminalLogger(global);
-    ensureDirectory(args->outdir);
+    OutputFolder folder(args->outdir, "volume", args->force);
     const CyclidicCas cas = readCasJson(args->input);
     const int n = cas.mesh.numVertices();
     std::vector<LayerWish> wishes;
+    std::string units = args->units;
     if (!args->designFile.empty()) {
       const Design design = readDesign(args->designFile, false);
+      if (units.empty()) units = design.units;
       wishes = parseLayerWishes(design.layersJson, args->designFile, design.folder, n);
       if (args->layers && args->layers != static_cast<int>(wishes.size()))
         throw InputError(args->designFile, "describes " + std::to_string(wishes.size()) + " layers but --layers is " +
@@ -81,12 +88,12 @@ CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global) {
     } else if (!args->thickness.empty()) {
       const int L = args->layers ? args->layers : static_cast<int>(args->thickness.size());
       if (args->thickness.size() != 1 && static_cast<int>(args->thickness.size()) != L)
-        throw InputError("<arguments>", "--thickness needs one value or one per layer (" + std::to_string(L) + ")");
+        throw InputError("--thickness", "needs one value or one per layer (" + std::to_string(L) + ")");
       for (int k = 0; k < L; ++k) {
         LayerWish w;
-        w.source = "<arguments>";
+        w.source = "--thickness";
         w.value = args->thickness.size() == 1 ? args->thickness[0] : args->thickness[k];
-        if (!(w.value > 0)) throw InputError("<arguments>", "--thickness values must be positive");
+        if (!(w.value > 0)) throw InputError("--thickness", "values must be positive");
         wishes.push_back(w);
       }
     } else {
@@ -95,6 +102,8 @@ CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global) {
     StackOptions stack;
     stack.tolerance = args->tolerance;
     stack.threads = global.threads;
+    stack.units = units;
+    stack.casSource = args->input;
     stack.log = log;
     std::vector<LayerReport> reports;
     VolumeStructure vol = buildLayeredStructure(cas, wishes, stack, &reports);
@@ -103,21 +112,22 @@ CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global) {
     const VolumeMetrics& m = vol.metrics;
     if (!global.quiet) {
       std::printf("3D cyclidic structure: %d layers, %d cells, %d vertices (diagonal %s)\n", m.numLayers, m.numCells,
-                  m.numVertices, sci(m.diagonal).c_str());
+                  m.numVertices, formatLength(m.diagonal, units).c_str());
       std::printf("  %-30s %s\n", "max face circularity", sci(m.maxFaceCircularity).c_str());
       std::printf("  %-30s %s\n", "max holonomy (all faces)", sci(m.maxHolonomy).c_str());
       std::printf("  %-30s %s\n", "max cell orthogonality error", sci(m.maxCellOrthogonalityError).c_str());
       std::printf("  %-30s %s\n", "max iso-curve circularity", sci(m.maxIsoCurveCircularity).c_str());
-      std::printf("  %-30s %s (min cell %s)\n", "total volume", sci(m.totalVolume).c_str(),
-                  sci(m.minCellVolume).c_str());
-      std::printf("  %-30s max %s, rms %s\n", "thickness error", sci(m.maxThicknessError).c_str(),
-                  sci(m.rmsThicknessError).c_str());
+      std::printf("  %-30s %s (min cell %s)\n", "total volume", formatVolume(m.totalVolume, units).c_str(),
+                  formatVolume(m.minCellVolume, units).c_str());
+      std::printf("  %-30s max %s, rms %s\n", "thickness error", formatLength(m.maxThicknessError, units).c_str(),
+                  formatLength(m.rmsThicknessError, units).c_str());
       for (int k = 0; k < m.numLayers; ++k)
-        std::printf("  layer %-24d thickness %s .. %s\n", k + 1, sci(m.layerThicknessMin[k]).c_str(),
-                    sci(m.layerThicknessMax[k]).c_str());
+        std::printf("  layer %-24d thickness %s .. %s\n", k + 1, formatLength(m.layerThicknessMin[k], units).c_str(),
+                    formatLength(m.layerThicknessMax[k], units).c_str());
     }
-    const std::string out = args->outdir + "/volume.json";
-    writeVolumeJson(out, vol, args->input, solveInfo);
+    const std::string out = folder.finalPath("volume.json");
+    writeVolumeJson(folder.staging() + "/volume.json", vol, args->input, solveInfo);
+    folder.commit();
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     say(global, "wrote " + out + " (" + sci(secs) + " s)");
     return kExitOk;

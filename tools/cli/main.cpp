@@ -79,6 +79,5 @@ int main(int argc, char** argv) {
     std::cerr << "dupin: internal error: " << oneLine(e.what()) << '\n';
     code = kExitInternal;
   }
-  if (code != kExitOk) removeCreatedDirectories(); // a failed run leaves no empty output folder
   return code;
 }

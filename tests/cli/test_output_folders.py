@@ -1,0 +1,299 @@
+#!/usr/bin/python3
+"""Output folders, units and honest messages (issue 12), through the dupin program.
+
+The output-folder rule (docs/output-folders.md): dupin lists what it wrote in
+OUTDIR/.dupin-manifest.json, replaces or removes only those files, refuses a folder with other
+files unless --force, and a failed run leaves the folder as it was. Checked here on the file
+system itself (hashes of every file before and after).
+Usage: test_output_folders.py DUPIN_EXECUTABLE DATA_DIR"""
+import hashlib
+import json
+import math
+import os
+import re
+import shutil
+import sys
+import tempfile
+import unittest
+
+from command import run_command
+
+DUPIN = None
+DATA = None
+MANIFEST = ".dupin-manifest.json"
+
+
+def run(*args, expect=0):
+    return run_command(DUPIN, *args, expect=expect, timeout=300)
+
+
+def snapshot(folder):
+    """Relative path -> sha256 of every file under `folder`."""
+    out = {}
+    for root, _, files in os.walk(folder):
+        for name in files:
+            path = os.path.join(root, name)
+            with open(path, "rb") as f:
+                out[os.path.relpath(path, folder)] = hashlib.sha256(f.read()).hexdigest()
+    return out
+
+
+def manifest(folder):
+    with open(os.path.join(folder, MANIFEST)) as f:
+        return sorted(entry["path"] for entry in json.load(f)["files"])
+
+
+def small_design(path, **outputs):
+    doc = {
+        "name": "small dome",
+        "base": {"generate": {"kind": "dome", "rows": 4, "cols": 6, "radius": 10, "height": 6,
+                              "polar": [15, 75], "azimuth": [0, 120]}},
+        "layers": [{"thickness": 0.3}, {"thickness": 0.2}],
+        "outputs": {"vdb": {"voxel": 0.1}, "tets": True, "png": False, **outputs},
+    }
+    with open(path, "w") as f:
+        json.dump(doc, f)
+    return path
+
+
+class ShellOutputFolder(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.mkdtemp(prefix="dupin_outdir_")
+        self.design = small_design(os.path.join(self.tmp, "design.json"))
+        self.out = os.path.join(self.tmp, "out")
+
+    def tearDown(self):
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+    def test_the_manifest_lists_exactly_the_files_of_the_run(self):
+        run("shell", self.design, "-o", self.out)
+        files = set(snapshot(self.out)) - {MANIFEST}
+        self.assertEqual(set(manifest(self.out)), files)
+        for name in ("shell.vdb", "tets.vtu", "cells.vtu", "layers.vtm", "volume.json"):
+            self.assertIn(name, files)
+        self.assertTrue(any(f.startswith("layers" + os.sep) for f in files))
+
+    def test_a_rerun_with_fewer_outputs_does_not_keep_stale_files(self):
+        run("shell", self.design, "-o", self.out)
+        first = snapshot(self.out)
+        self.assertIn("shell.vdb", first)
+        run("shell", self.design, "-o", self.out, "--no-vdb", "--no-tets")
+        second = snapshot(self.out)
+        self.assertNotIn("shell.vdb", second, "a file of the earlier run would mix two runs")
+        self.assertNotIn("tets.vtu", second)
+        self.assertEqual(set(manifest(self.out)), set(second) - {MANIFEST})
+        self.assertEqual(first["volume.json"], second["volume.json"], "the same job gives the same file")
+
+    def test_a_folder_with_a_users_file_is_refused_and_forced_keeps_the_file(self):
+        run("shell", self.design, "-o", self.out)
+        mine = os.path.join(self.out, "layers", "mine.txt")
+        with open(mine, "w") as f:
+            f.write("my notes")
+        before = snapshot(self.out)
+        p = run("shell", self.design, "-o", self.out, expect=2)
+        self.assertIn("mine.txt", p.stderr)
+        self.assertIn("--force", p.stderr)
+        self.assertEqual(snapshot(self.out), before, "a refused run changes nothing")
+        run("shell", self.design, "-o", self.out, "--force", "--no-vdb")
+        with open(mine) as f:
+            self.assertEqual(f.read(), "my notes")
+        self.assertNotIn("shell.vdb", snapshot(self.out))
+        self.assertNotIn(os.path.join("layers", "mine.txt"), manifest(self.out))
+        # The user's file is still foreign: the next run without --force is refused again.
+        run("shell", self.design, "-o", self.out, expect=2)
+
+    def test_a_failed_run_leaves_the_previous_outputs_untouched(self):
+        run("shell", self.design, "-o", self.out, "--no-tets")
+        before = snapshot(self.out)
+        bad = os.path.join(self.tmp, "bad.json")
+        with open(self.design) as f:
+            doc = json.load(f)
+        doc["layers"][1] = {"thickness": "0.2 - 0.1 * h"}  # negative above h = 2: refused mid-run
+        with open(bad, "w") as f:
+            json.dump(doc, f)
+        p = run("shell", bad, "-o", self.out, expect=2)
+        self.assertIn("bad.json", p.stderr)
+        self.assertEqual(snapshot(self.out), before)
+        self.assertFalse([n for n in os.listdir(self.out) if n.startswith(".dupin-staging")])
+
+    def test_a_new_folder_of_a_failed_run_is_removed(self):
+        out = os.path.join(self.tmp, "new", "deeper")
+        bad = os.path.join(self.tmp, "bad.json")
+        with open(bad, "w") as f:
+            json.dump({"base": {"generate": {"kind": "dome"}}, "layers": [{"thickness": -1}]}, f)
+        run("shell", bad, "-o", out, expect=2)
+        self.assertFalse(os.path.exists(os.path.join(self.tmp, "new")))
+
+
+class OtherCommandsFollowTheSameRule(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="dupin_outdir_cmds_")
+        cls.net = os.path.join(cls.tmp, "net.obj")
+        run("generate", "dome", "--rows", 4, "--cols", 5, "-o", cls.net)
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def test_cas_into_the_folder_of_its_input_needs_force(self):
+        folder = os.path.join(self.tmp, "work")
+        os.makedirs(folder, exist_ok=True)
+        mesh = os.path.join(folder, "net.obj")
+        shutil.copy(self.net, mesh)
+        p = run("cas", mesh, "-o", folder, expect=2)
+        self.assertIn("net.obj", p.stderr)
+        self.assertEqual(os.listdir(folder), ["net.obj"])
+        run("cas", mesh, "-o", folder, "--force")
+        self.assertIn("cas.json", manifest(folder))
+        self.assertNotIn("net.obj", manifest(folder))
+        with open(mesh, "rb") as a, open(self.net, "rb") as b:
+            self.assertEqual(a.read(), b.read(), "the input is kept")
+        run("cas", mesh, "-o", folder, "--force", "--no-vtk")
+        self.assertFalse(os.path.exists(os.path.join(folder, "cas_patches.vtu")), "stale VTK file removed")
+
+    def test_volume_and_fit_refuse_a_foreign_file_before_the_work(self):
+        cas_dir = os.path.join(self.tmp, "cas")
+        run("cas", self.net, "-o", cas_dir)
+        vol_dir = os.path.join(self.tmp, "vol")
+        os.makedirs(vol_dir, exist_ok=True)
+        with open(os.path.join(vol_dir, "readme.txt"), "w") as f:
+            f.write("x")
+        cas_json = os.path.join(cas_dir, "cas.json")
+        p = run("volume", cas_json, "--thickness", 0.2, "-o", vol_dir, expect=2)
+        self.assertIn("readme.txt", p.stderr)
+        self.assertFalse(os.path.exists(os.path.join(vol_dir, "volume.json")))
+        run("volume", cas_json, "--thickness", 0.2, "-o", vol_dir, "--force")
+        self.assertEqual(manifest(vol_dir), ["volume.json"])
+        surface = os.path.join(self.tmp, "saddle.obj")
+        run("surface", "saddle", "--resolution", 12, "-o", surface)
+        fit_dir = os.path.join(self.tmp, "fit")
+        os.makedirs(fit_dir, exist_ok=True)
+        with open(os.path.join(fit_dir, "keep.txt"), "w") as f:
+            f.write("x")
+        p = run("fit", surface, "--type", "hex", "--count", 60, "--no-png", "-o", fit_dir, expect=2)
+        self.assertIn("keep.txt", p.stderr)
+        self.assertNotIn("initial", p.stdout, "refused before any work")
+
+
+class VolumeNamesTheRealCause(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="dupin_cause_")
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def test_a_folded_cas_is_blamed_not_the_thickness(self):
+        # One circular quad whose vertices go round the circle out of order: a crossed face. Its
+        # patch folds, so every cell over it is inverted at any thickness.
+        mesh = os.path.join(self.tmp, "crossed.obj")
+        with open(mesh, "w") as f:
+            for a in (0, 170, 50, 250):
+                f.write(f"v {math.cos(math.radians(a))} {math.sin(math.radians(a))} 0\n")
+            f.write("f 1 2 3 4\n")
+        run("cas", mesh, "-o", os.path.join(self.tmp, "crossed"))
+        cas_json = os.path.join(self.tmp, "crossed", "cas.json")
+        for t in (0.001, 0.1):
+            with self.subTest(thickness=t):
+                out = os.path.join(self.tmp, f"v{t}")
+                p = run("volume", cas_json, "--thickness", t, "-o", out, expect=3)
+                self.assertIn(cas_json, p.stderr)
+                self.assertIn("thickness is not the cause", p.stderr)
+                self.assertNotIn("thinner", p.stderr)
+                self.assertFalse(os.path.exists(out))
+
+    def test_a_fold_of_the_thickness_names_the_option_not_arguments(self):
+        net = os.path.join(self.tmp, "torus.obj")
+        run("generate", "torus", "--rows", 4, "--cols", 6, "-o", net)
+        run("cas", net, "-o", os.path.join(self.tmp, "torus"))
+        p = run("volume", os.path.join(self.tmp, "torus", "cas.json"), "--thickness", 15, "-o",
+                os.path.join(self.tmp, "tv"), expect=2)
+        self.assertIn("--thickness: layer 1", p.stderr)
+        self.assertIn("inverted", p.stderr)
+        self.assertNotIn("<arguments>", p.stderr)
+
+
+class Units(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="dupin_units_")
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def design(self, name, radius, thickness, units=None, voxel=None):
+        doc = {"base": {"generate": {"kind": "dome", "rows": 4, "cols": 6, "radius": radius, "height": radius,
+                                     "polar": [15, 75], "azimuth": [0, 120]}},
+               "layers": [{"thickness": thickness}],
+               "outputs": {"vdb": {"voxel": voxel} if voxel else False, "png": False}}
+        if units:
+            doc["units"] = units
+        path = os.path.join(self.tmp, name)
+        with open(path, "w") as f:
+            json.dump(doc, f)
+        return path
+
+    def test_a_millimetre_model_with_metre_layers_is_warned_about(self):
+        # A dome of 12 m modelled in millimetres, with a 0.3 "m" layer: 1.4e-5 of the diagonal.
+        path = self.design("mm.json", 12000, 0.3, units="mm")
+        p = run("shell", path, "-o", os.path.join(self.tmp, "mm"))
+        self.assertRegex(p.stderr, r"warning: layer 1: a thickness of 0\.3 mm is [0-9.e-]+ of the size")
+        self.assertIn("mm^3", p.stdout)
+        self.assertNotIn("m^3 ", p.stdout.replace("mm^3", ""))
+        # The diagonal is printed with its unit; the thickness 0.3 mm with its own.
+        self.assertRegex(p.stdout, r"thickness 0\.3 mm \.\. 0\.3 mm")
+
+    def test_without_units_the_warning_asks_for_them(self):
+        path = self.design("nounits.json", 12000, 0.3)
+        p = run("shell", path, "-o", os.path.join(self.tmp, "nounits"))
+        self.assertIn("\"units\"", p.stderr)
+        self.assertIn("cubic model units", p.stdout)
+
+    def test_a_fitting_thickness_is_not_warned_about_and_units_come_from_the_flag(self):
+        path = self.design("fine.json", 12, 0.3)
+        p = run("shell", path, "-o", os.path.join(self.tmp, "fine"), "--units", "m")
+        self.assertNotIn("warning", p.stderr)
+        self.assertRegex(p.stdout, r"volume\s+[0-9.e+]+ m\^3")
+
+    def test_a_layer_thicker_than_a_fifth_of_the_model_is_warned_about(self):
+        path = self.design("thick.json", 1, 0.45, units="m")
+        p = run("shell", path, "-o", os.path.join(self.tmp, "thick"), expect=None)
+        self.assertIn("a thickness of 0.45 m is", p.stderr)
+
+    def test_bad_units_name_the_key(self):
+        path = self.design("badunits.json", 12, 0.3, units="meters")
+        p = run("shell", path, "-o", os.path.join(self.tmp, "badunits"), expect=2)
+        self.assertIn("badunits.json", p.stderr)
+        self.assertIn("units", p.stderr)
+        run("shell", self.design("ok.json", 12, 0.3), "-o", os.path.join(self.tmp, "x"), "--units", "yards",
+            expect=2)
+
+    def test_volume_prints_units(self):
+        net = os.path.join(self.tmp, "net.obj")
+        run("generate", "dome", "--rows", 4, "--cols", 5, "-o", net)
+        run("cas", net, "-o", os.path.join(self.tmp, "cas"))
+        p = run("volume", os.path.join(self.tmp, "cas", "cas.json"), "--thickness", 0.2, "--units", "ft", "-o",
+                os.path.join(self.tmp, "vol"))
+        self.assertRegex(p.stdout, r"total volume\s+[0-9.e+]+ ft\^3")
+
+    def test_the_voxel_warning_states_the_ratio(self):
+        # Layer 0.05 at voxel 0.1: half a voxel.
+        path = self.design("voxel.json", 12, 0.05, units="m", voxel=0.1)
+        p = run("shell", path, "-o", os.path.join(self.tmp, "voxel"))
+        m = re.search(r"thinnest layer \(([0-9.e-]+)\) is only ([0-9.e-]+) voxels thick", p.stderr)
+        self.assertIsNotNone(m, p.stderr)
+        self.assertAlmostEqual(float(m.group(2)), float(m.group(1)) / 0.1, delta=0.01)
+        self.assertAlmostEqual(float(m.group(2)), 0.5, delta=0.01)
+
+    def test_the_demo_design_prints_no_warning(self):
+        p = run("shell", os.path.join(DATA, "designs", "default.json"), "-o", os.path.join(self.tmp, "demo"),
+                "--no-png", "--no-tets")
+        self.assertNotIn("warning", p.stderr)
+
+
+if __name__ == "__main__":
+    DUPIN, DATA = sys.argv[1], sys.argv[2]
+    unittest.main(argv=sys.argv[:1] + sys.argv[3:], verbosity=2)
