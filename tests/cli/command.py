@@ -9,3 +9,20 @@ def run_command(command, *args, expect=0, timeout=300, env=None):
         raise AssertionError(f"{command} {' '.join(map(str, args))}: exit {p.returncode}, expected {expect}\n"
                              f"stdout: {p.stdout}\nstderr: {p.stderr}")
     return p
+
+
+def xvfb_prefix(xvfb_run):
+    """`xvfb-run` with a display number of this call's own. `xvfb-run -a` picks the first free
+    number, and two of them started at once (ctest -j, or two test runs on one machine) can pick the
+    same one: the loser's program then talks to the winner's server and aborts when it goes away.
+    A random number from a large range, skipping those whose lock file exists, makes that
+    practically impossible."""
+    import os
+    import random
+
+    rng = random.SystemRandom()
+    for _ in range(100):
+        n = rng.randrange(1000, 30000)
+        if not os.path.exists(f"/tmp/.X{n}-lock") and not os.path.exists(f"/tmp/.X11-unix/X{n}"):
+            break
+    return [str(xvfb_run), "-n", str(n), "-s", "-screen 0 1280x1024x24"]

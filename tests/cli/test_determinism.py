@@ -12,6 +12,8 @@ import sys
 import tempfile
 import unittest
 
+from command import xvfb_prefix
+
 DUPIN = None
 DATA = None
 XVFB_RUN = None
@@ -24,7 +26,7 @@ NUMERIC_BOUND = 0.0
 def run(*args, display=False):
     cmd = [DUPIN, "--quiet", *map(str, args)]
     if display:
-        cmd = [XVFB_RUN, "-a", "-s", "-screen 0 1280x1024x24", *cmd]
+        cmd = [*xvfb_prefix(XVFB_RUN), *cmd]
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     if p.returncode != 0:
         raise AssertionError(f"{' '.join(cmd)}: exit {p.returncode}\nstderr: {p.stderr}")

@@ -18,7 +18,7 @@ import sys
 import tempfile
 import time
 
-from command import run_command
+from command import run_command, xvfb_prefix
 import unittest
 
 from geometry_oracles import circle_distance, cross, dot, norm, sub
@@ -37,7 +37,7 @@ def dupin(*args, **kw):
 
 def xvfb(*args, **kw):
     """Runs a command under a virtual X display (Debian's VTK renders through GLX only)."""
-    return run(ARGS.xvfb_run, "-a", "-s", "-screen 0 1280x1024x24", *args, **kw)
+    return run(*xvfb_prefix(ARGS.xvfb_run), *args, **kw)
 
 
 
