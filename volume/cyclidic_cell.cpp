@@ -4,6 +4,7 @@
 
 #include "geometry/reflection.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -206,6 +207,56 @@ double CyclidicCell::volume(int order) const {
         vol += w[a] * w[b] * w[c] * fu.dot(fv.cross(fs));
       }
   return vol;
+}
+
+CyclidicCell::Shape CyclidicCell::shape(int n) const {
+  n = std::max(1, n);
+  Shape out;
+  out.minJacobian = INFINITY;
+  out.maxJacobian = -INFINITY;
+  out.minThickness = INFINITY;
+  out.maxThickness = 0.0;
+  for (int a = 0; a <= n; ++a)
+    for (int b = 0; b <= n; ++b) {
+      const double u = static_cast<double>(a) / n, v = static_cast<double>(b) / n;
+      Eigen::Vector3d bottom, top, sBottom, sTop;
+      for (int c = 0; c <= n; ++c) {
+        const double s = static_cast<double>(c) / n;
+        Eigen::Vector3d p, fu, fv, fs;
+        evaluate(u, v, s, &p, &fu, &fv, &fs);
+        const double det = fu.dot(fv.cross(fs));
+        if (det < out.minJacobian) {
+          out.minJacobian = det;
+          out.worstParameter = Eigen::Vector3d(u, v, s);
+        }
+        out.maxJacobian = std::max(out.maxJacobian, det);
+        const double lu = fu.norm(), lv = fv.norm(), ls = fs.norm();
+        if (lu > 0 && lv > 0 && ls > 0)
+          out.orthogonalityError = std::max({out.orthogonalityError, std::abs(fu.dot(fv)) / (lu * lv),
+                                             std::abs(fu.dot(fs)) / (lu * ls), std::abs(fv.dot(fs)) / (lv * ls)});
+        if (c == 0) {
+          bottom = p;
+          sBottom = fs;
+        }
+        if (c == n) {
+          top = p;
+          sTop = fs;
+        }
+      }
+      const Eigen::Vector3d chord = top - bottom;
+      const double t = chord.norm();
+      if (t < out.minThickness) {
+        out.minThickness = t;
+        out.thinnestParameter = Eigen::Vector2d(u, v);
+      }
+      out.maxThickness = std::max(out.maxThickness, t);
+      auto angle = [](const Eigen::Vector3d& x, const Eigen::Vector3d& y) {
+        return std::atan2(x.cross(y).norm(), x.dot(y)) * 180.0 / M_PI;
+      };
+      if (t > 0)
+        out.maxVerticalTurningDeg = std::max({out.maxVerticalTurningDeg, angle(sBottom, chord), angle(sTop, chord)});
+    }
+  return out;
 }
 
 double CyclidicCell::orthogonalityError(int n) const {

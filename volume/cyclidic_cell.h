@@ -62,6 +62,24 @@ public:
   /// Largest |cos| of the angles between f_u, f_v, f_s over an n^3 grid of interior sample points.
   double orthogonalityError(int samplesPerAxis = 3) const;
 
+  /// What the cell looks like inside, measured on the grid of parameters (i/n, j/n, k/n),
+  /// i, j, k = 0 .. n: faces, edges and corners included (issue 13: a cell can fold or pinch
+  /// between its corners while its corners and its volume look fine).
+  struct Shape {
+    double minJacobian = 0.0, maxJacobian = 0.0;   ///< det(f_u, f_v, f_s), mesh units^3
+    Eigen::Vector3d worstParameter{0.0, 0.0, 0.0}; ///< (u, v, s) of the smallest Jacobian
+    double orthogonalityError = 0.0;               ///< max |cos| between f_u, f_v, f_s
+    /// Chord |f(u, v, 1) - f(u, v, 0)| of the vertical coordinate lines over the (n+1)^2 grid of
+    /// (u, v): the thickness of the cell across it (at the corners: the vertical edges' chords).
+    double minThickness = 0.0, maxThickness = 0.0;
+    Eigen::Vector2d thinnestParameter{0.0, 0.0}; ///< (u, v) of the smallest thickness
+    /// Largest angle (degrees) between a vertical coordinate line's end tangent f_s and its chord:
+    /// half the angle the arc turns through (0 for a straight vertical line).
+    double maxVerticalTurningDeg = 0.0;
+  };
+  /// The measures above on the (n+1)^3 grid (n >= 1).
+  Shape shape(int n = 4) const;
+
 private:
   static int index(int i, int j, int k) { return i + 3 * j + 9 * k; }
   void computeBernstein();

@@ -314,44 +314,95 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
   }
   VolumeStructure vol = buildVolumeStructure(cas, layers);
   computeVolumeMetrics(vol);
-  // Never return an invalid structure: every cell must have positive volume.
+  // Never return an invalid structure: no cell may fold (a Jacobian <= 0 anywhere inside, not only
+  // a negative volume) or pinch (thinner inside than kPinchRatio of its corner thickness).
   const int nf = vol.numBaseFaces();
-  std::vector<int> inverted;
-  for (size_t c = 0; c < vol.cellMetrics.size(); ++c)
-    if (!(vol.cellMetrics[c].volume > 0.0)) inverted.push_back(static_cast<int>(c));
-  if (!inverted.empty()) {
+  const double pinchRatio = options.minThicknessRatio;
+  std::vector<int> folded, pinched;
+  for (size_t c = 0; c < vol.cellMetrics.size(); ++c) {
+    const CellMetrics& cm = vol.cellMetrics[c];
+    if (cm.folded())
+      folded.push_back(static_cast<int>(c));
+    else if (cm.thickness > 0 && cm.minThickness < pinchRatio * cm.thickness)
+      pinched.push_back(static_cast<int>(c));
+  }
+  auto cellList = [&](const std::vector<int>& cells, int layer) {
+    std::string s;
+    int shown = 0, total = 0;
+    for (int c : cells) {
+      if (layer >= 0 && c / nf != layer) continue;
+      ++total;
+      if (shown < 5) s += (shown++ ? ", " : "") + std::to_string(c % nf);
+    }
+    if (total > shown) s += ", ... (" + std::to_string(total) + " cells)";
+    return s;
+  };
+  auto layerRange = [&](int layer) {
+    return formatLength(vol.metrics.layerThicknessMin[layer], options.units) + " .. " +
+           formatLength(vol.metrics.layerThicknessMax[layer], options.units);
+  };
+  if (!folded.empty()) {
     // Who is to blame? A cell of the first layer that folds even over a hair-thin exact offset
     // (1e-4 diagonals) is folded by its CAS patch (a wild arc, a crossed face), at any thickness.
     std::vector<int> foldedByCas;
-    if (inverted.front() < nf) {
+    if (folded.front() < nf) {
       std::vector<Eigen::Vector3d> thin(n);
       for (int v = 0; v < n; ++v) thin[v] = cas.mesh.vertices[v] + 1e-4 * diagonal * cas.frames[v].col(2);
       VolumeStructure probe = buildVolumeStructure(cas, {thin});
       computeVolumeMetrics(probe);
-      for (int c : inverted)
-        if (c < nf && !(probe.cellMetrics[c].volume > 0.0)) foldedByCas.push_back(c);
+      for (int c : folded)
+        if (c < nf && probe.cellMetrics[c].folded()) foldedByCas.push_back(c);
     }
-    std::string faces;
-    const std::vector<int>& list = foldedByCas.empty() ? inverted : foldedByCas;
-    for (size_t i = 0; i < list.size() && i < 5; ++i) faces += (i ? ", " : "") + std::to_string(list[i] % nf);
-    if (list.size() > 5) faces += ", ... (" + std::to_string(list.size()) + " cells)";
     if (!foldedByCas.empty())
       throw ComputationError(
           "the cyclidic CAS" + (options.casSource.empty() ? std::string() : " of " + options.casSource) +
-          " cannot carry layers: the cells over face(s) " + faces + " fold at any thickness (even at " +
-          formatLength(1e-4 * diagonal, options.units) + "), so the thickness is not the cause: " +
+          " cannot carry layers: the cells over face(s) " + cellList(foldedByCas, 0) +
+          " fold at any thickness (even at " + formatLength(1e-4 * diagonal, options.units) +
+          "), so the thickness is not the cause: " +
           (cas.metrics.numLongArcs > 0
                ? "the CAS has " + std::to_string(cas.metrics.numLongArcs) + " arcs of 180 degrees or more and "
                : std::string()) +
           "its patches fold (a crossed face or wild arcs): the base mesh is not a fair circular mesh");
-    const int c = inverted.front();
-    throw InputError(
-        wishes[c / nf].source,
-        "layer " + std::to_string(c / nf + 1) + ": the cell(s) over face(s) " + faces + " are inverted (volume " +
-            sci(vol.cellMetrics[c].volume) + ", thickness " +
-            formatLength(vol.metrics.layerThicknessMax.empty() ? 0.0 : vol.metrics.layerThicknessMax[c / nf],
-                         options.units) +
-            "): the layers fold; ask for thinner or smoother layers");
+    const int c = folded.front(), layer = c / nf;
+    const CellMetrics& cm = vol.cellMetrics[c];
+    const std::string what = "layer " + std::to_string(layer + 1) + ": the cells over face(s) " +
+                             cellList(folded, layer) + " fold inside (Jacobian ratio " + sci(cm.minJacobianRatio) +
+                             ", volume " + sci(cm.volume) + "; thickness across the layer's cells " +
+                             layerRange(layer) + ")";
+    // A constant layer is an exact offset: it folds only when it is thicker than a radius of
+    // curvature of the layer below (bad input). A solved layer is judged against the exact offset
+    // at its mean thickness: if that folds there too, the thickness is too large (bad input);
+    // if not, no circular layer near the wish is a valid offset (the computation cannot meet it).
+    bool offsetFolds = wishes[layer].kind == LayerWish::Kind::Constant;
+    if (!offsetFolds) {
+      double mean = 0;
+      for (int v = 0; v < n; ++v)
+        mean += (vol.vertices[vol.vertexIndex(layer + 1, v)] - vol.vertices[vol.vertexIndex(layer, v)]).norm() / n;
+      std::vector<std::vector<Eigen::Vector3d>> probeLayers(layers.begin(), layers.begin() + layer);
+      std::vector<Eigen::Vector3d> offset(n);
+      for (int v = 0; v < n; ++v) {
+        const int i = vol.vertexIndex(layer, v);
+        offset[v] = vol.vertices[i] + mean * vol.frames[i].col(2);
+      }
+      probeLayers.push_back(std::move(offset));
+      VolumeStructure probe = buildVolumeStructure(cas, probeLayers);
+      computeVolumeMetrics(probe);
+      for (int f = 0; f < nf && !offsetFolds; ++f) offsetFolds = probe.cellMetrics[layer * nf + f].folded();
+    }
+    if (offsetFolds)
+      throw InputError(wishes[layer].source, what + ": the layers fold (cells inverted); ask for thinner layers");
+    throw ComputationError(what + ": no circular layer near the wish '" + wishes[layer].describe() +
+                           "' is a valid offset here; ask for a smoother or more constant thickness");
+  }
+  if (!pinched.empty()) {
+    const int c = pinched.front(), layer = c / nf;
+    const CellMetrics& cm = vol.cellMetrics[c];
+    throw ComputationError("layer " + std::to_string(layer + 1) + ": the cells over face(s) " +
+                           cellList(pinched, layer) + " pinch: " + formatLength(cm.minThickness, options.units) +
+                           " thick inside where their corners are " + formatLength(cm.thickness, options.units) +
+                           " apart (less than " + sci(pinchRatio) + " of it); the layer reaches only " +
+                           layerRange(layer) + " across its cells for the wish '" + wishes[layer].describe() +
+                           "'; ask for a smoother thickness, or accept thinner cells with --min-thickness-ratio");
   }
   vol.metrics.maxThicknessError = maxErr;
   vol.metrics.rmsThicknessError =

@@ -60,6 +60,8 @@ struct StackOptions {
   /// A layer whose mean thickness is below `minRelativeThickness` or above `maxRelativeThickness`
   /// times the bounding-box diagonal of the CAS gets a warning (the design's units may be wrong).
   double minRelativeThickness = 1e-4, maxRelativeThickness = 0.2;
+  /// A cell thinner inside than this fraction of its corner thickness is refused (pinched).
+  double minThicknessRatio = kPinchRatio;
   LogFn log;
 };
 

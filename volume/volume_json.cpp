@@ -77,6 +77,10 @@ json volumeToJson(const VolumeStructure& vol, const std::string& source, const j
       jc["circularity_error"] = cm.circularity;
       jc["thickness"] = cm.thickness;
       jc["iso_curve_circularity"] = cm.isoCurveCircularity;
+      jc["min_thickness"] = cm.minThickness;
+      jc["max_thickness"] = cm.maxThickness;
+      jc["min_jacobian_ratio"] = cm.minJacobianRatio;
+      jc["vertical_turning_deg"] = cm.verticalTurningDeg;
     }
     cells.push_back(std::move(jc));
   }
@@ -97,7 +101,12 @@ json volumeToJson(const VolumeStructure& vol, const std::string& source, const j
                         {"layer_thickness_min", m.layerThicknessMin},
                         {"layer_thickness_max", m.layerThicknessMax},
                         {"max_thickness_error", m.maxThicknessError},
-                        {"rms_thickness_error", m.rmsThicknessError}};
+                        {"rms_thickness_error", m.rmsThicknessError},
+                        {"num_folded_cells", m.numFoldedCells},
+                        {"num_pinched_cells", m.numPinchedCells},
+                        {"min_jacobian_ratio", m.minJacobianRatio},
+                        {"min_thickness_ratio", m.minThicknessRatio},
+                        {"max_vertical_turning_deg", m.maxVerticalTurningDeg}};
   if (!extra.is_null()) doc["solve"] = extra;
   return doc;
 }

@@ -134,12 +134,26 @@ void computeVolumeMetrics(VolumeStructure& vol, int quadratureOrder, int samples
   m.maxCellPurityError = 0;
   m.maxIsoCurveCircularity = 0;
   m.numUmbilicCells = 0;
+  m.numFoldedCells = m.numPinchedCells = 0;
+  m.minJacobianRatio = m.minThicknessRatio = INFINITY;
+  m.worstJacobianCell = m.thinnestCell = -1;
+  m.maxVerticalTurningDeg = 0;
+  if (!vol.cells.empty()) {
+    m.layerThicknessMin.assign(vol.numLayers, INFINITY);
+    m.layerThicknessMax.assign(vol.numLayers, 0.0);
+  }
   const auto& p = vol.vertices;
   for (size_t c = 0; c < vol.cells.size(); ++c) {
     const CyclidicCell& cell = vol.cells[c];
     CellMetrics& cm = vol.cellMetrics[c];
     cm.volume = cell.volume(quadratureOrder);
-    cm.orthogonalityError = cell.orthogonalityError(samples);
+    const CyclidicCell::Shape shape = cell.shape(samples);
+    cm.orthogonalityError = shape.orthogonalityError;
+    cm.minThickness = shape.minThickness;
+    cm.maxThickness = shape.maxThickness;
+    cm.verticalTurningDeg = shape.maxVerticalTurningDeg;
+    // The volume is the mean Jacobian over the unit cube.
+    cm.minJacobianRatio = cm.volume != 0.0 ? shape.minJacobian / std::abs(cm.volume) : -INFINITY;
     const int k = static_cast<int>(c) / nf, f = static_cast<int>(c) % nf;
     const auto cv = vol.cellVertices(k, f);
     double circ = 0;
@@ -165,13 +179,30 @@ void computeVolumeMetrics(VolumeStructure& vol, int quadratureOrder, int samples
     double t = 0;
     for (int q = 0; q < 4; ++q) t += 0.25 * (p[cv[q + 4]] - p[cv[q]]).norm();
     cm.thickness = t;
+    m.layerThicknessMin[k] = std::min(m.layerThicknessMin[k], cm.minThickness);
+    m.layerThicknessMax[k] = std::max(m.layerThicknessMax[k], cm.maxThickness);
+    m.numFoldedCells += cm.folded();
+    m.numPinchedCells += cm.pinched();
+    if (cm.minJacobianRatio < m.minJacobianRatio || m.worstJacobianCell < 0) {
+      m.minJacobianRatio = cm.minJacobianRatio;
+      m.worstJacobianCell = static_cast<int>(c);
+    }
+    const double ratio = t > 0 ? cm.minThickness / t : 1.0;
+    if (ratio < m.minThicknessRatio || m.thinnestCell < 0) {
+      m.minThicknessRatio = ratio;
+      m.thinnestCell = static_cast<int>(c);
+    }
+    m.maxVerticalTurningDeg = std::max(m.maxVerticalTurningDeg, cm.verticalTurningDeg);
     m.totalVolume += cm.volume;
     m.minCellVolume = std::min(m.minCellVolume, cm.volume);
     m.maxCellOrthogonalityError = std::max(m.maxCellOrthogonalityError, cm.orthogonalityError);
     m.maxCellPurityError = std::max(m.maxCellPurityError, cell.purityError());
     if (cell.usedUmbilicFallback()) ++m.numUmbilicCells;
   }
-  if (vol.cells.empty()) m.minCellVolume = 0;
+  if (vol.cells.empty()) {
+    m.minCellVolume = 0;
+    m.minJacobianRatio = m.minThicknessRatio = 0;
+  }
 }
 
 } // namespace dupin

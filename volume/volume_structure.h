@@ -9,6 +9,9 @@
 
 namespace dupin {
 
+/// A cell thinner somewhere than this fraction of its corner thickness is pinched.
+inline constexpr double kPinchRatio = 0.5;
+
 /// Measures of a 3D structure; lengths relative to the bounding-box diagonal of all vertices.
 struct VolumeMetrics {
   int numLayers = 0, numVertices = 0, numCells = 0;
@@ -21,8 +24,18 @@ struct VolumeMetrics {
   double totalVolume = 0.0;            ///< mesh units^3
   double minCellVolume = 0.0;
   int numUmbilicCells = 0;
-  std::vector<double> layerThicknessMin, layerThicknessMax; ///< per layer, mesh units
-  double maxThicknessError = 0.0, rmsThicknessError = 0.0;  ///< vs. the requested thickness, mesh units
+  /// Per layer, mesh units: across the cells (CellMetrics::minThickness/maxThickness) when the
+  /// cells are built, else the chords of the vertical edges.
+  std::vector<double> layerThicknessMin, layerThicknessMax;
+  double maxThicknessError = 0.0, rmsThicknessError = 0.0; ///< vs. the requested thickness, mesh units
+  /// Inside the cells (CyclidicCell::shape on the (n+1)^3 parameter grid):
+  int numFoldedCells = 0;         ///< cells whose Jacobian is <= 0 somewhere (or whose volume is)
+  int numPinchedCells = 0;        ///< cells thinner inside than kPinchRatio times their corner thickness
+  double minJacobianRatio = 0.0;  ///< min over cells of minJacobian / (volume): <= 0 means folded
+  int worstJacobianCell = -1;     ///< the cell of minJacobianRatio
+  double minThicknessRatio = 0.0; ///< min over cells of minThickness / corner thickness
+  int thinnestCell = -1;          ///< the cell of minThicknessRatio
+  double maxVerticalTurningDeg = 0.0;
 };
 
 /// Per-cell measures (cell data of the VTK output).
@@ -32,6 +45,13 @@ struct CellMetrics {
   double circularity = 0.0;         ///< worst of its six faces, relative
   double isoCurveCircularity = 0.0; ///< coordinate lines through the centre: distance from their circles, relative
   double thickness = 0.0;           ///< mean of the four vertical edges' chords, mesh units
+  /// Inside the cell (CyclidicCell::shape): min/max thickness across it (mesh units), smallest
+  /// Jacobian over the volume (mean Jacobian), largest turning of a vertical coordinate line.
+  double minThickness = 0.0, maxThickness = 0.0;
+  double minJacobianRatio = 0.0;
+  double verticalTurningDeg = 0.0;
+  bool folded() const { return !(volume > 0.0) || !(minJacobianRatio > 0.0); }
+  bool pinched() const { return thickness > 0.0 && minThickness < kPinchRatio * thickness; }
 };
 
 /// A circular hexahedral mesh: layer 0 is the CAS, layer k + 1 lies on the side of the CAS normals.
@@ -67,8 +87,9 @@ VolumeStructure buildVolumeStructure(const CyclidicCas& base, const std::vector<
 std::vector<std::vector<Eigen::Vector3d>> constantOffsetLayers(const CyclidicCas& base,
                                                                const std::vector<double>& thicknesses);
 
-/// Computes per-cell measures and the summary (volume with `quadratureOrder`^3 Gauss points,
-/// orthogonality on a `samples`^3 grid).
-void computeVolumeMetrics(VolumeStructure& volume, int quadratureOrder = 4, int samples = 2);
+/// Computes per-cell measures and the summary (volume with `quadratureOrder`^3 Gauss points;
+/// orthogonality, Jacobian, thickness and turning on the (samples+1)^3 grid of CyclidicCell::shape,
+/// boundary included).
+void computeVolumeMetrics(VolumeStructure& volume, int quadratureOrder = 4, int samples = 4);
 
 } // namespace dupin

@@ -37,3 +37,54 @@ def circle_distance(a, b, c, d):
     q = sub(d, centre)
     h = dot(q, n)
     return math.hypot(h, norm([q[k] - h * n[k] for k in range(3)]) - r)
+
+
+def vtk_cell_jacobians(cells, n=3, h=1e-6):
+    """Signed Jacobians det(f_u, f_v, f_s) of the cells of a volume.json (`cells` entries with
+    27 `control_points` and `weights` in VTK order), evaluated by VTK's own rational Bézier
+    hexahedron (python3-vtk9) on the (n+1)^3 grid of parameters, by central differences (one-sided
+    at the faces). Returns one list of n+1 cubed values per cell."""
+    import vtk
+
+    grid = vtk.vtkUnstructuredGrid()
+    points = vtk.vtkPoints()
+    points.SetDataTypeToDouble()
+    weights = vtk.vtkDoubleArray()
+    weights.SetName("RationalWeights")
+    degrees = vtk.vtkIntArray()
+    degrees.SetNumberOfComponents(3)
+    degrees.SetName("HigherOrderDegrees")
+    for c in cells:
+        ids = []
+        for x, w in zip(c["control_points"], c["weights"]):
+            ids.append(points.InsertNextPoint(x))
+            weights.InsertNextValue(w)
+        grid.InsertNextCell(79, 27, ids)  # VTK_BEZIER_HEXAHEDRON
+        degrees.InsertNextTuple3(2, 2, 2)
+    grid.SetPoints(points)
+    grid.GetPointData().SetRationalWeights(weights)
+    grid.GetCellData().SetHigherOrderDegrees(degrees)
+    out = []
+    for cid in range(len(cells)):
+        cell = grid.GetCell(cid)
+
+        def at(p):
+            x = [0.0, 0.0, 0.0]
+            cell.EvaluateLocation(vtk.reference(0), p, x, [0.0] * 27)
+            return x
+
+        def partial(p, axis):
+            lo, hi = list(p), list(p)
+            lo[axis] = max(0.0, p[axis] - h)
+            hi[axis] = min(1.0, p[axis] + h)
+            a, b = at(lo), at(hi)
+            return [(y - x) / (hi[axis] - lo[axis]) for x, y in zip(a, b)]
+
+        dets = []
+        for i in range(n + 1):
+            for j in range(n + 1):
+                for k in range(n + 1):
+                    p = [i / n, j / n, k / n]
+                    dets.append(dot(partial(p, 0), cross(partial(p, 1), partial(p, 2))))
+        out.append(dets)
+    return out

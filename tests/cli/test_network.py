@@ -12,6 +12,7 @@ import tempfile
 import unittest
 
 from command import run_command
+from geometry_oracles import vtk_cell_jacobians
 
 DUPIN = None
 DATA = None
@@ -217,6 +218,24 @@ class ShellFromSurface(unittest.TestCase):
             # data/surfaces/hypar.obj is `dupin surface saddle --axes 5,7 --radius 10`.
             fx = lambda p: abs(p[2] - (p[0] ** 2 / 25 - p[1] ** 2 / 49) / 2)
             self.assertLess(max(fx(p) for p in circular) / diagonal, 0.01)
+            # No written cell folds inside, by VTK's own evaluation of the cells (issue 13).
+            dets = vtk_cell_jacobians(vol["cells"], n=2)
+            worst = min(min(d) / max(d) for d in dets)
+            print(f"[ measure  ] hypar shell: {len(dets)} cells, min Jacobian / max Jacobian per cell {worst:.3f}")
+            self.assertGreater(worst, 0.0)
+            # A finer network of the same surface gives a CAS whose patches fold: refused (exit 3) with
+            # the faces named and the thickness cleared, nothing written.
+            with open(design) as f:
+                fine = json.load(f)
+            fine["base"]["spacing"] = 1.2
+            fine["base"]["surface"] = os.path.join(DATA, "surfaces", "hypar.obj")
+            fine_design = os.path.join(tmp, "fine.json")
+            with open(fine_design, "w") as f:
+                json.dump(fine, f)
+            p = run("shell", fine_design, "-o", os.path.join(tmp, "fine_out"), "--no-vdb", "--no-png", expect=3)
+            self.assertRegex(p.stderr, r"cells over face\(s\) [0-9, ]+.* fold at any thickness")
+            self.assertIn("the thickness is not the cause", p.stderr)
+            self.assertFalse(os.path.exists(os.path.join(tmp, "fine_out")))
             # Bad surface bases name the key.
             bad = os.path.join(tmp, "bad.json")
             with open(design) as f:

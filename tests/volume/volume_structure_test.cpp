@@ -156,3 +156,85 @@ TEST(VolumeStructure, VariableLayerOverACyclideStacksWithoutFolding) {
     EXPECT_GT(chord.normalized().dot(vol.frames[vol.vertexIndex(1, v)].col(2)), std::cos(30.0 * M_PI / 180.0)) << v;
   }
 }
+
+TEST(VolumeStructure, ConstantOffsetCellsAreAsThickInsideAsAtTheirCorners) {
+  // Offsets of a cyclide patch along its normals are parallel surfaces: every vertical coordinate
+  // line of a constant-offset cell is a straight normal segment of the offset length.
+  for (auto kind : {CircularNetKind::Dome, CircularNetKind::Cyclide})
+    for (bool invert : {false, true}) {
+      const CyclidicCas cas = sampleCas(kind, invert);
+      VolumeStructure vol = buildVolumeStructure(cas, constantOffsetLayers(cas, {0.3, 0.2}));
+      computeVolumeMetrics(vol);
+      SCOPED_TRACE(toString(kind) + (invert ? " inverted" : ""));
+      EXPECT_EQ(vol.metrics.numFoldedCells, 0);
+      EXPECT_EQ(vol.metrics.numPinchedCells, 0);
+      EXPECT_GT(vol.metrics.minJacobianRatio, 0.0);
+      EXPECT_LE(vol.metrics.maxVerticalTurningDeg, 1e-6);
+      const int nf = cas.mesh.numFaces();
+      for (size_t c = 0; c < vol.cells.size(); ++c) {
+        const double d = c < static_cast<size_t>(nf) ? 0.3 : 0.2;
+        EXPECT_NEAR(vol.cellMetrics[c].minThickness, d, 1e-10);
+        EXPECT_NEAR(vol.cellMetrics[c].maxThickness, d, 1e-10);
+      }
+    }
+}
+
+TEST(VolumeStructure, ShapeFindsAFoldBetweenTheCornersThatTheVolumeMisses) {
+  // Issue 13: over a small dome a nearly constant expression layer (0.2 .. 0.26) is met at the
+  // vertices by a circular layer that folds between them. The Jacobian is checked here by central
+  // differences of point() (not evaluate()'s derivatives), and the stack refuses the layer.
+  CircularNetSpec spec;
+  spec.kind = CircularNetKind::Dome;
+  spec.m = 4;
+  spec.n = 6;
+  spec.dome.radius = 10;
+  spec.dome.height = 6;
+  spec.dome.polar = {15 * M_PI / 180, 75 * M_PI / 180};
+  spec.azimuth = {0, 120 * M_PI / 180};
+  const CyclidicCas cas = buildCyclidicCas(generateCircularNet(spec), CasOptions{});
+  LayerWish first;
+  first.value = 0.3;
+  LayerWish second;
+  second.kind = LayerWish::Kind::Expression;
+  second.expression = "0.2 + 0.01 * h";
+  try {
+    buildLayeredStructure(cas, {first, second}, StackOptions{}, nullptr);
+    FAIL() << "a folding layer must be refused";
+  } catch (const ComputationError& e) {
+    EXPECT_NE(std::string(e.what()).find("fold inside"), std::string::npos) << e.what();
+  }
+  // The same layer solved directly, measured cell by cell.
+  const std::vector<double> targets(cas.mesh.numVertices(), 0.0);
+  std::vector<Vector3d> layer1(cas.mesh.numVertices());
+  for (int v = 0; v < cas.mesh.numVertices(); ++v) layer1[v] = cas.mesh.vertices[v] + 0.3 * cas.frames[v].col(2);
+  double zmin = INFINITY;
+  for (const auto& p : cas.mesh.vertices) zmin = std::min(zmin, p.z());
+  const ThicknessTarget target = thicknessTargets(second, layer1, zmin, 1);
+  VolumeStructure one = buildVolumeStructure(cas, {layer1});
+  PolygonMesh below = cas.mesh;
+  below.vertices = layer1;
+  std::vector<Vector3d> initial(layer1.size());
+  double mean = 0;
+  for (double t : target.target) mean += t / target.target.size();
+  for (size_t v = 0; v < layer1.size(); ++v)
+    initial[v] = layer1[v] + mean * one.frames[one.vertexIndex(1, static_cast<int>(v))].col(2);
+  const LayerSolveResult r = solveLayer(below, MeshTopology(below), initial, target, ConstrainedLayerOptions{});
+  VolumeStructure vol = buildVolumeStructure(cas, {layer1, r.layer});
+  computeVolumeMetrics(vol);
+  EXPECT_GT(vol.metrics.numFoldedCells, 0);
+  EXPECT_GT(vol.metrics.minCellVolume, 0.0) << "the volumes alone look fine";
+  const int c = vol.metrics.worstJacobianCell;
+  const CyclidicCell::Shape shape = vol.cells[c].shape(4);
+  const Vector3d w = shape.worstParameter;
+  const double h = 1e-6;
+  auto partial = [&](int axis) {
+    Vector3d lo = w, hi = w;
+    lo[axis] = std::max(0.0, w[axis] - h);
+    hi[axis] = std::min(1.0, w[axis] + h);
+    return Vector3d((vol.cells[c].point(hi[0], hi[1], hi[2]) - vol.cells[c].point(lo[0], lo[1], lo[2])) /
+                    (hi[axis] - lo[axis]));
+  };
+  const double det = partial(0).dot(partial(1).cross(partial(2)));
+  EXPECT_LT(det, 0.0);
+  EXPECT_NEAR(det, shape.minJacobian, 1e-4 * std::abs(shape.minJacobian));
+}

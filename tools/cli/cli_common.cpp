@@ -31,6 +31,14 @@ void addUnitsOption(CLI::App* sub, std::string& units) {
       ->check(CLI::IsMember(lengthUnits()));
 }
 
+void addMinThicknessRatioOption(CLI::App* sub, double& ratio) {
+  sub->add_option("--min-thickness-ratio", ratio,
+                  "Refuse a layer whose cells are thinner inside than this fraction of their corner thickness "
+                  "(pinched cells); folded cells are always refused")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+}
+
 std::string sci(double x) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3g", x);

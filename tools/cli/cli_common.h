@@ -38,6 +38,9 @@ void addForceOption(CLI::App* sub, bool& force);
 /// Adds --units (the length unit of the coordinates, common/units.h) to a command.
 void addUnitsOption(CLI::App* sub, std::string& units);
 
+/// Adds --min-thickness-ratio (StackOptions::minThicknessRatio) to a command that builds layers.
+void addMinThicknessRatioOption(CLI::App* sub, double& ratio);
+
 /// A number in short scientific form for tables ("%.3g").
 std::string sci(double x);
 

@@ -28,6 +28,7 @@ struct ShellArgs {
   double voxel = 0.0;
   int subdivide = -1;
   bool noVdb = false, noTets = false, noPng = false, force = false;
+  double minThicknessRatio = kPinchRatio;
 };
 
 /// Stage timer printing "[k/n] what ... s".
@@ -78,6 +79,7 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
   sub->add_flag("--no-png", args->noPng, "Skip the picture");
   addForceOption(sub, args->force);
   addUnitsOption(sub, args->units);
+  addMinThicknessRatioOption(sub, args->minThicknessRatio);
   return [args, &global]() {
     const auto start = std::chrono::steady_clock::now();
     const LogFn log = terminalLogger(global);
@@ -148,6 +150,7 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
     stack.tolerance = design.solveTolerance;
     stack.threads = global.threads;
     stack.units = units;
+    stack.minThicknessRatio = args->minThicknessRatio;
     stack.casSource = source;
     stack.log = log;
     std::vector<LayerReport> reports;
@@ -186,6 +189,9 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
       std::printf("  %-34s %s\n", "max face circularity (all faces)", sci(m.maxFaceCircularity).c_str());
       std::printf("  %-34s %s\n", "max holonomy", sci(m.maxHolonomy).c_str());
       std::printf("  %-34s %s\n", "max cell orthogonality error", sci(m.maxCellOrthogonalityError).c_str());
+      std::printf("  %-34s min Jacobian / mean %s, thinnest inside / corners %s, vertical arcs turn <= %s deg\n",
+                  "inside the cells", sci(m.minJacobianRatio).c_str(), sci(m.minThicknessRatio).c_str(),
+                  sci(m.maxVerticalTurningDeg).c_str());
       std::printf("  %-34s %s (min cell %s)\n", "volume", formatVolume(m.totalVolume, units).c_str(),
                   formatVolume(m.minCellVolume, units).c_str());
       std::printf("  %-34s %s\n", "size (bounding-box diagonal)", formatLength(m.diagonal, units).c_str());

@@ -29,6 +29,7 @@ struct VolumeArgs {
   std::vector<double> thickness;
   double tolerance = 1e-10;
   bool force = false;
+  double minThicknessRatio = kPinchRatio;
 };
 
 /// Per-vertex numbers from a text file: N values (every layer) or N lines of L values.
@@ -61,6 +62,7 @@ CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::Range(1e-16, 1e-3));
   addForceOption(sub, args->force);
   addUnitsOption(sub, args->units);
+  addMinThicknessRatioOption(sub, args->minThicknessRatio);
   return [args, &global]() {
     const auto t0 = std::chrono::steady_clock::now();
     const LogFn log = terminalLogger(global);
@@ -103,6 +105,7 @@ CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global) {
     stack.tolerance = args->tolerance;
     stack.threads = global.threads;
     stack.units = units;
+    stack.minThicknessRatio = args->minThicknessRatio;
     stack.casSource = args->input;
     stack.log = log;
     std::vector<LayerReport> reports;
@@ -117,6 +120,9 @@ CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global) {
       std::printf("  %-30s %s\n", "max holonomy (all faces)", sci(m.maxHolonomy).c_str());
       std::printf("  %-30s %s\n", "max cell orthogonality error", sci(m.maxCellOrthogonalityError).c_str());
       std::printf("  %-30s %s\n", "max iso-curve circularity", sci(m.maxIsoCurveCircularity).c_str());
+      std::printf("  %-30s min Jacobian / mean %s, thinnest inside / corners %s, vertical arcs turn <= %s deg\n",
+                  "inside the cells", sci(m.minJacobianRatio).c_str(), sci(m.minThicknessRatio).c_str(),
+                  sci(m.maxVerticalTurningDeg).c_str());
       std::printf("  %-30s %s (min cell %s)\n", "total volume", formatVolume(m.totalVolume, units).c_str(),
                   formatVolume(m.minCellVolume, units).c_str());
       std::printf("  %-30s max %s, rms %s\n", "thickness error", formatLength(m.maxThicknessError, units).c_str(),
