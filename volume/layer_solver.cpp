@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <sstream>
 
@@ -42,85 +43,121 @@ double angleOnCircle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const E
   return std::atan2((x - c).dot(w), (x - c).dot(u));
 }
 
-/// Layer and its Jacobian with respect to the Cauchy parameters (dense 3 x P per vertex).
+/// Layer and its Jacobian with respect to the Cauchy parameters, built row by row (j = 0..n).
+///
+/// Vertex (i, j) depends on q(0,0), s_1..s_i and t_1..t_j only, so its 3 x P Jacobian block is
+/// nonzero in the columns [0, 3 + i) and [3 + m, 3 + m + j) ("active"); the propagation touches
+/// only those. A vertex needs the blocks of (i, j-1) and (i-1, j), so two rows of blocks are kept
+/// (two (m+1) x 3 x P buffers, about 1 MB at m = n = 100) instead of all of them; each block is
+/// handed to the caller as soon as it is complete.
 class CauchyLayer {
 public:
   CauchyLayer(const std::vector<Eigen::Vector3d>& base, const GridLayout& grid)
       : base_(base), grid_(grid), numParams_(3 + grid.m + grid.n) {}
   int numParams() const { return numParams_; }
 
-  /// Builds the layer; if `jac` is given, also d q_v / d params (row-major 3 x P blocks per grid node).
-  bool build(const double* params, std::vector<Eigen::Vector3d>& q, std::vector<double>* jac) const {
+  /// Builds the layer into q. If `sink` is given, it is called once per grid vertex, in the order
+  /// of rows j and, within a row, i, as sink(i, j, block): `block` = d q(i,j) / d params, row-major
+  /// 3 x P, zero outside the active columns; it stays valid until the next row is complete.
+  bool build(const double* params, std::vector<Eigen::Vector3d>& q,
+             const std::function<void(int, int, const double*)>& sink = {}) const {
     const int m = grid_.m, n = grid_.n, P = numParams_;
-    const int nodes = (m + 1) * (n + 1);
+    const bool wantJ = static_cast<bool>(sink);
     q.assign(base_.size(), Eigen::Vector3d::Zero());
-    if (jac) jac->assign(static_cast<size_t>(nodes) * 3 * P, 0.0);
-    auto node = [&](int i, int j) { return i + (m + 1) * j; };
-    auto J = [&](int i, int j) { return jac->data() + static_cast<size_t>(node(i, j)) * 3 * P; };
+    // Two rows of blocks; entries outside a vertex's active columns are never written, so they
+    // stay zero (active ranges only grow with i and j, and slot i always holds a vertex of column i).
+    std::vector<double> rows;
+    if (wantJ) rows.assign(static_cast<size_t>(2) * (m + 1) * 3 * P, 0.0);
+    auto J = [&](int i, int j) { return rows.data() + static_cast<size_t>((j & 1) * (m + 1) + i) * 3 * P; };
     auto P_ = [&](int i, int j) -> const Eigen::Vector3d& { return base_[grid_.vertex(i, j)]; };
     auto Q = [&](int i, int j) -> Eigen::Vector3d& { return q[grid_.vertex(i, j)]; };
-    Q(0, 0) = P_(0, 0) + Eigen::Vector3d(params[0], params[1], params[2]);
-    if (jac)
-      for (int r = 0; r < 3; ++r) J(0, 0)[r * P + r] = 1.0;
-    // first row (along i) and first column (along j): a circle parameter each
-    for (int axis = 0; axis < 2; ++axis) {
-      const int len = axis == 0 ? m : n;
-      for (int k = 1; k <= len; ++k) {
-        const int i = axis == 0 ? k : 0, j = axis == 0 ? 0 : k;
-        const int pi = axis == 0 ? k - 1 : 0, pj = axis == 0 ? 0 : k - 1;
-        const int pIndex = 3 + (axis == 0 ? k - 1 : m + k - 1);
-        using Jet = ceres::Jet<double, 4>;
-        V3<Jet> prev;
-        for (int r = 0; r < 3; ++r) prev[r] = Jet(Q(pi, pj)[r], r);
-        const Jet s(params[pIndex], 3);
-        const V3<Jet> x = pointOnCircle<Jet>(P_(pi, pj).cast<Jet>(), P_(i, j).cast<Jet>(), prev, s);
+    // The first row (along i) and the first column (along j): a circle parameter each.
+    auto circleStep = [&](int i, int j, int pi, int pj, int pIndex) {
+      if (!wantJ) { // values only: the same arithmetic without derivative parts
+        Q(i, j) = pointOnCircle<double>(P_(pi, pj), P_(i, j), Q(pi, pj), params[pIndex]);
+        return Q(i, j).allFinite();
+      }
+      using Jet = ceres::Jet<double, 4>;
+      V3<Jet> prev;
+      for (int r = 0; r < 3; ++r) prev[r] = Jet(Q(pi, pj)[r], r);
+      const Jet s(params[pIndex], 3);
+      const V3<Jet> x = pointOnCircle<Jet>(P_(pi, pj).cast<Jet>(), P_(i, j).cast<Jet>(), prev, s);
+      for (int r = 0; r < 3; ++r) {
+        Q(i, j)[r] = x[r].a;
+        if (!std::isfinite(x[r].a)) return false;
+      }
+      if (wantJ) {
+        double* out = J(i, j);
+        const double* in = J(pi, pj);
+        // active columns of the predecessor: [0, 3 + pi) and [3 + m, 3 + m + pj)
+        const int sEnd = 3 + pi, tBegin = 3 + m, tEnd = 3 + m + pj;
         for (int r = 0; r < 3; ++r) {
-          Q(i, j)[r] = x[r].a;
-          if (!std::isfinite(x[r].a)) return false;
+          double* o = out + r * P;
+          for (int p = 0; p < sEnd; ++p) o[p] = 0.0;
+          for (int p = tBegin; p < tEnd; ++p) o[p] = 0.0;
+          for (int c = 0; c < 3; ++c) {
+            const double d = x[r].v[c];
+            const double* ic = in + c * P;
+            for (int p = 0; p < sEnd; ++p) o[p] += d * ic[p];
+            for (int p = tBegin; p < tEnd; ++p) o[p] += d * ic[p];
+          }
+          o[pIndex] = x[r].v[3];
         }
-        if (jac) {
-          double* out = J(i, j);
-          const double* in = J(pi, pj);
+      }
+      return true;
+    };
+    using Jet6 = ceres::Jet<double, 6>;
+    for (int j = 0; j <= n; ++j) {
+      for (int i = 0; i <= m; ++i) {
+        if (i == 0 && j == 0) {
+          Q(0, 0) = P_(0, 0) + Eigen::Vector3d(params[0], params[1], params[2]);
+          if (wantJ)
+            for (int r = 0; r < 3; ++r) J(0, 0)[r * P + r] = 1.0;
+        } else if (j == 0) {
+          if (!circleStep(i, 0, i - 1, 0, 3 + i - 1)) return false;
+        } else if (i == 0) {
+          if (!circleStep(0, j, 0, j - 1, 3 + m + j - 1)) return false;
+        } else if (!wantJ) {
+          Q(i, j) =
+              miquelPointT<double>(P_(i - 1, j - 1), P_(i, j - 1), P_(i - 1, j), P_(i, j), Q(i, j - 1), Q(i - 1, j));
+          if (!Q(i, j).allFinite()) return false;
+        } else {
+          // Miquel closure: q(i,j) from q(i,j-1) and q(i-1,j) over the base cube
+          V3<Jet6> q101, q011;
           for (int r = 0; r < 3; ++r) {
-            for (int c = 0; c < 3; ++c) {
-              const double d = x[r].v[c];
-              if (d != 0.0)
-                for (int p = 0; p < P; ++p) out[r * P + p] += d * in[c * P + p];
+            q101[r] = Jet6(Q(i, j - 1)[r], r);
+            q011[r] = Jet6(Q(i - 1, j)[r], 3 + r);
+          }
+          const V3<Jet6> x = miquelPointT<Jet6>(P_(i - 1, j - 1).cast<Jet6>(), P_(i, j - 1).cast<Jet6>(),
+                                                P_(i - 1, j).cast<Jet6>(), P_(i, j).cast<Jet6>(), q101, q011);
+          for (int r = 0; r < 3; ++r) {
+            Q(i, j)[r] = x[r].a;
+            if (!std::isfinite(x[r].a)) return false;
+          }
+          if (wantJ) {
+            double* out = J(i, j);
+            const double* a = J(i, j - 1);
+            const double* b = J(i - 1, j);
+            // active columns of the result: [0, 3 + i) and [3 + m, 3 + m + j); the inputs are zero
+            // in the parts of these that are not active for them
+            const int sEnd = 3 + i, tBegin = 3 + m, tEnd = 3 + m + j;
+            for (int r = 0; r < 3; ++r) {
+              double* o = out + r * P;
+              for (int p = 0; p < sEnd; ++p) o[p] = 0.0;
+              for (int p = tBegin; p < tEnd; ++p) o[p] = 0.0;
+              for (int c = 0; c < 3; ++c) {
+                const double da = x[r].v[c], db = x[r].v[3 + c];
+                const double* ia = a + c * P;
+                const double* ib = b + c * P;
+                for (int p = 0; p < sEnd; ++p) o[p] += da * ia[p] + db * ib[p];
+                for (int p = tBegin; p < tEnd; ++p) o[p] += da * ia[p] + db * ib[p];
+              }
             }
-            out[r * P + pIndex] += x[r].v[3];
           }
         }
+        if (wantJ) sink(i, j, J(i, j));
       }
     }
-    // Miquel closure: q(i,j) from q(i,j-1) and q(i-1,j) over the base cube
-    using Jet6 = ceres::Jet<double, 6>;
-    for (int j = 1; j <= n; ++j)
-      for (int i = 1; i <= m; ++i) {
-        V3<Jet6> q101, q011;
-        for (int r = 0; r < 3; ++r) {
-          q101[r] = Jet6(Q(i, j - 1)[r], r);
-          q011[r] = Jet6(Q(i - 1, j)[r], 3 + r);
-        }
-        const V3<Jet6> x = miquelPointT<Jet6>(P_(i - 1, j - 1).cast<Jet6>(), P_(i, j - 1).cast<Jet6>(),
-                                              P_(i - 1, j).cast<Jet6>(), P_(i, j).cast<Jet6>(), q101, q011);
-        for (int r = 0; r < 3; ++r) {
-          Q(i, j)[r] = x[r].a;
-          if (!std::isfinite(x[r].a)) return false;
-        }
-        if (jac) {
-          double* out = J(i, j);
-          const double* a = J(i, j - 1);
-          const double* b = J(i - 1, j);
-          for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 3; ++c) {
-              const double da = x[r].v[c], db = x[r].v[3 + c];
-              double* o = out + r * P;
-              const double* ia = a + c * P;
-              const double* ib = b + c * P;
-              for (int p = 0; p < P; ++p) o[p] += da * ia[p] + db * ib[p];
-            }
-        }
-      }
     return true;
   }
 
@@ -142,30 +179,30 @@ public:
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     std::vector<Eigen::Vector3d> q;
-    std::vector<double> jac;
-    const bool wantJ = jacobians && jacobians[0];
-    if (!layer_.build(parameters[0], q, wantJ ? &jac : nullptr)) return false;
     const int P = layer_.numParams();
     const int m = grid_.m;
-    for (int j = 0; j <= grid_.n; ++j)
-      for (int i = 0; i <= m; ++i) {
-        const int node = i + (m + 1) * j;
-        const int v = grid_.vertex(i, j);
-        const Eigen::Vector3d d = q[v] - base_[v];
-        const double t = d.norm();
-        const double r = wish_.residual(v, t);
-        residuals[node] = r / scale_;
-        if (!wantJ) continue;
-        double* row = jacobians[0] + static_cast<size_t>(node) * P;
-        if (r == 0.0 || t == 0.0) {
-          std::fill(row, row + P, 0.0);
-          continue;
-        }
-        const Eigen::Vector3d g = d / (t * scale_);
-        const double* jq = jac.data() + static_cast<size_t>(node) * 3 * P;
-        for (int p = 0; p < P; ++p) row[p] = g[0] * jq[p] + g[1] * jq[P + p] + g[2] * jq[2 * P + p];
-      }
-    return true;
+    auto residual = [&](int i, int j, Eigen::Vector3d* g) {
+      const int node = i + (m + 1) * j;
+      const int v = grid_.vertex(i, j);
+      const Eigen::Vector3d d = q[v] - base_[v];
+      const double t = d.norm();
+      const double r = wish_.residual(v, t);
+      residuals[node] = r / scale_;
+      if (g) *g = (r == 0.0 || t == 0.0) ? Eigen::Vector3d::Zero() : Eigen::Vector3d(d / (t * scale_));
+    };
+    if (!(jacobians && jacobians[0])) {
+      if (!layer_.build(parameters[0], q)) return false;
+      for (int j = 0; j <= grid_.n; ++j)
+        for (int i = 0; i <= m; ++i) residual(i, j, nullptr);
+      return true;
+    }
+    // The positions of a vertex are final when its Jacobian block is handed over.
+    return layer_.build(parameters[0], q, [&](int i, int j, const double* jq) {
+      Eigen::Vector3d g;
+      residual(i, j, &g);
+      double* row = jacobians[0] + static_cast<size_t>(i + (m + 1) * j) * P;
+      for (int p = 0; p < P; ++p) row[p] = g[0] * jq[p] + g[1] * jq[P + p] + g[2] * jq[2 * P + p];
+    });
   }
 
 private:
@@ -217,7 +254,7 @@ std::vector<Eigen::Vector3d> buildCauchyLayer(const std::vector<Eigen::Vector3d>
   if (static_cast<int>(params.size()) != layer.numParams())
     throw std::invalid_argument("buildCauchyLayer: expected 3 + m + n parameters");
   std::vector<Eigen::Vector3d> q;
-  if (!layer.build(params.data(), q, nullptr)) throw std::domain_error("buildCauchyLayer: degenerate construction");
+  if (!layer.build(params.data(), q)) throw std::domain_error("buildCauchyLayer: degenerate construction");
   return q;
 }
 
