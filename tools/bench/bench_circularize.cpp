@@ -7,7 +7,8 @@
 // Gaussian noise of σ × the median edge length on every coordinate. For each σ the noisy input is
 // written to DIR/noisy_<σ>.obj (the scipy baseline reads the same file), the time-to-accuracy curve
 // (max circularity vs wall time, one row per Levenberg–Marquardt iteration) to DIR/dupin_<σ>.csv
-// and printed, followed by a summary. With --repeats R the run with the median total time is shown.
+// and printed, followed by a summary. With --repeats R the run with the median total time is shown,
+// and every run's curve is written to DIR/dupin_<σ>_run<k>.csv.
 #include "cas/circularize.h"
 #include "mesh/circular_nets.h"
 #include "mesh/polygon_mesh.h"
@@ -137,7 +138,14 @@ int main(int argc, char** argv) {
     writeMesh(out + "/noisy_" + tag(sigma) + ".obj", noisy);
     const CircularityCheck before = checkCircularity(noisy, options.tolerance);
     std::vector<CircularizeResult> runs;
-    for (int k = 0; k < repeats; ++k) runs.push_back(circularize(noisy, nullptr, options));
+    for (int k = 0; k < repeats; ++k) {
+      runs.push_back(circularize(noisy, nullptr, options));
+      // every run's curve, for medians of the time to each accuracy level
+      std::ofstream run(out + "/dupin_" + tag(sigma) + "_run" + std::to_string(k + 1) + ".csv");
+      run << "seconds,max_circularity\n";
+      run.precision(17);
+      for (const auto& it : runs.back().history) run << it.seconds << ',' << it.maxCircularity << '\n';
+    }
     std::sort(runs.begin(), runs.end(), [](const auto& a, const auto& b) { return a.seconds < b.seconds; });
     const CircularizeResult& r = runs[runs.size() / 2];
     std::ofstream csv(out + "/dupin_" + tag(sigma) + ".csv");

@@ -1,66 +1,126 @@
 #!/bin/sh
-# Circularization benchmark (docs/benchmarks.md, "Circularization (issue 5)"): dupin and the scipy
-# reference implementation on the same two inputs (an exact 48×48-vertex circular net with
-# Gaussian noise of 1% and 14% of the median edge), then a side-by-side time-to-accuracy table.
+# Circularization benchmark (docs/benchmarks.md, "Circularization"): dupin against a lean scipy
+# baseline (tools/bench/circularize_scipy.py) on the same inputs — exact n×n-vertex Dupin cyclide
+# nets with Gaussian noise of σ × the median edge — then a table of the time each solver needs to
+# reach each accuracy (max face circularity / bounding-box diagonal), the best accuracy each reaches,
+# and the speed-ups at equal accuracy.
 #
 # Usage: tools/bench/run_circularize_bench.sh [BUILD_DIR=build] [OUT_DIR=/tmp/dupin_circularize_bench]
-# Environment: SCIPY_BUDGET (seconds per input, default 150), REPEATS (dupin runs, default 5),
-# THREADS (default 2). Needs Debian's /usr/bin/python3 with python3-scipy.
+# Environment:
+#   CASES      inputs as n:sigma:seed (default "48:0.01:1 48:0.01:2 48:0.01:3 100:0.01:1")
+#   REPEATS    runs of dupin (in one process) and of the scipy LM (one process each) per input (5)
+#   THREADS    dupin threads (2)
+#   LSQ_BUDGET seconds for the one scipy least_squares (trf/lsmr) run per input (150; 0 = skip it)
+# Needs Debian's /usr/bin/python3 with python3-scipy. Timings exclude reading the input; the scipy
+# ones also exclude measuring. Peak memory is the whole process's maximum resident set.
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 build=${1:-build}
 out=${2:-/tmp/dupin_circularize_bench}
-budget=${SCIPY_BUDGET:-150}
+cases=${CASES:-"48:0.01:1 48:0.01:2 48:0.01:3 100:0.01:1"}
 repeats=${REPEATS:-5}
 threads=${THREADS:-2}
+lsq_budget=${LSQ_BUDGET:-150}
 mkdir -p "$out"
+echo "start: $(uptime)" | tee "$out/load.txt"
 
-echo "== dupin ($threads threads, median of $repeats runs) =="
-"$build/tools/bench/dupin_bench_circularize" --out "$out" --sigma 0.01,0.14 --threads "$threads" --repeats "$repeats" \
-  > "$out/dupin.txt"
-grep -E "^sigma|time to|result|converged" "$out/dupin.txt"
-
-for s in 0.01 0.14; do
-  echo "== scipy, sigma $s (budget $budget s) =="
-  /usr/bin/python3 "$here/circularize_scipy.py" "$out/noisy_$s.obj" "$out/scipy_$s.csv" --budget "$budget" |
-    tee "$out/scipy_$s.txt"
+for c in $cases; do
+  n=${c%%:*}
+  rest=${c#*:}
+  sigma=${rest%%:*}
+  seed=${rest#*:}
+  dir="$out/n${n}_sigma${sigma}_seed${seed}"
+  mkdir -p "$dir"
+  echo "== $n×$n, sigma $sigma, seed $seed: dupin ($threads threads, $repeats runs) =="
+  /usr/bin/time -f "%M" -o "$dir/dupin.maxrss" "$build/tools/bench/dupin_bench_circularize" --n "$n" \
+    --sigma "$sigma" --seed "$seed" --threads "$threads" --repeats "$repeats" --out "$dir" >"$dir/dupin.txt"
+  grep -E "time to|converged" "$dir/dupin.txt"
+  echo "dupin peak memory $(($(cat "$dir/dupin.maxrss") / 1024)) MB"
+  echo "== scipy LM ($repeats runs) =="
+  k=1
+  while [ "$k" -le "$repeats" ]; do
+    /usr/bin/python3 "$here/circularize_scipy.py" "$dir/noisy_$sigma.obj" "$dir/lm_run$k.csv" --method lm \
+      --clean "$dir/clean_$sigma.obj" >"$dir/lm_run$k.txt"
+    cat "$dir/lm_run$k.txt"
+    k=$((k + 1))
+  done
+  if [ "$lsq_budget" != 0 ]; then
+    echo "== scipy least_squares trf/lsmr (one run, budget $lsq_budget s) =="
+    /usr/bin/python3 "$here/circularize_scipy.py" "$dir/noisy_$sigma.obj" "$dir/lsq_run1.csv" --method lsq \
+      --budget "$lsq_budget" --clean "$dir/clean_$sigma.obj" >"$dir/lsq_run1.txt"
+    cat "$dir/lsq_run1.txt"
+  fi
 done
+echo "end: $(uptime)" | tee -a "$out/load.txt"
 
-/usr/bin/python3 - "$out" <<'EOF'
-import csv, sys
-out = sys.argv[1]
+/usr/bin/python3 - "$out" "$cases" <<'EOF'
+import csv, glob, os, re, statistics, sys
+
+out, cases = sys.argv[1], sys.argv[2].split()
+levels = [1e-6, 1e-7, 1e-8, 1e-10]
+
 
 def curve(path):
     with open(path) as f:
         return [(float(r["seconds"]), float(r["max_circularity"])) for r in csv.DictReader(f)]
 
+
 def first(c, level):
-    for t, v in c:
-        if v <= level:
-            return t
-    return None
+    return next((t for t, v in c if v <= level), None)
+
+
+def med(xs):
+    """Median over runs; None (not reached) counts as slower than any time."""
+    xs = sorted(xs, key=lambda x: float("inf") if x is None else x)
+    return xs[len(xs) // 2]
+
 
 def fmt(t):
     return "—" if t is None else f"{t:.3g}"
 
+
+rows, ratios = [], []
+for c in cases:
+    n, sigma, seed = c.split(":")
+    d = f"{out}/n{n}_sigma{sigma}_seed{seed}"
+    label = f"{n}×{n}, σ = {float(sigma) * 100:g}%, seed {seed}"
+    solvers = {"dupin": sorted(glob.glob(f"{d}/dupin_{sigma}_run*.csv")),
+               "scipy LM (Schur + banded Cholesky)": sorted(glob.glob(f"{d}/lm_run*.csv")),
+               "scipy least_squares trf/lsmr": sorted(glob.glob(f"{d}/lsq_run*.csv"))}
+    mem = {"dupin": int(open(f"{d}/dupin.maxrss").read().split()[-1]) / 1024.0}
+    for key, pat in (("scipy LM (Schur + banded Cholesky)", "lm_run*.txt"), ("scipy least_squares trf/lsmr", "lsq_run*.txt")):
+        peaks = [float(re.search(r"peak (\d+) MB", open(p).read()).group(1)) for p in glob.glob(f"{d}/{pat}")]
+        if peaks:
+            mem[key] = statistics.median(peaks)
+    times = {}
+    for name, files in solvers.items():
+        if not files:
+            continue
+        cs = [curve(p) for p in files]
+        t = {l: med([first(cv, l) for cv in cs]) for l in levels}
+        best = statistics.median([min(v for _, v in cv) for cv in cs])
+        total = med([cv[-1][0] for cv in cs])
+        times[name] = t
+        rows.append(f"| {label} | {name} | {len(cs)} | " + " | ".join(fmt(t[l]) for l in levels) +
+                    f" | {best:.2g} | {total:.3g} | {mem.get(name, 0):.0f} MB |")
+    for other in ("scipy LM (Schur + banded Cholesky)", "scipy least_squares trf/lsmr"):
+        if other in times and "dupin" in times:
+            r = []
+            for l in (1e-7, 1e-10):
+                a, b = times["dupin"][l], times[other][l]
+                r.append("—" if a is None or b is None else f"{b / a:.1f}×")
+            ratios.append(f"| {label} | {other} | {r[0]} | {r[1]} |")
+
 print()
-print("| input | scipy best max circularity | scipy time to it (s) | dupin time to it (s) | speed-up "
-      "| dupin time to 1e-10 (s) | dupin final |")
-print("|---|---|---|---|---|---|---|")
-for s in ("0.01", "0.14"):
-    d, p = curve(f"{out}/dupin_{s}.csv"), curve(f"{out}/scipy_{s}.csv")
-    best = min(v for _, v in p)
-    ts, td = first(p, best), first(d, best)
-    ratio = "—" if td is None else f"{ts / td:.0f}×"
-    print(f"| σ = {float(s) * 100:g}% | {best:.3g} | {fmt(ts)} | {fmt(td)} | {ratio} | {fmt(first(d, 1e-10))} "
-          f"| {d[-1][1]:.3g} |")
+print("Median time (s) until the max circularity first reaches each level; best = median of the best reached:")
 print()
-print("Time to accuracy (seconds until the max circularity first reaches the level):")
-levels = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10]
-print("| input | solver | " + " | ".join(f"{l:.0e}" for l in levels) + " |")
-print("|---|---|" + "---|" * len(levels))
-for s in ("0.01", "0.14"):
-    for name in ("dupin", "scipy"):
-        c = curve(f"{out}/{name}_{s}.csv")
-        print(f"| σ = {float(s) * 100:g}% | {name} | " + " | ".join(fmt(first(c, l)) for l in levels) + " |")
+print("| input | solver | runs | " + " | ".join(f"{l:.0e}" for l in levels) + " | best | total (s) | peak memory |")
+print("|---|---|---|" + "---|" * len(levels) + "---|---|---|")
+print("\n".join(rows))
+print()
+print("dupin's speed-up at equal accuracy (ratio of the median times to reach the level):")
+print()
+print("| input | against | to 1e-7 | to 1e-10 |")
+print("|---|---|---|---|")
+print("\n".join(ratios))
 EOF
