@@ -10,8 +10,8 @@ pattern is built once, and there are two solvers:
                 2 tangent coordinates) are eliminated face by face (batched 6×6 inverses, a Schur
                 complement), and the reduced 3·|V| system is factorized by SuperLU
                 (scipy.sparse.linalg.splu, symmetric mode, MMD ordering of AᵀA).
-  --method lsq  scipy.optimize.least_squares, 'trf' with tr_solver='lsmr', analytic sparse
-                Jacobian (axis free, gauge residual ‖n‖ − 1), one call per round.
+  --method lsq  scipy.optimize.least_squares, 'trf' with tr_solver='lsmr', x_scale='jac',
+                analytic sparse Jacobian (axis free, gauge residual ‖n‖ − 1), one call per round.
 
 Target functional (the same as src/cas/circularize.cpp, in the same normalized units: centroid 0,
 bounding-box diagonal 1, residuals in median edges):
@@ -475,7 +475,8 @@ def solve_lsq(prob, X, C, R, N, record, done, budget_left, args):
 
         try:
             res = least_squares(lambda zz: J.residuals(prob, zz), z, jac=jac, method="trf", tr_solver="lsmr",
-                                ftol=args.ftol, xtol=args.ftol, gtol=args.ftol, max_nfev=args.max_nfev)
+                                x_scale=args.x_scale, ftol=args.ftol, xtol=args.ftol, gtol=args.ftol,
+                                max_nfev=args.max_nfev)
         except Stop:  # the tolerance is met or the budget is spent
             break
         z = res.x
@@ -496,8 +497,12 @@ def main():
     ap.add_argument("--iterations", type=int, default=100, help="lm: steps at most")
     ap.add_argument("--rounds", type=int, default=9, help="lsq: least_squares calls (weight levels)")
     ap.add_argument("--max-nfev", type=int, default=20, help="lsq: evaluations per call at most")
+    ap.add_argument("--x-scale", default="jac",
+                    help="lsq: least_squares x_scale, 'jac' (default; 10× faster here than 1) or a number")
     ap.add_argument("--ftol", type=float, default=1e-8, help="lsq: ftol = xtol = gtol per call")
     a = ap.parse_args()
+    if a.x_scale != "jac":
+        a.x_scale = float(a.x_scale)
 
     X, faces = read_obj(a.input)
     t0 = time.perf_counter()

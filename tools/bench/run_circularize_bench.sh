@@ -10,7 +10,8 @@
 #   CASES      inputs as n:sigma:seed (default "48:0.01:1 48:0.01:2 48:0.01:3 100:0.01:1")
 #   REPEATS    runs of dupin (in one process) and of the scipy LM (one process each) per input (5)
 #   THREADS    dupin threads (2)
-#   LSQ_BUDGET seconds for the one scipy least_squares (trf/lsmr) run per input (150; 0 = skip it)
+#   LSQ_REPEATS runs of scipy least_squares (trf/lsmr, x_scale='jac') per input (3; 0 = skip it)
+#   LSQ_BUDGET seconds per least_squares run at most (300)
 # Needs Debian's /usr/bin/python3 with python3-scipy. Timings exclude reading the input; the scipy
 # ones also exclude measuring. Peak memory is the whole process's maximum resident set.
 set -eu
@@ -20,7 +21,8 @@ out=${2:-/tmp/dupin_circularize_bench}
 cases=${CASES:-"48:0.01:1 48:0.01:2 48:0.01:3 100:0.01:1"}
 repeats=${REPEATS:-5}
 threads=${THREADS:-2}
-lsq_budget=${LSQ_BUDGET:-150}
+lsq_repeats=${LSQ_REPEATS:-3}
+lsq_budget=${LSQ_BUDGET:-300}
 mkdir -p "$out"
 echo "start: $(uptime)" | tee "$out/load.txt"
 
@@ -44,12 +46,14 @@ for c in $cases; do
     cat "$dir/lm_run$k.txt"
     k=$((k + 1))
   done
-  if [ "$lsq_budget" != 0 ]; then
-    echo "== scipy least_squares trf/lsmr (one run, budget $lsq_budget s) =="
-    /usr/bin/python3 "$here/circularize_scipy.py" "$dir/noisy_$sigma.obj" "$dir/lsq_run1.csv" --method lsq \
-      --budget "$lsq_budget" --clean "$dir/clean_$sigma.obj" >"$dir/lsq_run1.txt"
-    cat "$dir/lsq_run1.txt"
-  fi
+  echo "== scipy least_squares trf/lsmr ($lsq_repeats runs, budget $lsq_budget s each) =="
+  k=1
+  while [ "$k" -le "$lsq_repeats" ]; do
+    /usr/bin/python3 "$here/circularize_scipy.py" "$dir/noisy_$sigma.obj" "$dir/lsq_run$k.csv" --method lsq \
+      --budget "$lsq_budget" --clean "$dir/clean_$sigma.obj" >"$dir/lsq_run$k.txt"
+    cat "$dir/lsq_run$k.txt"
+    k=$((k + 1))
+  done
 done
 echo "end: $(uptime)" | tee -a "$out/load.txt"
 
