@@ -73,7 +73,7 @@ public:
     auto Q = [&](int i, int j) -> Eigen::Vector3d& { return q[grid_.vertex(i, j)]; };
     // The first row (along i) and the first column (along j): a circle parameter each.
     auto circleStep = [&](int i, int j, int pi, int pj, int pIndex) {
-      if (!wantJ) { // values only: the same arithmetic without derivative parts
+      if (!wantJ) { // values only, in plain doubles (the Jets' values up to rounding)
         Q(i, j) = pointOnCircle<double>(P_(pi, pj), P_(i, j), Q(pi, pj), params[pIndex]);
         return Q(i, j).allFinite();
       }
@@ -86,23 +86,21 @@ public:
         Q(i, j)[r] = x[r].a;
         if (!std::isfinite(x[r].a)) return false;
       }
-      if (wantJ) {
-        double* out = J(i, j);
-        const double* in = J(pi, pj);
-        // active columns of the predecessor: [0, 3 + pi) and [3 + m, 3 + m + pj)
-        const int sEnd = 3 + pi, tBegin = 3 + m, tEnd = 3 + m + pj;
-        for (int r = 0; r < 3; ++r) {
-          double* o = out + r * P;
-          for (int p = 0; p < sEnd; ++p) o[p] = 0.0;
-          for (int p = tBegin; p < tEnd; ++p) o[p] = 0.0;
-          for (int c = 0; c < 3; ++c) {
-            const double d = x[r].v[c];
-            const double* ic = in + c * P;
-            for (int p = 0; p < sEnd; ++p) o[p] += d * ic[p];
-            for (int p = tBegin; p < tEnd; ++p) o[p] += d * ic[p];
-          }
-          o[pIndex] = x[r].v[3];
+      double* out = J(i, j);
+      const double* in = J(pi, pj);
+      // active columns of the predecessor: [0, 3 + pi) and [3 + m, 3 + m + pj)
+      const int sEnd = 3 + pi, tBegin = 3 + m, tEnd = 3 + m + pj;
+      for (int r = 0; r < 3; ++r) {
+        double* o = out + r * P;
+        for (int p = 0; p < sEnd; ++p) o[p] = 0.0;
+        for (int p = tBegin; p < tEnd; ++p) o[p] = 0.0;
+        for (int c = 0; c < 3; ++c) {
+          const double d = x[r].v[c];
+          const double* ic = in + c * P;
+          for (int p = 0; p < sEnd; ++p) o[p] += d * ic[p];
+          for (int p = tBegin; p < tEnd; ++p) o[p] += d * ic[p];
         }
+        o[pIndex] = x[r].v[3];
       }
       return true;
     };
