@@ -267,6 +267,7 @@ LayerSolveResult solveLayer(const PolygonMesh& baseMesh, const MeshTopology& top
   if (const auto grid = detectGrid(topo)) {
     LayerSolveOptions lo;
     lo.log = options.log;
+    lo.slideWeight = options.slideWeight;
     const LayerSolveResult cauchy = solveGridLayer(base, *grid, start, wish, lo);
     cauchyIterations = cauchy.iterations;
     std::ostringstream line;

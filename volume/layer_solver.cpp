@@ -165,13 +165,26 @@ private:
   int numParams_;
 };
 
-/// Ceres cost: one residual per vertex with a wish, all depending on the Cauchy parameters.
+/// Ceres cost: one residual per vertex with a wish, all depending on the Cauchy parameters; and,
+/// with a positive `slide` weight, two per vertex for the part of the chord q_v - p_v across the
+/// offset direction n_v (its components along a tangent basis of n_v) (issue 13: a layer that meets the wish at the
+/// vertices by sliding them sideways bends its vertical arcs, and its cells fold or pinch between the vertices).
 class ThicknessCost : public ceres::CostFunction {
 public:
   ThicknessCost(const CauchyLayer& layer, const std::vector<Eigen::Vector3d>& base, const GridLayout& grid,
-                const ThicknessTarget& wish, double scale)
-      : layer_(layer), base_(base), grid_(grid), wish_(wish), scale_(scale) {
-    set_num_residuals((grid.m + 1) * (grid.n + 1));
+                const ThicknessTarget& wish, double scale, const std::vector<Eigen::Vector3d>& normals, double slide)
+      : layer_(layer), base_(base), grid_(grid), wish_(wish), scale_(scale), normals_(normals), slide_(slide) {
+    const int nodes = (grid.m + 1) * (grid.n + 1);
+    set_num_residuals(slide > 0 ? 3 * nodes : nodes);
+    if (slide > 0) {
+      tangents_.resize(normals.size());
+      for (size_t v = 0; v < normals.size(); ++v) {
+        const Eigen::Vector3d& n = normals[v];
+        const Eigen::Vector3d a = std::abs(n.x()) < 0.6 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+        const Eigen::Vector3d t1 = (a - a.dot(n) * n).normalized();
+        tangents_[v] << t1.transpose(), n.cross(t1).transpose();
+      }
+    }
     mutable_parameter_block_sizes()->push_back(layer.numParams());
   }
 
@@ -179,6 +192,7 @@ public:
     std::vector<Eigen::Vector3d> q;
     const int P = layer_.numParams();
     const int m = grid_.m;
+    const int nodes = (m + 1) * (grid_.n + 1);
     auto residual = [&](int i, int j, Eigen::Vector3d* g) {
       const int node = i + (m + 1) * j;
       const int v = grid_.vertex(i, j);
@@ -187,6 +201,11 @@ public:
       const double r = wish_.residual(v, t);
       residuals[node] = r / scale_;
       if (g) *g = (r == 0.0 || t == 0.0) ? Eigen::Vector3d::Zero() : Eigen::Vector3d(d / (t * scale_));
+      if (slide_ > 0) {
+        // The tangential components of d, weighted: linear in q_v.
+        const Eigen::Vector2d across = tangents_[v] * d * (slide_ / scale_);
+        for (int c = 0; c < 2; ++c) residuals[nodes + 2 * node + c] = across[c];
+      }
     };
     if (!(jacobians && jacobians[0])) {
       if (!layer_.build(parameters[0], q)) return false;
@@ -198,8 +217,16 @@ public:
     return layer_.build(parameters[0], q, [&](int i, int j, const double* jq) {
       Eigen::Vector3d g;
       residual(i, j, &g);
-      double* row = jacobians[0] + static_cast<size_t>(i + (m + 1) * j) * P;
+      const int node = i + (m + 1) * j;
+      double* row = jacobians[0] + static_cast<size_t>(node) * P;
       for (int p = 0; p < P; ++p) row[p] = g[0] * jq[p] + g[1] * jq[P + p] + g[2] * jq[2 * P + p];
+      if (slide_ > 0) {
+        const Eigen::Matrix<double, 2, 3> proj = tangents_[grid_.vertex(i, j)] * (slide_ / scale_);
+        for (int c = 0; c < 2; ++c) {
+          double* r = jacobians[0] + static_cast<size_t>(nodes + 2 * node + c) * P;
+          for (int p = 0; p < P; ++p) r[p] = proj(c, 0) * jq[p] + proj(c, 1) * jq[P + p] + proj(c, 2) * jq[2 * P + p];
+        }
+      }
     });
   }
 
@@ -209,6 +236,9 @@ private:
   const GridLayout& grid_;
   const ThicknessTarget& wish_;
   double scale_;
+  const std::vector<Eigen::Vector3d>& normals_;
+  double slide_;
+  std::vector<Eigen::Matrix<double, 2, 3>> tangents_; ///< rows: a tangent basis of n_v
 };
 
 class ProgressCallback : public ceres::IterationCallback {
@@ -295,32 +325,82 @@ LayerSolveResult solveGridLayer(const std::vector<Eigen::Vector3d>& base, const 
   result.numParameters = layer.numParams();
   std::vector<double> x = cauchyParameters(base, grid, initial);
   const double scale = boundingBoxDiagonal(base);
-  ceres::Problem::Options problemOptions;
-  problemOptions.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-  ceres::Problem problem(problemOptions);
-  problem.AddResidualBlock(new ThicknessCost(layer, base, grid, wish, scale), nullptr, x.data());
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-  so.max_num_iterations = options.maxIterations;
-  // The layer is exact for any parameters; the tolerances only decide when the thickness fit
-  // has stopped improving (relative cost change below 1e-6 per iteration).
-  so.function_tolerance = 1e-6;
-  so.gradient_tolerance = 1e-16;
-  so.parameter_tolerance = 1e-12;
-  so.num_threads = 1;
+  // The offset directions n_v: `initial` is a constant-distance offset v + d n_v of the base.
+  std::vector<Eigen::Vector3d> normals(base.size(), Eigen::Vector3d::Zero());
+  for (size_t v = 0; v < base.size(); ++v) {
+    const Eigen::Vector3d d = initial[v] - base[v];
+    if (d.norm() > 0) normals[v] = d.normalized();
+  }
   ProgressCallback progress(options.log, scale);
   progress.count_ = (grid.m + 1) * (grid.n + 1);
-  if (options.progress && options.log) {
-    so.callbacks.push_back(&progress);
-    so.update_state_every_iteration = false;
+  // First with the slide term, which picks the layer that stacks along the offset directions among
+  // those meeting the wish; then without it from there, so that a wish that one layer of the family
+  // meets exactly (a known circular net) is met exactly. The second result is kept only if its
+  // vertical chords do not turn much further from the offset directions (else the thickness fit
+  // alone slid the layer sideways again, and its cells would pinch or fold between the vertices).
+  auto maxTurningDeg = [&](const std::vector<double>& params) {
+    const std::vector<Eigen::Vector3d> q = buildCauchyLayer(base, grid, params);
+    double worst = 0;
+    for (size_t v = 0; v < base.size(); ++v) {
+      const Eigen::Vector3d d = q[v] - base[v];
+      worst = std::max(worst, std::atan2(d.cross(normals[v]).norm(), d.dot(normals[v])) * 180.0 / M_PI);
+    }
+    return worst;
+  };
+  std::vector<double> weights = {options.slideWeight};
+  if (options.slideWeight > 0) weights.push_back(0.0);
+  result.iterations = 0;
+  std::vector<double> stacked;
+  double stackedTurning = 0, stackedCost = 0;
+  for (size_t stage = 0; stage < weights.size(); ++stage) {
+    ceres::Problem::Options problemOptions;
+    problemOptions.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+    ceres::Problem problem(problemOptions);
+    problem.AddResidualBlock(new ThicknessCost(layer, base, grid, wish, scale, normals, weights[stage]), nullptr,
+                             x.data());
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+    so.max_num_iterations = options.maxIterations;
+    // The layer is exact for any parameters; the tolerances only decide when the thickness fit
+    // has stopped improving (relative cost change below 1e-6 per iteration).
+    so.function_tolerance = 1e-6;
+    so.gradient_tolerance = 1e-16;
+    so.parameter_tolerance = 1e-12;
+    so.num_threads = 1;
+    if (options.progress && options.log) {
+      so.callbacks.push_back(&progress);
+      so.update_state_every_iteration = false;
+    }
+    // The second stage stops as soon as it slides (it would be thrown away).
+    struct SlideWatch : ceres::IterationCallback {
+      std::function<bool()> slid;
+      ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+        return slid() ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+      }
+    } watch;
+    const double turningLimit = std::max(2.0 * stackedTurning, stackedTurning + 1.0);
+    watch.slid = [&] { return maxTurningDeg(x) > turningLimit; };
+    if (stage > 0) {
+      so.callbacks.push_back(&watch);
+      so.update_state_every_iteration = true;
+    }
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    result.iterations += static_cast<int>(summary.iterations.size());
+    if (stage == 0) result.initialCost = summary.initial_cost;
+    result.finalCost = summary.final_cost;
+    result.converged = summary.termination_type == ceres::CONVERGENCE;
+    result.message = summary.message;
+    if (weights.size() > 1 && stage == 0) {
+      stacked = x;
+      stackedTurning = maxTurningDeg(x);
+      stackedCost = summary.final_cost;
+    } else if (stage > 0 && maxTurningDeg(x) > turningLimit) {
+      x = stacked;
+      result.finalCost = stackedCost;
+      result.message = "kept the layer that stacks along the offset directions (the thickness fit alone slid it)";
+    }
   }
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-  result.iterations = static_cast<int>(summary.iterations.size());
-  result.initialCost = summary.initial_cost;
-  result.finalCost = summary.final_cost;
-  result.converged = summary.termination_type == ceres::CONVERGENCE;
-  result.message = summary.message;
   result.layer = buildCauchyLayer(base, grid, x);
   double sum = 0;
   int count = 0;

@@ -25,6 +25,11 @@ struct ThicknessTarget {
 
 struct LayerSolveOptions {
   int maxIterations = 100;
+  /// Weight of the sideways part of each vertical chord (across the offset direction of the layer
+  /// below) against the thickness residuals: a layer may meet its wish only as far as it can without
+  /// sliding its vertices sideways, which bends the vertical arcs and folds or pinches the cells
+  /// between the vertices (issue 13). 0: the thickness wish alone.
+  double slideWeight = 0.03;
   LogFn log;            ///< per-iteration progress lines (Info) for solves over a second
   bool progress = true; ///< emit progress lines at all
 };
@@ -77,6 +82,7 @@ struct ConstrainedLayerOptions {
   int polishIterations = 30;   ///< final Gauss–Newton on the circularity constraints alone
   double tolerance = 1e-10;    ///< required max circularity relative to the bounding-box diagonal
   int numThreads = 2;
+  double slideWeight = LayerSolveOptions{}.slideWeight; ///< of the grid Cauchy fit (LayerSolveOptions)
   LogFn log;
 };
 

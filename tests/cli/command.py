@@ -25,4 +25,6 @@ def xvfb_prefix(xvfb_run):
         n = rng.randrange(1000, 30000)
         if not os.path.exists(f"/tmp/.X{n}-lock") and not os.path.exists(f"/tmp/.X11-unix/X{n}"):
             break
-    return [str(xvfb_run), "-n", str(n), "-s", "-screen 0 1280x1024x24"]
+    # -noreset: a plain Xvfb resets when its last client disconnects and drops connections that
+    # arrive meanwhile (pvbatch connects more than once).
+    return [str(xvfb_run), "-n", str(n), "-s", "-noreset -screen 0 1280x1024x24"]

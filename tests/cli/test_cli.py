@@ -386,17 +386,18 @@ class DupinShellCli(unittest.TestCase):
         with open(os.path.join(out, "cas.json")) as f:
             cas = json.load(f)
         self.assertEqual(len(cas["faces"]), 24)
-        # The expression "0.3 + 0.01*h" over this coarse cyclide was accepted before issue 13, but
-        # its solved layer is 0.057 .. 0.66 thick across the cells (met only at the vertices): it is
-        # refused now, naming the pinched cells and the flag that relaxes the limit.
+        # The expression "0.3 + 0.01*h" over this coarse cyclide was once met at the vertices by a
+        # layer 0.057 .. 0.66 thick across its cells (issue 13); now the cells are as thick inside
+        # as at their corners.
         d = self.design("pinch.json", {
             "base": {"generate": {"kind": "cyclide", "rows": 4, "cols": 6}},
             "layers": [{"thickness": "0.3 + 0.01*h"}, {"thickness": 0.2}],
             "outputs": {"vdb": False, "png": False, "tets": False}})
-        p = run("shell", d, "-o", os.path.join(self.tmp, "pinch"), expect=3)
-        self.assertIn("layer 1: the cells over face(s)", p.stderr)
-        self.assertIn("--min-thickness-ratio", p.stderr)
-        self.assertFalse(os.path.exists(os.path.join(self.tmp, "pinch")))
+        run("shell", d, "-o", os.path.join(self.tmp, "pinch"))
+        with open(os.path.join(self.tmp, "pinch", "volume.json")) as f:
+            vol = json.load(f)
+        for c in vol["cells"]:
+            self.assertGreater(c["min_thickness"], 0.9 * c["thickness"])
 
     def test_same_design_twice_gives_identical_files(self):
         d = self.design("twice.json", {

@@ -205,11 +205,11 @@ class VolumeNamesTheRealCause(unittest.TestCase):
                 self.assertNotIn("thinner", p.stderr)
                 self.assertFalse(os.path.exists(out))
 
-    def test_a_solved_layer_that_folds_inside_its_cells_is_refused(self):
-        # Issue 13: a nearly constant expression layer (0.2 .. 0.26) over a small dome: the solved
-        # circular layer meets the wish at the vertices but folds between them (Jacobian < 0 inside,
-        # 0.016 thick at mid-edge); the exact offset at the same mean thickness does not fold, so the
-        # computation, not the wish, is refused: exit 3, nothing written.
+    def test_solved_layers_are_valid_inside_or_refused(self):
+        # Issue 13: a nearly constant expression layer (0.2 .. 0.26) over a small dome was once met
+        # at the vertices by a layer folding between them (Jacobian < 0 inside, 0.016 thick at
+        # mid-edge). Now it is accepted only as a valid layer: VTK's own evaluation of the written
+        # cells finds no fold, and the cells are as thick inside as the wish.
         design = os.path.join(self.tmp, "fold.json")
         with open(design, "w") as f:
             json.dump({"base": {"generate": {"kind": "dome", "rows": 4, "cols": 6, "radius": 10, "height": 6,
@@ -217,23 +217,26 @@ class VolumeNamesTheRealCause(unittest.TestCase):
                        "layers": [{"thickness": 0.3}, {"thickness": "0.2 + 0.01 * h"}],
                        "outputs": {"vdb": False, "png": False}}, f)
         out = os.path.join(self.tmp, "fold_out")
-        p = run("shell", design, "-o", out, expect=3)
-        self.assertRegex(p.stderr, r"layer 2: the cells over face\(s\) [0-9, .()a-z]+ fold inside \(Jacobian ratio -")
-        self.assertIn("no circular layer near the wish", p.stderr)
-        self.assertFalse(os.path.exists(out))
-        # The same layer as a constant (its mean) is an exact offset and is accepted; VTK's own
-        # evaluation of the written cells finds no fold.
-        with open(design) as f:
-            doc = json.load(f)
-        doc["layers"][1] = {"thickness": 0.23}
-        with open(design, "w") as f:
-            json.dump(doc, f)
         run("shell", design, "-o", out)
         with open(os.path.join(out, "volume.json")) as f:
             vol = json.load(f)
         self.assertEqual(vol["metrics"]["num_folded_cells"], 0)
         self.assertGreater(min(min(d) / max(d) for d in vtk_cell_jacobians(vol["cells"], n=2)), 0.0)
-        self.assertGreater(min(c["min_thickness"] for c in vol["cells"] if c["layer"] == 1), 0.229)
+        top = [c for c in vol["cells"] if c["vertices"][4] >= len(vol["vertices"]) * 2 // 3]
+        self.assertTrue(top)
+        self.assertGreater(min(c["min_thickness"] for c in top), 0.19)
+        # A wish no circular layer over this coarse cyclide can follow (0.05 .. 1.8 across it) is met
+        # at the vertices only by cells that fold or pinch inside: refused, exit 3, naming the cells
+        # and what to change, nothing written.
+        with open(design, "w") as f:
+            json.dump({"base": {"generate": {"kind": "cyclide", "rows": 4, "cols": 6}},
+                       "layers": [{"thickness": "0.05 + 0.3*h"}, {"thickness": 0.2}],
+                       "outputs": {"vdb": False, "png": False}}, f)
+        out = os.path.join(self.tmp, "pinch_out")
+        p = run("shell", design, "-o", out, expect=3)
+        self.assertRegex(p.stderr, r"layer 1: the cells over face\(s\) [0-9, .()a-z]+ (pinch|fold inside)")
+        self.assertIn("smoother", p.stderr)
+        self.assertFalse(os.path.exists(out))
 
     def test_a_fold_of_the_thickness_names_the_option_not_arguments(self):
         net = os.path.join(self.tmp, "torus.obj")

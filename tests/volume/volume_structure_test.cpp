@@ -180,9 +180,11 @@ TEST(VolumeStructure, ConstantOffsetCellsAreAsThickInsideAsAtTheirCorners) {
 }
 
 TEST(VolumeStructure, ShapeFindsAFoldBetweenTheCornersThatTheVolumeMisses) {
-  // Issue 13: over a small dome a nearly constant expression layer (0.2 .. 0.26) is met at the
-  // vertices by a circular layer that folds between them. The Jacobian is checked here by central
-  // differences of point() (not evaluate()'s derivatives), and the stack refuses the layer.
+  // Issue 13: over a small dome a nearly constant expression layer (0.2 .. 0.26), fitted by the
+  // thickness wish alone (slide weight 0), is met at the vertices by a circular layer that slides
+  // sideways and folds between them. The Jacobian is checked here by central differences of
+  // point() (not evaluate()'s derivatives). With the default slide weight the stack makes a layer
+  // without folds or pinches that meets the wish as closely.
   CircularNetSpec spec;
   spec.kind = CircularNetKind::Dome;
   spec.m = 4;
@@ -197,13 +199,13 @@ TEST(VolumeStructure, ShapeFindsAFoldBetweenTheCornersThatTheVolumeMisses) {
   LayerWish second;
   second.kind = LayerWish::Kind::Expression;
   second.expression = "0.2 + 0.01 * h";
-  try {
-    buildLayeredStructure(cas, {first, second}, StackOptions{}, nullptr);
-    FAIL() << "a folding layer must be refused";
-  } catch (const ComputationError& e) {
-    EXPECT_NE(std::string(e.what()).find("fold inside"), std::string::npos) << e.what();
-  }
-  // The same layer solved directly, measured cell by cell.
+  std::vector<LayerReport> reports;
+  const VolumeStructure good = buildLayeredStructure(cas, {first, second}, StackOptions{}, &reports);
+  EXPECT_EQ(good.metrics.numFoldedCells, 0);
+  EXPECT_GT(good.metrics.minThicknessRatio, 0.9);
+  EXPECT_LT(good.metrics.maxVerticalTurningDeg, 1.0);
+  EXPECT_LT(reports.at(1).maxThicknessError, 1e-4);
+  // The same layer solved without the slide term, measured cell by cell.
   const std::vector<double> targets(cas.mesh.numVertices(), 0.0);
   std::vector<Vector3d> layer1(cas.mesh.numVertices());
   for (int v = 0; v < cas.mesh.numVertices(); ++v) layer1[v] = cas.mesh.vertices[v] + 0.3 * cas.frames[v].col(2);
@@ -218,7 +220,9 @@ TEST(VolumeStructure, ShapeFindsAFoldBetweenTheCornersThatTheVolumeMisses) {
   for (double t : target.target) mean += t / target.target.size();
   for (size_t v = 0; v < layer1.size(); ++v)
     initial[v] = layer1[v] + mean * one.frames[one.vertexIndex(1, static_cast<int>(v))].col(2);
-  const LayerSolveResult r = solveLayer(below, MeshTopology(below), initial, target, ConstrainedLayerOptions{});
+  ConstrainedLayerOptions wishAlone;
+  wishAlone.slideWeight = 0.0;
+  const LayerSolveResult r = solveLayer(below, MeshTopology(below), initial, target, wishAlone);
   VolumeStructure vol = buildVolumeStructure(cas, {layer1, r.layer});
   computeVolumeMetrics(vol);
   EXPECT_GT(vol.metrics.numFoldedCells, 0);
