@@ -18,6 +18,7 @@
 #include <vtkColorTransferFunction.h>
 #include <vtkCompositeDataIterator.h>
 #include <vtkDataSetSurfaceFilter.h>
+#include <vtkFloatArray.h>
 #include <vtkGlyph3D.h>
 #include <vtkLookupTable.h>
 #include <vtkMultiBlockDataSet.h>
@@ -53,18 +54,25 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <stdexcept>
 
 namespace dupin {
 
-/// The drawn geometry: polygons with cell arrays, polylines, vertices; plus the preferred view.
+/// The drawn geometry: polygons with cell arrays, polylines, vertices (read from files), and the
+/// exact patches and arcs of dupin's structures, which renderToPng tessellates to the pixel size;
+/// plus the preferred view.
 struct RenderScene::Data {
   std::string title;
   std::vector<std::string> notes;
   std::vector<std::string> metrics;
   std::string defaultMetric;
   vtkSmartPointer<vtkPolyData> surfaces, arcs, nodes; // each may be empty, never null
+  std::vector<CyclidePatch> patches;                  // exact surfaces (drawn besides `surfaces`)
+  vtkSmartPointer<vtkCellData> patchData;             // one tuple per patch; never null
+  std::vector<CircularArc> exactArcs;                 // exact arcs (drawn besides `arcs`)
+  bool showEdges = false;                             // outline the polygons of `surfaces` (meshes)
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   double azimuthDeg = -60.0, elevationDeg = 28.0;
   double shortestArc = 0.0; // chord of the shortest drawn arc (0 = unknown)
@@ -149,12 +157,6 @@ vtkSmartPointer<vtkPolyData> surfaceOf(vtkUnstructuredGrid* grid, int subdivisio
   return out;
 }
 
-vtkSmartPointer<vtkPolyData> arcLines(const std::vector<CircularArc>& arcs, int subdivisionLevel) {
-  if (arcs.empty()) return emptyPolyData();
-  auto grid = bezierArcGrid(arcs, nullptr);
-  return polySubset(surfaceOf(grid, subdivisionLevel + 1), 1);
-}
-
 vtkSmartPointer<vtkPolyData> pointCloud(const std::vector<Eigen::Vector3d>& points) {
   auto poly = emptyPolyData();
   auto verts = vtkSmartPointer<vtkCellArray>::New();
@@ -173,6 +175,125 @@ double shortestChord(const std::vector<CircularArc>& arcs) {
   return s;
 }
 
+/// Most quads along a side of one tessellated patch, and pieces of one tessellated arc.
+constexpr int kMaxPatchGrid = 32, kMaxArcPieces = 64;
+
+/// The smallest n such that an n x n grid of quads stays within `tolerance` (mesh units) of the
+/// exact patch: the deviation of the exact points at the quarter parameters from the bilinear
+/// interpolation of the 3 x 3 grid at the half parameters is the chord error of n = 2, and chord
+/// errors fall as 1/n^2.
+int patchGridSize(const CyclidePatch& patch, double tolerance) {
+  Eigen::Vector3d g[3][3];
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 3; ++i) g[i][j] = patch.point(0.5 * i, 0.5 * j);
+  double error = 0.0;
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 4; ++i) {
+      if (i % 2 == 0 && j % 2 == 0) continue; // on the 3 x 3 grid (corners of the sub-quads)
+      const double u = 0.25 * i, v = 0.25 * j;
+      const int i0 = std::min(i / 2, 1), j0 = std::min(j / 2, 1);
+      const double a = 2.0 * u - i0, b = 2.0 * v - j0;
+      const Eigen::Vector3d bilinear = (1 - a) * (1 - b) * g[i0][j0] + a * (1 - b) * g[i0 + 1][j0] +
+                                       (1 - a) * b * g[i0][j0 + 1] + a * b * g[i0 + 1][j0 + 1];
+      error = std::max(error, (patch.point(u, v) - bilinear).norm());
+    }
+  if (!std::isfinite(error)) return kMaxPatchGrid;
+  const double n = 2.0 * std::sqrt(error / tolerance);
+  return n >= kMaxPatchGrid ? kMaxPatchGrid : std::max(1, static_cast<int>(std::ceil(n)));
+}
+
+/// The patches as quads (each patch its own grid of patchGridSize(tolerance)) with the exact unit
+/// normals as point normals, and the cell array `metric` of `patchData` (one tuple per patch)
+/// copied to every quad of the patch; no array if `metric` is empty or not there.
+vtkSmartPointer<vtkPolyData> tessellatePatches(const std::vector<CyclidePatch>& patches, vtkCellData* patchData,
+                                               const std::string& metric, double tolerance) {
+  std::vector<int> sizes(patches.size());
+  vtkIdType numPoints = 0, numQuads = 0;
+  for (size_t p = 0; p < patches.size(); ++p) {
+    sizes[p] = patchGridSize(patches[p], tolerance);
+    numPoints += static_cast<vtkIdType>(sizes[p] + 1) * (sizes[p] + 1);
+    numQuads += static_cast<vtkIdType>(sizes[p]) * sizes[p];
+  }
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(numPoints);
+  auto normals = vtkSmartPointer<vtkFloatArray>::New();
+  normals->SetName("Normals");
+  normals->SetNumberOfComponents(3);
+  normals->SetNumberOfTuples(numPoints);
+  auto quads = vtkSmartPointer<vtkCellArray>::New();
+  quads->AllocateExact(numQuads, 4 * numQuads);
+  vtkDataArray* source = metric.empty() ? nullptr : patchData->GetArray(metric.c_str());
+  vtkSmartPointer<vtkDataArray> values;
+  if (source) {
+    values.TakeReference(source->NewInstance());
+    values->SetName(source->GetName());
+    values->SetNumberOfComponents(source->GetNumberOfComponents());
+    values->SetNumberOfTuples(numQuads);
+  }
+  vtkIdType point = 0, quad = 0;
+  for (size_t p = 0; p < patches.size(); ++p) {
+    const int n = sizes[p];
+    const vtkIdType first = point;
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i, ++point) {
+        Eigen::Vector3d x, fu, fv;
+        patches[p].evaluate(double(i) / n, double(j) / n, &x, &fu, &fv);
+        Eigen::Vector3d normal = fu.cross(fv);
+        const double length = normal.norm();
+        normal = length > 0 && std::isfinite(length) ? Eigen::Vector3d(normal / length) : Eigen::Vector3d::UnitZ();
+        points->SetPoint(point, x.data());
+        normals->SetTuple3(point, normal.x(), normal.y(), normal.z());
+      }
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i, ++quad) {
+        const vtkIdType c = first + j * (n + 1) + i;
+        const vtkIdType ids[4] = {c, c + 1, c + n + 2, c + n + 1};
+        quads->InsertNextCell(4, ids);
+        if (values) values->SetTuple(quad, static_cast<vtkIdType>(p), source);
+      }
+  }
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  poly->SetPoints(points);
+  poly->SetPolys(quads);
+  poly->GetPointData()->SetNormals(normals);
+  if (values) poly->GetCellData()->AddArray(values);
+  return poly;
+}
+
+/// The arcs as polylines whose chords stay within `tolerance` (mesh units) of the circles.
+vtkSmartPointer<vtkPolyData> arcPolylines(const std::vector<CircularArc>& arcs, double tolerance) {
+  auto poly = emptyPolyData();
+  auto lines = vtkSmartPointer<vtkCellArray>::New();
+  std::vector<vtkIdType> ids;
+  for (const CircularArc& arc : arcs) {
+    int pieces = 1;
+    if (!arc.isStraight()) {
+      // a chord over the angle phi deviates from its circle by r (1 - cos(phi / 2))
+      const double r = arc.radius(), c = 1.0 - std::min(tolerance / r, 1.0);
+      const double phi = 2.0 * std::acos(c);
+      pieces = phi > 0 ? static_cast<int>(std::ceil(arc.sweepAngle() / phi)) : kMaxArcPieces;
+      pieces = std::clamp(pieces, 1, kMaxArcPieces);
+    }
+    ids.clear();
+    for (int i = 0; i <= pieces; ++i) {
+      const Eigen::Vector3d x = arc.pointAt(double(i) / pieces);
+      ids.push_back(poly->GetPoints()->InsertNextPoint(x.data()));
+    }
+    lines->InsertNextCell(static_cast<vtkIdType>(ids.size()), ids.data());
+  }
+  poly->SetLines(lines);
+  return poly;
+}
+
+/// Grows the bounds b (xmin, xmax, ...) by x.
+void grow(double b[6], const Eigen::Vector3d& x) {
+  for (int i = 0; i < 3; ++i) {
+    b[2 * i] = std::min(b[2 * i], x[i]);
+    b[2 * i + 1] = std::max(b[2 * i + 1], x[i]);
+  }
+}
+
 /// 4-point Gauss-Legendre area of a patch (mesh units^2).
 double patchArea(const CyclidePatch& patch) {
   static const double x[4] = {0.0694318442029737, 0.3300094782075719, 0.6699905217924281, 0.9305681557970263};
@@ -188,9 +309,8 @@ double patchArea(const CyclidePatch& patch) {
 }
 
 /// One-component cell arrays of the surfaces (the colourable metrics), skipping VTK's own.
-std::vector<std::string> colourableArrays(vtkPolyData* surfaces) {
+std::vector<std::string> colourableArrays(vtkCellData* cd) {
   std::vector<std::string> names;
-  vtkCellData* cd = surfaces->GetCellData();
   for (int i = 0; i < cd->GetNumberOfArrays(); ++i) {
     vtkDataArray* a = cd->GetArray(i);
     if (!a || !a->GetName() || a->GetNumberOfComponents() != 1) continue;
@@ -222,6 +342,7 @@ std::shared_ptr<RenderScene::Data> newData() {
   d->surfaces = emptyPolyData();
   d->arcs = emptyPolyData();
   d->nodes = emptyPolyData();
+  d->patchData = vtkSmartPointer<vtkCellData>::New();
   return d;
 }
 
@@ -237,6 +358,12 @@ void sceneBounds(const RenderScene::Data& d, double b[6]) {
       b[2 * i + 1] = std::max(b[2 * i + 1], q[2 * i + 1]);
     }
   }
+  // The exact geometry at a few parameters (enough to place the camera).
+  for (const CyclidePatch& patch : d.patches)
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i) grow(b, patch.point(0.5 * i, 0.5 * j));
+  for (const CircularArc& arc : d.exactArcs)
+    for (int i = 0; i < 5; ++i) grow(b, arc.pointAt(0.25 * i));
   if (!(b[0] <= b[1]))
     for (int i = 0; i < 6; ++i) b[i] = 0.0;
 }
@@ -310,20 +437,18 @@ std::array<double, 6> RenderScene::bounds() const {
   return b;
 }
 int RenderScene::numSurfaceCells() const {
-  return static_cast<int>(data_->surfaces->GetNumberOfCells());
+  return static_cast<int>(data_->surfaces->GetNumberOfCells() + data_->patches.size());
 }
 int RenderScene::numArcs() const {
-  return static_cast<int>(data_->arcs->GetNumberOfCells());
+  return static_cast<int>(data_->arcs->GetNumberOfCells() + data_->exactArcs.size());
 }
 int RenderScene::numNodes() const {
   return static_cast<int>(data_->nodes->GetNumberOfCells());
 }
 
-RenderScene casScene(const CyclidicCas& cas, const std::string& name, int subdivisionLevel) {
+RenderScene casScene(const CyclidicCas& cas, const std::string& name) {
   auto d = newData();
-  const VtkErrorTrap quiet;
   if (!cas.patches.empty()) {
-    auto grid = bezierPatchGrid(cas.patches);
     auto face = namedIntArray("face"), umbilic = namedIntArray("umbilic");
     auto circ = namedDoubleArray("circularity"), area = namedDoubleArray("area");
     const double diag = cas.metrics.diagonal > 0 ? cas.metrics.diagonal : boundingBoxDiagonal(cas.mesh.vertices);
@@ -338,15 +463,15 @@ RenderScene casScene(const CyclidicCas& cas, const std::string& name, int subdiv
     }
     for (vtkDataArray* a : {static_cast<vtkDataArray*>(area), static_cast<vtkDataArray*>(circ),
                             static_cast<vtkDataArray*>(face), static_cast<vtkDataArray*>(umbilic)})
-      grid->GetCellData()->AddArray(a);
-    d->surfaces = polySubset(surfaceOf(grid, subdivisionLevel), 2);
-    d->metrics = colourableArrays(d->surfaces);
+      d->patchData->AddArray(a);
+    d->patches = cas.patches;
+    d->metrics = colourableArrays(d->patchData);
     d->defaultMetric = "area";
   }
   std::vector<CircularArc> arcs;
   for (const CasEdge& e : cas.edges) arcs.emplace_back(cas.mesh.vertices[e.v], cas.mesh.vertices[e.w], e.avw);
-  d->arcs = arcLines(arcs, subdivisionLevel);
   d->shortestArc = shortestChord(arcs);
+  d->exactArcs = std::move(arcs);
   d->nodes = pointCloud(cas.mesh.vertices);
   d->up = meanNormal(cas.frames);
   d->title = name;
@@ -358,7 +483,68 @@ RenderScene casScene(const CyclidicCas& cas, const std::string& name, int subdiv
   return RenderScene(d);
 }
 
-RenderScene volumeScene(const VolumeStructure& vol, const std::string& name, const CutAway& cut, int subdivisionLevel) {
+RenderScene meshScene(const PolygonMesh& mesh, const std::string& name) {
+  if (mesh.faces.empty()) throw InputError(name, "the mesh has no faces to draw");
+  auto d = newData();
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(mesh.numVertices());
+  for (int v = 0; v < mesh.numVertices(); ++v) {
+    if (!mesh.vertices[v].allFinite())
+      throw InputError(name, "vertex " + std::to_string(v) + " has a non-finite coordinate");
+    points->SetPoint(v, mesh.vertices[v].data());
+  }
+  bool quads = true;
+  auto polys = vtkSmartPointer<vtkCellArray>::New();
+  auto face = namedIntArray("face"), sides = namedIntArray("sides");
+  std::vector<vtkIdType> ids;
+  for (int f = 0; f < mesh.numFaces(); ++f) {
+    const auto& q = mesh.faces[f];
+    if (q.size() < 3) throw InputError(name, "face " + std::to_string(f) + " has fewer than 3 vertices");
+    ids.clear();
+    for (int v : q) {
+      if (v < 0 || v >= mesh.numVertices())
+        throw InputError(name, "face " + std::to_string(f) + ": vertex index " + std::to_string(v) + " out of range");
+      ids.push_back(v);
+    }
+    polys->InsertNextCell(static_cast<vtkIdType>(ids.size()), ids.data());
+    face->InsertNextValue(f);
+    sides->InsertNextValue(static_cast<int>(q.size()));
+    quads = quads && q.size() == 4;
+  }
+  d->surfaces->SetPoints(points);
+  d->surfaces->SetPolys(polys);
+  d->surfaces->GetCellData()->AddArray(face);
+  d->surfaces->GetCellData()->AddArray(sides);
+  if (quads) {
+    auto circ = namedDoubleArray("circularity");
+    const double diag = boundingBoxDiagonal(mesh.vertices);
+    const auto& p = mesh.vertices;
+    for (const auto& q : mesh.faces) {
+      const double r = concyclicityResidual(p[q[0]], p[q[1]], p[q[2]], p[q[3]]);
+      circ->InsertNextValue(diag > 0 ? r / diag : r);
+    }
+    d->surfaces->GetCellData()->AddArray(circ);
+  }
+  d->metrics = colourableArrays(d->surfaces->GetCellData());
+  d->showEdges = true;
+  // Look from the side the faces face (their summed vector areas), as for a CAS's mean normal.
+  Eigen::Vector3d up = Eigen::Vector3d::Zero();
+  double total = 0.0;
+  for (const auto& q : mesh.faces) {
+    Eigen::Vector3d area = Eigen::Vector3d::Zero();
+    for (size_t i = 0; i < q.size(); ++i) area += mesh.vertices[q[i]].cross(mesh.vertices[q[(i + 1) % q.size()]]);
+    up += 0.5 * area;
+    total += 0.5 * area.norm();
+  }
+  if (total > 0 && up.norm() >= 0.2 * total) d->up = up.normalized();
+  d->title = std::filesystem::path(name).filename().string();
+  d->notes.push_back("mesh: " + std::to_string(mesh.numVertices()) + " vertices, " + std::to_string(mesh.numFaces()) +
+                     (quads ? " quads" : " faces"));
+  return RenderScene(d);
+}
+
+RenderScene volumeScene(const VolumeStructure& vol, const std::string& name, const CutAway& cut) {
   if (vol.cells.empty() || vol.cellMetrics.size() != vol.cells.size())
     throw std::invalid_argument("volumeScene: needs the cells and computeVolumeMetrics()");
   auto d = newData();
@@ -385,43 +571,67 @@ RenderScene volumeScene(const VolumeStructure& vol, const std::string& name, con
   }
   if (kept.empty()) // the wedge took everything (a tiny structure): show it whole
     for (size_t c = 0; c < vol.cells.size(); ++c) kept.push_back(static_cast<int>(c));
-  std::vector<const CyclidicCell*> cells;
-  for (int c : kept) cells.push_back(&vol.cells[c]);
-  auto grid = bezierHexGrid(cells);
-  addVolumeCellData(grid, vol, kept);
-  d->surfaces = polySubset(surfaceOf(grid, subdivisionLevel), 2);
-  d->metrics = colourableArrays(d->surfaces);
-  d->defaultMetric = "layer";
 
-  // The arcs of the kept cells: horizontal edges of their bottom and top faces, and verticals.
+  // Only the faces that can be seen: a face of two kept cells lies inside the solid. Faces are
+  // told apart by their corner vertices (volume.json order: VTK_HEXAHEDRON corners).
+  static const int kFaceCorners[6][4] = {{0, 3, 4, 7}, {1, 2, 5, 6}, {0, 1, 4, 5},
+                                         {2, 3, 6, 7}, {0, 1, 2, 3}, {4, 5, 6, 7}};
+  auto faceKey = [&](int c, int i) {
+    const std::array<int, 8> corners = vol.cellVertices(c / nf, c % nf);
+    std::array<int, 4> key{};
+    for (int m = 0; m < 4; ++m) key[m] = corners[kFaceCorners[i][m]];
+    std::sort(key.begin(), key.end());
+    return key;
+  };
+  std::map<std::array<int, 4>, int> uses;
+  for (int c : kept)
+    for (int i = 0; i < 6; ++i) ++uses[faceKey(c, i)];
   const MeshTopology topo(vol.base.mesh);
-  std::set<std::pair<int, int>> horizontal, vertical; // (vertex layer, edge), (cell layer, vertex)
+  std::map<std::pair<int, int>, int> edgeOf; // (smaller, larger base vertex) -> base edge
+  for (int e = 0; e < topo.numEdges(); ++e) edgeOf[std::minmax(topo.origin(2 * e), topo.target(2 * e))] = e;
+  std::vector<int> owner; // kept cell of each drawn face
+  // The arcs bounding the drawn faces: (vertex layer, base edge) and (cell layer, base vertex).
+  std::set<std::pair<int, int>> horizontal, vertical;
   for (int c : kept) {
     const int layer = c / nf, f = c % nf;
-    int h = topo.faceHalfedge(f);
-    for (int s = 0; s < 4; ++s, h = topo.next(h)) {
-      horizontal.insert({layer, topo.edge(h)});
-      horizontal.insert({layer + 1, topo.edge(h)});
-      vertical.insert({layer, topo.origin(h)});
+    const auto& q = vol.base.mesh.faces[f];
+    for (int i = 0; i < 6; ++i) {
+      if (uses[faceKey(c, i)] > 1) continue;
+      d->patches.push_back(vol.cells[c].face(i));
+      owner.push_back(c);
+      if (i >= 4) { // bottom (s = 0) or top (s = 1): the face's four edges
+        for (int m = 0; m < 4; ++m) horizontal.insert({layer + i - 4, edgeOf.at(std::minmax(q[m], q[(m + 1) % 4]))});
+        continue;
+      }
+      const int a = q[kFaceCorners[i][0]], b = q[kFaceCorners[i][1]]; // the side's corners on the CAS face
+      const int e = edgeOf.at(std::minmax(a, b));
+      horizontal.insert({layer, e});
+      horizontal.insert({layer + 1, e});
+      vertical.insert({layer, a});
+      vertical.insert({layer, b});
     }
   }
+  auto cellData = vtkSmartPointer<vtkUnstructuredGrid>::New(); // only to carry the arrays
+  addVolumeCellData(cellData, vol, owner);
+  d->patchData->ShallowCopy(cellData->GetCellData());
+  d->metrics = colourableArrays(d->patchData);
+  d->defaultMetric = "layer";
+
   std::vector<std::vector<CircularArc>> byLayer(vol.numLayers + 1), verticalByLayer(vol.numLayers);
   std::vector<CircularArc> arcs;
+  std::set<int> nodeIds;
   for (const auto& [layer, e] : horizontal) {
     if (byLayer[layer].empty()) byLayer[layer] = layerArcs(vol, layer);
     arcs.push_back(byLayer[layer][e]);
+    nodeIds.insert(vol.vertexIndex(layer, topo.origin(2 * e)));
+    nodeIds.insert(vol.vertexIndex(layer, topo.target(2 * e)));
   }
   for (const auto& [layer, v] : vertical) {
     if (verticalByLayer[layer].empty()) verticalByLayer[layer] = verticalArcs(vol, layer);
     arcs.push_back(verticalByLayer[layer][v]);
   }
-  d->arcs = arcLines(arcs, subdivisionLevel);
   d->shortestArc = shortestChord(arcs);
-  std::set<int> nodeIds;
-  for (const auto& [layer, v] : vertical) {
-    nodeIds.insert(vol.vertexIndex(layer, v));
-    nodeIds.insert(vol.vertexIndex(layer + 1, v));
-  }
+  d->exactArcs = std::move(arcs);
   std::vector<Eigen::Vector3d> nodes;
   for (int i : nodeIds) nodes.push_back(vol.vertices[i]);
   d->nodes = pointCloud(nodes);
@@ -469,7 +679,8 @@ RenderScene fileScene(const std::string& path, int subdivisionLevel) {
     for (it->InitTraversal(); !it->IsDoneWithTraversal(); it->GoToNextItem())
       if (auto* g = vtkUnstructuredGrid::SafeDownCast(it->GetCurrentDataObject())) grids.emplace_back(g);
   } else {
-    throw InputError(path, "cannot render '" + ext + "' files (expected .vtu or .vtm)");
+    throw InputError(path, "cannot render '" + ext +
+                               "' files (expected cas.json, volume.json, .vtu, .vtm, .obj, .off or .ply)");
   }
   auto d = newData();
   auto surfaces = vtkSmartPointer<vtkAppendPolyData>::New(), arcs = vtkSmartPointer<vtkAppendPolyData>::New(),
@@ -492,7 +703,7 @@ RenderScene fileScene(const std::string& path, int subdivisionLevel) {
       target->TakeReference(vtkPolyData::New());
       (*target)->ShallowCopy(append->GetOutput());
     }
-  d->metrics = colourableArrays(d->surfaces);
+  d->metrics = colourableArrays(d->surfaces->GetCellData());
   for (const char* preferred : {"layer", "area", "circularity", "circularity_error"})
     if (d->defaultMetric.empty() && std::count(d->metrics.begin(), d->metrics.end(), preferred))
       d->defaultMetric = preferred;
@@ -581,15 +792,54 @@ void renderToPng(const std::string& pngPath, const RenderScene& scene, const Ren
   renderer->SetBackground(options.background[0], options.background[1], options.background[2]);
   renderer->UseFXAAOn();
 
-  if (d.surfaces->GetNumberOfCells() > 0) {
+  // A 3/4 view: from the preferred azimuth around "up", some degrees above the horizon.
+  Eigen::Vector3d a, bb;
+  horizontalBasis(d.up, &a, &bb);
+  const double az = d.azimuthDeg * M_PI / 180.0, el = d.elevationDeg * M_PI / 180.0;
+  const Eigen::Vector3d dir = std::cos(el) * (std::cos(az) * a + std::sin(az) * bb) + std::sin(el) * d.up;
+  vtkCamera* camera = renderer->GetActiveCamera();
+  camera->SetFocalPoint(centre.data());
+  const Eigen::Vector3d eye = centre + 2.0 * diag * dir;
+  camera->SetPosition(eye.data());
+  camera->SetViewUp(d.up.data());
+  camera->SetViewAngle(30.0);
+  renderer->ResetCamera(b);
+  camera->Zoom(1.35);
+  renderer->ResetCameraClippingRange(b);
+  // Mesh units per pixel at the front of the bounding sphere (the finest the picture resolves):
+  // the exact geometry is tessellated to half of it, glyphs are sized with it.
+  const double nearest = std::max(camera->GetDistance() - 0.5 * diag, 1e-3 * camera->GetDistance());
+  const double pixel = 2.0 * nearest * std::tan(0.5 * camera->GetViewAngle() * M_PI / 180.0) / options.height;
+  const double focalPixel = pixel * camera->GetDistance() / nearest;
+
+  // The surfaces: polygons read from files and the exact patches, tessellated to the pixel size.
+  vtkSmartPointer<vtkPolyData> surfaces = d.surfaces;
+  if (!d.patches.empty()) {
+    auto tessellated = tessellatePatches(d.patches, d.patchData, metric, 0.5 * pixel);
+    if (d.surfaces->GetNumberOfCells() == 0) {
+      surfaces = tessellated;
+    } else {
+      auto append = vtkSmartPointer<vtkAppendPolyData>::New();
+      append->AddInputData(d.surfaces);
+      append->AddInputData(tessellated);
+      append->Update();
+      surfaces = append->GetOutput();
+    }
+  }
+  if (surfaces->GetNumberOfCells() > 0) {
     auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
-    mapper->SetInputData(d.surfaces);
+    mapper->SetInputData(surfaces);
     auto actor = vtkSmartPointer<vtkActor>::New();
     actor->SetMapper(mapper);
     actor->GetProperty()->SetAmbient(0.15);
     actor->GetProperty()->SetDiffuse(0.8);
     actor->GetProperty()->SetSpecular(0.15);
-    vtkDataArray* array = metric.empty() ? nullptr : d.surfaces->GetCellData()->GetArray(metric.c_str());
+    if (d.showEdges) {
+      actor->GetProperty()->EdgeVisibilityOn();
+      actor->GetProperty()->SetEdgeColor(0.16, 0.17, 0.22);
+      actor->GetProperty()->SetLineWidth(1.0f);
+    }
+    vtkDataArray* array = metric.empty() ? nullptr : surfaces->GetCellData()->GetArray(metric.c_str());
     if (array) {
       double range[2];
       auto colours = colourMap(array, range);
@@ -623,42 +873,47 @@ void renderToPng(const std::string& pngPath, const RenderScene& scene, const Ren
     }
     renderer->AddActor(actor);
   }
-  // Tubes and spheres sized from the diagonal, but thin enough for the shortest arc.
+  // Tubes and spheres sized from the diagonal, but thin enough for the shortest arc. They are
+  // drawn as shaded lines and points of that width (VTK's tube and sphere impostors): one line
+  // per arc and one point per node instead of a polygon mesh each.
   double tube = options.tubeRadius > 0 ? options.tubeRadius * diag : 0.0015 * diag;
   double sphere = options.nodeRadius > 0 ? options.nodeRadius * diag : 0.004 * diag;
   if (d.shortestArc > 0 && options.tubeRadius <= 0) tube = std::min(tube, d.shortestArc / 6);
   if (d.shortestArc > 0 && options.nodeRadius <= 0) sphere = std::min(sphere, d.shortestArc / 4);
-  if (d.arcs->GetNumberOfCells() > 0) {
-    auto tubes = vtkSmartPointer<vtkTubeFilter>::New();
-    tubes->SetInputData(d.arcs);
-    tubes->SetRadius(tube);
-    tubes->SetNumberOfSides(12);
-    tubes->CappingOn();
+  vtkSmartPointer<vtkPolyData> arcs = d.arcs;
+  if (!d.exactArcs.empty()) {
+    auto lines = arcPolylines(d.exactArcs, 0.5 * pixel);
+    if (d.arcs->GetNumberOfCells() == 0) {
+      arcs = lines;
+    } else {
+      auto append = vtkSmartPointer<vtkAppendPolyData>::New();
+      append->AddInputData(d.arcs);
+      append->AddInputData(lines);
+      append->Update();
+      arcs = append->GetOutput();
+    }
+  }
+  if (arcs->GetNumberOfCells() > 0) {
     auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
-    mapper->SetInputConnection(tubes->GetOutputPort());
+    mapper->SetInputData(arcs);
     mapper->ScalarVisibilityOff();
     auto actor = vtkSmartPointer<vtkActor>::New();
     actor->SetMapper(mapper);
     actor->GetProperty()->SetColor(0.16, 0.17, 0.22);
     actor->GetProperty()->SetSpecular(0.3);
+    actor->GetProperty()->SetLineWidth(static_cast<float>(std::max(1.0, 2.0 * tube / focalPixel)));
+    actor->GetProperty()->RenderLinesAsTubesOn();
     renderer->AddActor(actor);
   }
   if (d.nodes->GetNumberOfCells() > 0) {
-    auto ball = vtkSmartPointer<vtkSphereSource>::New();
-    ball->SetRadius(sphere);
-    ball->SetThetaResolution(16);
-    ball->SetPhiResolution(12);
-    auto glyphs = vtkSmartPointer<vtkGlyph3D>::New();
-    glyphs->SetInputData(d.nodes);
-    glyphs->SetSourceConnection(ball->GetOutputPort());
-    glyphs->ScalingOff();
-    glyphs->OrientOff();
     auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
-    mapper->SetInputConnection(glyphs->GetOutputPort());
+    mapper->SetInputData(d.nodes);
     mapper->ScalarVisibilityOff();
     auto actor = vtkSmartPointer<vtkActor>::New();
     actor->SetMapper(mapper);
     actor->GetProperty()->SetColor(0.72, 0.16, 0.12);
+    actor->GetProperty()->SetPointSize(static_cast<float>(std::max(2.0, 2.0 * sphere / focalPixel)));
+    actor->GetProperty()->RenderPointsAsSpheresOn();
     renderer->AddActor(actor);
   }
   if (options.showTitle) {
@@ -672,21 +927,6 @@ void renderToPng(const std::string& pngPath, const RenderScene& scene, const Ren
     title->SetDisplayPosition(options.width / 60, options.height - options.height / 60);
     renderer->AddActor2D(title);
   }
-
-  // A 3/4 view: from the preferred azimuth around "up", some degrees above the horizon.
-  Eigen::Vector3d a, bb;
-  horizontalBasis(d.up, &a, &bb);
-  const double az = d.azimuthDeg * M_PI / 180.0, el = d.elevationDeg * M_PI / 180.0;
-  const Eigen::Vector3d dir = std::cos(el) * (std::cos(az) * a + std::sin(az) * bb) + std::sin(el) * d.up;
-  vtkCamera* camera = renderer->GetActiveCamera();
-  camera->SetFocalPoint(centre.data());
-  const Eigen::Vector3d eye = centre + 2.0 * diag * dir;
-  camera->SetPosition(eye.data());
-  camera->SetViewUp(d.up.data());
-  camera->SetViewAngle(30.0);
-  renderer->ResetCamera(b);
-  camera->Zoom(1.35);
-  renderer->ResetCameraClippingRange(b);
 
   auto window = vtkSmartPointer<vtkRenderWindow>::New();
   trap.watch(window);

@@ -3,6 +3,7 @@
 /// where there is no display). The scene functions turn a structure into what is drawn; one
 /// function renders a scene to a PNG file.
 #include "cas/cyclidic_cas.h"
+#include "mesh/polygon_mesh.h"
 #include "volume/volume_structure.h"
 
 #include <array>
@@ -64,14 +65,23 @@ struct CutAway {
 };
 
 /// Surfaces: the exact patches (cell data face, circularity, umbilic, area; default "area");
-/// arcs; nodes. Title: `name`, vertices/faces, max face circularity.
-RenderScene casScene(const CyclidicCas& cas, const std::string& name, int subdivisionLevel = 3);
+/// arcs; nodes. Title: `name`, vertices/faces, max face circularity. The patches and arcs are
+/// kept exact; renderToPng tessellates them to the picture's pixel size.
+RenderScene casScene(const CyclidicCas& cas, const std::string& name);
 
-/// Surfaces: the exact cells outside the cut-away (cell data layer, face, volume,
-/// orthogonality_error, circularity_error, thickness; default "layer"); the arcs of the kept
-/// cells (horizontal and vertical). Requires computeVolumeMetrics() (std::invalid_argument).
-RenderScene volumeScene(const VolumeStructure& volume, const std::string& name, const CutAway& cut = {},
-                        int subdivisionLevel = 3);
+/// Surfaces: the faces of the exact cells outside the cut-away that can be seen (a face shared by
+/// two kept cells lies inside and is left out); cell data layer (1 .. L, layer 1 on the CAS),
+/// face, volume, orthogonality_error, circularity_error, thickness, iso_curve_circularity,
+/// umbilic (default "layer"); the arcs bounding the drawn faces and their nodes. Exact, as for
+/// casScene. Requires computeVolumeMetrics() (std::invalid_argument).
+RenderScene volumeScene(const VolumeStructure& volume, const std::string& name, const CutAway& cut = {});
+
+/// A polygon mesh (e.g. what `dupin network` or `dupin circularize` writes): its faces shaded
+/// flat with their edges drawn, cell data face, sides (vertices of the face) and, when every face
+/// is a quad, circularity (concyclicity residual relative to the diagonal); drawn in one colour
+/// unless a metric is asked for. `path` names the file (the title shows its file name). Throws
+/// InputError(path) for a mesh without faces, a non-finite vertex or a face index out of range.
+RenderScene meshScene(const PolygonMesh& mesh, const std::string& path);
 
 /// Whatever a .vtu (or .vtm) file holds: 2D/3D cells as surfaces (Bezier cells subdivided), 1D
 /// cells as tubes, vertices as spheres; colourable by any of its 1-component cell arrays.

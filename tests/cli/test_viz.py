@@ -477,6 +477,70 @@ class VizRender(unittest.TestCase):
                 self.render(source, png, "--size", "640x480")
                 self.check_picture(png, 640, 480, least=0.01 if source.endswith("arcs.vtu") else 0.05)
 
+    def test_render_meshes_of_network_and_circularize(self):
+        """The quad meshes dupin writes (OBJ; the same mesh as OFF and PLY, written here): the faces
+        shaded and their edges drawn."""
+        obj = os.path.join(self.s.tmp, "circular.obj")
+        dupin("circularize", os.path.join(self.s.tmp, "roof.obj"), "-o", obj)
+        vertices, faces = [], []
+        with open(obj) as f:
+            for line in f:
+                t = line.split()
+                if t and t[0] == "v":
+                    vertices.append([float(x) for x in t[1:4]])
+                elif t and t[0] == "f":
+                    faces.append([int(x.split("/")[0]) - 1 for x in t[1:]])
+        self.assertTrue(faces and all(len(q) == 4 for q in faces))
+        off, ply = os.path.join(self.s.tmp, "circular.off"), os.path.join(self.s.tmp, "circular.PLY")
+        with open(off, "w") as f:
+            f.write(f"OFF\n{len(vertices)} {len(faces)} 0\n")
+            f.writelines(" ".join(map(repr, v)) + "\n" for v in vertices)
+            f.writelines(f"4 {' '.join(map(str, q))}\n" for q in faces)
+        with open(ply, "w") as f:
+            f.write(f"ply\nformat ascii 1.0\nelement vertex {len(vertices)}\nproperty double x\nproperty double y\n"
+                    f"property double z\nelement face {len(faces)}\nproperty list uchar int vertex_indices\nend_header\n")
+            f.writelines(" ".join(map(repr, v)) + "\n" for v in vertices)
+            f.writelines(f"4 {' '.join(map(str, q))}\n" for q in faces)
+        import numpy as np
+        for source, size in ((obj, (640, 480)), (off, (500, 400)), (ply, (320, 320))):
+            with self.subTest(source=source):
+                png = source + ".png"
+                p = self.render(source, png, "--size", f"{size[0]}x{size[1]}")
+                self.assertIn(f"{len(faces)} surface", p.stdout)
+                self.check_picture(png, *size)
+                # edges: pixels near the edge colour (41, 43, 56) among the drawn ones; the faces:
+                # light shaded pixels (the surface colour is (204, 199, 184) before lighting)
+                _, px = read_png(png)
+                px = px[:, :3].astype(int)
+                drawn = np.any(px != px[0], axis=1)
+                edge = np.all(np.abs(px - [41, 43, 56]) < 40, axis=1) & drawn
+                face = (px.sum(axis=1) > 300) & drawn & (np.abs(px[:, 0] - px[:, 2]) < 60)
+                self.assertGreater(edge.sum(), 0.02 * drawn.sum(), "no edges drawn")
+                self.assertGreater(face.sum(), 0.3 * drawn.sum(), "no shaded faces")
+        png = os.path.join(self.s.tmp, "circular_metric.png")
+        self.render(obj, png, "--size", "320x240", "--metric", "circularity", "--no-title")
+        self.check_picture(png, 320, 240)
+        p = xvfb(ARGS.dupin, "render", obj, "-o", png + "x", "--metric", "layer", expect=2)
+        self.assertIn("sides", p.stderr)  # lists the mesh's metrics
+        self.assertFalse(os.path.exists(png + "x"))
+
+    def test_render_refuses_bad_meshes_naming_the_file(self):
+        bad = {"truncated.off": "OFF\n4 1 0\n0 0 0\n1 0 0\n",
+               "index.obj": "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 7\n",
+               "nofaces.obj": "v 0 0 0\nv 1 0 0\nv 1 1 0\n",
+               "notply.ply": "this is not a PLY file\n"}
+        for name, text in bad.items():
+            with self.subTest(name=name):
+                path = os.path.join(self.s.tmp, name)
+                with open(path, "w") as f:
+                    f.write(text)
+                png = path + ".png"
+                p = xvfb(ARGS.dupin, "render", path, "-o", png, expect=2)
+                self.assertIn(name, p.stderr)
+                self.assertEqual(len(p.stderr.strip().splitlines()), 1, p.stderr)
+                self.assertFalse(os.path.exists(png))
+        self.assertEqual([f for f in os.listdir(self.s.tmp) if ".tmp-" in f], [])
+
     def test_render_refusals(self):
         png = os.path.join(self.s.tmp, "refused.png")
         env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
@@ -487,8 +551,11 @@ class VizRender(unittest.TestCase):
         self.assertIn("orthogonality_error", p.stderr)  # lists what is available
         p = dupin("render", self.s.volume_json, "-o", png, "--size", "12by4", expect=2)
         self.assertIn("--size", p.stderr)
-        p = dupin("render", os.path.join(self.s.tmp, "roof.obj"), "-o", png, expect=2)
-        self.assertIn("roof.obj", p.stderr)
+        # (an OBJ was refused here before meshes could be rendered: now a file of no known kind)
+        notes = os.path.join(self.s.tmp, "roof.txt")
+        shutil.copy(os.path.join(self.s.tmp, "roof.obj"), notes)
+        p = dupin("render", notes, "-o", png, expect=2)
+        self.assertIn("roof.txt", p.stderr)
         self.assertFalse(os.path.exists(png))
         self.assertEqual([f for f in os.listdir(self.s.tmp) if ".tmp-" in f], [])
 

@@ -4,11 +4,13 @@
 #include "cas/cas_json.h"
 #include "common/error.h"
 #include "common/json_file.h"
+#include "mesh/polygon_mesh.h"
 #include "viz/render.h"
 #include "volume/volume_json.h"
 
 #include <nlohmann/json.hpp>
 
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -46,16 +48,20 @@ CommandRunner registerRender(CLI::App& app, const GlobalOptions& global) {
   auto args = std::make_shared<RenderArgs>();
   CLI::App* sub = app.add_subcommand("render", "Render a dupin output to a PNG picture (offscreen)");
   sub->footer("FILE: cas.json (patches coloured by a metric, arcs as tubes, nodes), volume.json (cells cut\n"
-              "open in a wedge so that the layers show, coloured by layer), or a .vtu/.vtm file written by dupin.\n"
+              "open in a wedge so that the layers show, coloured by layer 1..L), a .vtu/.vtm file written by dupin,\n"
+              "or a polygon mesh (.obj/.off/.ply, e.g. from network or circularize: faces shaded, edges drawn).\n"
               "Rendering needs an X display; where there is none run: xvfb-run -a dupin render FILE -o out.png\n"
               "Example: xvfb-run -a dupin render out/volume.json -o shell.png --metric orthogonality_error");
-  sub->add_option("input", args->input, "cas.json, volume.json, .vtu or .vtm file")->required();
+  sub->add_option("input", args->input, "cas.json, volume.json, .vtu, .vtm, .obj, .off or .ply file")->required();
   sub->add_option("-o,--output", args->output, "PNG file to write")->required();
   sub->add_option("--size", args->size, "Image size in pixels, WIDTHxHEIGHT")->capture_default_str();
   sub->add_option("--metric", args->metric,
                   "Cell array to colour by (cas.json: area, circularity, face, umbilic; volume.json: layer, volume,\n"
-                  "orthogonality_error, circularity_error, thickness, iso_curve_circularity, face, umbilic)");
-  sub->add_option("--subdivision", args->subdivision, "Subdivision level of the curved cells for display")
+                  "orthogonality_error, circularity_error, thickness, iso_curve_circularity, face, umbilic;\n"
+                  "meshes: face, sides, circularity (quad meshes); default: one colour)");
+  sub->add_option("--subdivision", args->subdivision,
+                  "Subdivision level of the Bezier cells of .vtu/.vtm files (cas.json and volume.json are\n"
+                  "tessellated from the exact patches to the picture's pixel size)")
       ->capture_default_str()
       ->check(CLI::Range(0, 6));
   sub->add_flag("--no-cut", args->noCut, "volume.json: show every cell (no cut-away)");
@@ -68,17 +74,21 @@ CommandRunner registerRender(CLI::App& app, const GlobalOptions& global) {
     options.showTitle = options.showScalarBar = !args->noTitle;
     const std::string ext = std::filesystem::path(args->input).extension().string();
     const std::string name = std::filesystem::path(args->input).filename().string();
+    std::string lower = ext;
+    for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     RenderScene scene;
-    if (ext == ".json") {
+    if (lower == ".obj" || lower == ".off" || lower == ".ply") {
+      scene = meshScene(readMesh(args->input), args->input); // InputError names the file
+    } else if (ext == ".json") {
       const std::string format = jsonFormat(args->input);
       if (format == "dupin.cas") {
-        scene = casScene(readCasJson(args->input), name, args->subdivision);
+        scene = casScene(readCasJson(args->input), name);
       } else if (format == "dupin.volume") {
         VolumeStructure volume = readVolumeJson(args->input);
         computeVolumeMetrics(volume);
         CutAway cut;
         cut.enabled = !args->noCut;
-        scene = volumeScene(volume, name, cut, args->subdivision);
+        scene = volumeScene(volume, name, cut);
       } else {
         throw InputError(args->input,
                          "key 'format': '" + format + "' cannot be rendered (expected dupin.cas or dupin.volume)");
@@ -92,9 +102,9 @@ CommandRunner registerRender(CLI::App& app, const GlobalOptions& global) {
     auto secs = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
     char buf[200];
     std::snprintf(buf, sizeof buf,
-                  " (%dx%d; %d surface polygons, %d arc pieces, %d nodes; scene %.2f s, render %.2f s)", options.width,
-                  options.height, scene.numSurfaceCells(), scene.numArcs(), scene.numNodes(), secs(t0, t1),
-                  secs(t1, t2));
+                  " (%dx%d; %d surface patches or polygons, %d arcs, %d nodes; scene %.2f s, render %.2f s)",
+                  options.width, options.height, scene.numSurfaceCells(), scene.numArcs(), scene.numNodes(),
+                  secs(t0, t1), secs(t1, t2));
     say(global, "wrote " + args->output + buf);
     return kExitOk;
   };
