@@ -23,7 +23,7 @@ void writeTetsVtu(const std::string& path, const TetMesh& mesh) {
   for (int t = 0; t < mesh.numTets(); ++t) {
     const vtkIdType ids[4] = {mesh.tets[t][0], mesh.tets[t][1], mesh.tets[t][2], mesh.tets[t][3]};
     grid->InsertNextCell(VTK_TETRA, 4, ids);
-    layer->InsertNextValue(mesh.tetLayer[t]);
+    layer->InsertNextValue(mesh.tetLayer[t] + 1); // 1 .. L, as everywhere users see a layer
     cell->InsertNextValue(mesh.tetCell[t]);
   }
   grid->GetCellData()->AddArray(layer);

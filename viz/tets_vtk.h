@@ -6,7 +6,8 @@
 
 namespace dupin {
 
-/// Writes `path` (.vtu, atomically): one VTK_TETRA per tet, cell data `layer` and `cell`.
+/// Writes `path` (.vtu, atomically): one VTK_TETRA per tet, cell data `layer` (1 .. L, layer 1 on
+/// the CAS: TetMesh::tetLayer + 1) and `cell` (index of the exact cell).
 void writeTetsVtu(const std::string& path, const TetMesh& mesh);
 
 } // namespace dupin

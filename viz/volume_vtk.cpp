@@ -119,7 +119,7 @@ vtkSmartPointer<vtkUnstructuredGrid> verticalBlock(const VolumeStructure& vol) {
   const int n = vol.numBaseVertices();
   for (int a : owner) {
     vertex->InsertNextValue(a % n);
-    layer->InsertNextValue(layerOf[a]);
+    layer->InsertNextValue(layerOf[a] + 1); // 1 .. L, as everywhere users see a layer
     radius->InsertNextValue(arcs[a].isStraight() ? 0.0 : arcs[a].radius());
     chord->InsertNextValue(arcs[a].chordLength());
   }

@@ -15,9 +15,9 @@ namespace dupin {
 /// its own 27 points (double precision) and rational weights (SetRationalWeights /
 /// SetHigherOrderDegrees (2, 2, 2)): VTK and ParaView evaluate the exact cell. VTK parameters
 /// (r, s, t) are dupin's (u, v, s). Cell data (from `volume.cellMetrics`, see CellMetrics):
-///   layer (int), face (int), volume (mesh units^3), orthogonality_error, circularity_error
-///   (relative to the diagonal), thickness (mesh units), iso_curve_circularity (relative),
-///   umbilic (int, 1 if the cell's last weight came from the orthogonality fallback).
+///   layer (int, 1 .. L: layer 1 rests on the CAS), face (int), volume (mesh units^3), orthogonality_error,
+///   circularity_error (relative to the diagonal), thickness (mesh units), iso_curve_circularity (relative), umbilic
+///   (int, 1 if the cell's last weight came from the orthogonality fallback).
 /// Requires cells and computeVolumeMetrics() (std::invalid_argument otherwise). Throws
 /// OutputError if the file cannot be written, ComputationError for a control point at infinity.
 std::string writeCellsVtu(const std::string& path, const VolumeStructure& volume);
@@ -39,7 +39,8 @@ std::string writeLinearCellsVtu(const std::string& path, const VolumeStructure& 
 ///  - "nodes": VTK_VERTEX per vertex with point data vertex (global index) and vectors e1, e2,
 ///    normal (the frame; normal = tangent of the vertical arc).
 /// and a last block "vertical_arcs" (verticalArcs of every cell layer) with cell data vertex
-/// (CAS vertex), layer (cell layer k: from vertex layer k to k + 1), radius, thickness (chord).
+/// (CAS vertex), layer (1 .. L: the verticals of layer k run from vertex layer k - 1 to k, so
+/// "layer_k" is the top of layer k and "layer_0" the CAS), radius, thickness (chord).
 ///
 /// vtkXMLMultiBlockDataWriter writes PATH = DIR/NAME.vtm and the folder DIR/NAME/ of pieces
 /// (referenced from the .vtm by relative paths). Both are first written into a temporary folder

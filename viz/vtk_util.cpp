@@ -138,7 +138,7 @@ void addVolumeCellData(vtkUnstructuredGrid* grid, const VolumeStructure& vol, co
   const int nf = vol.numBaseFaces();
   for (int c : parent) {
     const CellMetrics& m = vol.cellMetrics[c];
-    layer->InsertNextValue(c / nf);
+    layer->InsertNextValue(c / nf + 1); // layers are numbered 1 .. L for users (layer 1 on the CAS)
     face->InsertNextValue(c % nf);
     umbilic->InsertNextValue(vol.cells[c].usedUmbilicFallback() ? 1 : 0);
     volume->InsertNextValue(m.volume);

@@ -40,8 +40,9 @@ vtkSmartPointer<vtkUnstructuredGrid> bezierArcGrid(const std::vector<CircularArc
 vtkSmartPointer<vtkUnstructuredGrid> bezierHexGrid(const std::vector<const CyclidicCell*>& cells);
 
 /// Adds the per-cell arrays of a 3D structure to `grid`, whose cell i comes from exact cell
-/// `parent[i]`: layer, face, volume, orthogonality_error, circularity_error, thickness,
-/// iso_curve_circularity, umbilic (from volume.cellMetrics, which must be computed); "layer" active.
+/// `parent[i]`: layer (1 .. L: layer 1 rests on the CAS; exact cell c is in layer c / F + 1),
+/// face, volume, orthogonality_error, circularity_error, thickness, iso_curve_circularity,
+/// umbilic (from volume.cellMetrics, which must be computed); "layer" active.
 void addVolumeCellData(vtkUnstructuredGrid* grid, const VolumeStructure& volume, const std::vector<int>& parent);
 
 } // namespace dupin

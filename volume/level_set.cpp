@@ -225,8 +225,8 @@ LevelSetSummary writeShellLevelSets(const std::string& path, const VolumeStructu
     grid->setName(g == 0 ? "shell" : "layer_" + std::to_string(g));
     grid->setGridClass(openvdb::GRID_LEVEL_SET);
     grid->setCreator("dupin");
-    grid->insertMeta("dupin_layer_begin", openvdb::Int32Metadata(begin));
-    grid->insertMeta("dupin_layer_end", openvdb::Int32Metadata(end));
+    grid->insertMeta("dupin_first_layer", openvdb::Int32Metadata(begin + 1)); // layers 1 .. L
+    grid->insertMeta("dupin_last_layer", openvdb::Int32Metadata(end));
     summary.activeVoxels += static_cast<std::int64_t>(grid->activeVoxelCount());
     logMessage(log, LogLevel::Debug,
                "level sets: grid " + grid->getName() + ": " + std::to_string(grid->activeVoxelCount()) +

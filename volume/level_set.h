@@ -39,18 +39,18 @@ struct LevelSetSummary {
 
 /// Writes `path` (a .vdb file) with FloatGrid level sets (GRID_LEVEL_SET, negative inside, values
 /// in mesh units, background = halfWidthVoxels * voxelSize) named "shell" (all layers) and
-/// "layer_1" .. "layer_L" ("layer_k": the cells of layer k - 1 in the 0-based numbering of
-/// VolumeStructure; layer_1 rests on the CAS), each from its own
+/// "layer_1" .. "layer_L" (layer k as users count layers, 1 .. L: the cells k - 1 of the 0-based
+/// cell layers of VolumeStructure; layer_1 rests on the CAS), each from its own
 /// watertight tessellation (tessellateBoundary, subdivisions from options.maxChordErrorVoxels),
 /// converted by openvdb::tools::meshToVolume with meshToLevelSet's defaults; the points go to index
 /// space in double precision, so far-away world coordinates keep float precision. Every grid has
 /// the same linear transform: voxel size `options.voxelSize`, index (0, 0, 0) at a voxel-aligned
-/// point at or below the structure's bounding box. Grid metadata "dupin_layer_begin"/"_end" give
-/// the layer range [begin, end) (0-based). BLOSC compression (ZIP if this OpenVDB has no BLOSC),
-/// written atomically (temporary file, then rename). The grids are built concurrently (TBB).
-/// Throws InputError for a structure without cells, a bad voxel size, or one so small that the
-/// grids would exceed options.maxVoxels (the message names the smallest acceptable size);
-/// ComputationError if OpenVDB fails (e.g. out of memory); OutputError if the file cannot be written.
+/// point at or below the structure's bounding box. Grid metadata "dupin_first_layer" and
+/// "dupin_last_layer" name the layers in the grid, 1 .. L (shell: 1 and L; layer_k: k and k). BLOSC compression (ZIP if
+/// this OpenVDB has no BLOSC), written atomically (temporary file, then rename). The grids are built concurrently
+/// (TBB). Throws InputError for a structure without cells, a bad voxel size, or one so small that the grids would
+/// exceed options.maxVoxels (the message names the smallest acceptable size); ComputationError if OpenVDB fails (e.g.
+/// out of memory); OutputError if the file cannot be written.
 LevelSetSummary writeShellLevelSets(const std::string& path, const VolumeStructure& volume,
                                     const LevelSetOptions& options, const LogFn& log = {});
 

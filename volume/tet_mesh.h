@@ -26,7 +26,7 @@ struct TetMeshOptions {
 struct TetMesh {
   std::vector<Eigen::Vector3d> vertices; ///< mesh units
   std::vector<std::array<int, 4>> tets;
-  std::vector<int> tetLayer; ///< layer of the cell the tet lies in
+  std::vector<int> tetLayer; ///< 0-based cell layer of the tet's cell (tets.vtu writes it + 1: layers 1 .. L)
   std::vector<int> tetCell;  ///< that cell (layer * F + face of the CAS)
 
   int numVertices() const { return static_cast<int>(vertices.size()); }

@@ -69,7 +69,8 @@ json volumeToJson(const VolumeStructure& vol, const std::string& source, const j
           cps[at] = vec(cell.controlPoint(i, j, kk));
           ws[at] = cell.weight(i, j, kk);
         }
-    json jc{{"vertices", vol.cellVertices(k, f)}, {"layer", k}, {"face", f}, {"control_points", cps}, {"weights", ws}};
+    json jc{
+        {"vertices", vol.cellVertices(k, f)}, {"layer", k + 1}, {"face", f}, {"control_points", cps}, {"weights", ws}};
     if (c < vol.cellMetrics.size()) {
       const CellMetrics& cm = vol.cellMetrics[c];
       jc["volume"] = cm.volume;

@@ -36,7 +36,9 @@ struct CellMetrics {
 
 /// A circular hexahedral mesh: layer 0 is the CAS, layer k + 1 lies on the side of the CAS normals.
 /// Vertex v of layer k has index k * N + v (N = vertices of the CAS); cell of face f in layer k
-/// (between vertex layers k and k + 1) has index k * F + f.
+/// (between vertex layers k and k + 1) has index k * F + f. These indices are 0-based; whatever a
+/// user sees (summaries, messages, files: the `layer` arrays, volume.json cells, VDB grid names)
+/// numbers the cell layers 1 .. L, so cell layer k here is "layer k + 1" there.
 struct VolumeStructure {
   CyclidicCas base;
   int numLayers = 0;

@@ -399,13 +399,13 @@ class VizFiles(unittest.TestCase):
             for t in (0.25, 0.5, 0.75):
                 self.assertLess(circle_distance(*probe, vtk_point(cell_of(vertical, c), t, 0)), 1e-9 * self.diag)
             lay = self.doc["layers"]
-            chord = norm(sub(self.doc["vertices"][lay[k + 1][v]], self.doc["vertices"][lay[k][v]]))
+            chord = norm(sub(self.doc["vertices"][lay[k][v]], self.doc["vertices"][lay[k - 1][v]]))
             self.assertAlmostEqual(vertical.GetCellData().GetArray("thickness").GetValue(c), chord, delta=1e-12)
 
     def edge_curve(self, k, ends_ids):
         """The cell edge between two vertices of vertex layer k, as t -> VTK's point of the cell."""
         for cid, c in enumerate(self.doc["cells"]):
-            if c["layer"] not in (k, k - 1):
+            if c["layer"] not in (k, k + 1):  # layer k (1 .. L) lies between vertex layers k - 1 and k
                 continue
             for a in range(8):
                 for b in range(8):
@@ -418,14 +418,50 @@ class VizFiles(unittest.TestCase):
         raise AssertionError(f"no cell edge between {ends_ids}")
 
     def vertical_circle(self, k, v):
-        """Three points of a vertical cell edge from vertex v of layer k to layer k + 1."""
-        lower = self.doc["layers"][k][v]
+        """Three points of the vertical cell edge of layer k (1 .. L) at vertex v: from vertex layer
+        k - 1 to vertex layer k."""
+        lower = self.doc["layers"][k - 1][v]
         for cid, c in enumerate(self.doc["cells"]):
             if c["layer"] == k and lower in c["vertices"][:4]:
                 pa = HEX_CORNERS[c["vertices"].index(lower)]
                 cell = cell_of(self.grid, cid)
                 return [vtk_point(cell, pa[0], pa[1], t) for t in (0.0, 0.5, 1.0)]
         raise AssertionError(f"no cell above vertex {v} of layer {k}")
+
+    def test_layer_arrays_number_the_layers_from_one(self):
+        """Layer k (1 .. L, as in the shell summary and the VDB grids layer_1 .. layer_L) lies between
+        vertex layers k - 1 and k: checked on the corners VTK evaluates, against volume.json's
+        vertex layers."""
+        L, diag = self.doc["num_layers"], self.diag
+        vertex_layer = {}
+        for k, ids in enumerate(self.doc["layers"]):
+            for i in ids:
+                vertex_layer[i] = k
+
+        def nearest_vertex_layer(x):
+            i = min(range(len(self.doc["vertices"])), key=lambda j: norm(sub(self.doc["vertices"][j], x)))
+            self.assertLess(norm(sub(self.doc["vertices"][i], x)), 1e-9 * diag)
+            return vertex_layer[i]
+
+        layer = self.grid.GetCellData().GetArray("layer")
+        values = [layer.GetValue(c) for c in range(self.grid.GetNumberOfCells())]
+        self.assertEqual(sorted(set(values)), list(range(1, L + 1)))
+        self.assertEqual([c["layer"] for c in self.doc["cells"]], values)  # volume.json says the same
+        for cid in range(0, self.grid.GetNumberOfCells(), 3):
+            cell = cell_of(self.grid, cid)
+            self.assertEqual(nearest_vertex_layer(vtk_point(cell, 0.0, 0.0, 0.0)), values[cid] - 1)
+            self.assertEqual(nearest_vertex_layer(vtk_point(cell, 1.0, 1.0, 1.0)), values[cid])
+        lin = read_vtu(os.path.join(self.s.out, "cells_linear.vtu"))
+        parent, lin_layer = lin.GetCellData().GetArray("cell"), lin.GetCellData().GetArray("layer")
+        for q in range(lin.GetNumberOfCells()):
+            self.assertEqual(lin_layer.GetValue(q), values[parent.GetValue(q)])
+        import vtk
+        r = vtk.vtkXMLMultiBlockDataReader()
+        r.SetFileName(os.path.join(self.s.out, "layers.vtm"))
+        r.Update()
+        vertical = r.GetOutput().GetBlock(L + 1).GetCellData().GetArray("layer")
+        self.assertEqual(sorted({vertical.GetValue(c) for c in range(vertical.GetNumberOfTuples())}),
+                         list(range(1, L + 1)))
 
     def test_vtm_is_written_atomically_over_an_old_one(self):
         out = self.s.out
@@ -558,6 +594,75 @@ class VizRender(unittest.TestCase):
         self.assertIn("roof.txt", p.stderr)
         self.assertFalse(os.path.exists(png))
         self.assertEqual([f for f in os.listdir(self.s.tmp) if ".tmp-" in f], [])
+
+
+class LayerNumbering(unittest.TestCase):
+    """One numbering of the layers, 1 .. L, in everything `dupin shell` shows: the summary, the VDB
+    grids (pyopenvdb), the `layer` arrays of cells.vtu, cells_linear.vtu, tets.vtu and layers.vtm
+    (python3-vtk9) and volume.json; tied together by geometry (the centre of a cell of layer k,
+    evaluated here from volume.json's control points, lies inside grid layer_k only)."""
+
+    @classmethod
+    def setUpClass(cls):
+        if not ARGS.xvfb_run:
+            raise unittest.SkipTest("xvfb-run not found")
+        cls.tmp = tempfile.mkdtemp(prefix="dupin_layers_")
+        design = os.path.join(cls.tmp, "three.json")
+        with open(design, "w") as f:
+            json.dump({"base": {"generate": {"kind": "dome", "rows": 4, "cols": 5}},
+                       "layers": [{"thickness": 0.5}, {"thickness": "0.4 + 0*h"}, {"thickness": 0.6}],
+                       "outputs": {"vtk": {"subdivide": 2}, "vdb": {"voxel": 0.05}, "tets": True,
+                                   "png": {"size": [400, 300]}}}, f)
+        cls.out = os.path.join(cls.tmp, "out")
+        cls.summary = xvfb(ARGS.dupin, "shell", design, "-o", cls.out).stdout
+        with open(os.path.join(cls.out, "volume.json")) as f:
+            cls.doc = json.load(f)
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def test_the_same_layer_numbers_everywhere(self):
+        import re
+        import pyopenvdb
+        L, F = self.doc["num_layers"], len(self.doc["faces"])
+        self.assertEqual(L, 3)
+        summary = [int(m) for m in re.findall(r"^\s*layer (\d+)\s", self.summary, re.M)]
+        self.assertEqual(summary, [1, 2, 3], self.summary)
+        grids, _ = pyopenvdb.readAll(os.path.join(self.out, "shell.vdb"))
+        by_name = {g.name: g for g in grids}
+        self.assertEqual(sorted(by_name), ["layer_1", "layer_2", "layer_3", "shell"])
+        for name, g in by_name.items():
+            first, last = (1, L) if name == "shell" else (int(name[6:]),) * 2
+            self.assertEqual((g["dupin_first_layer"], g["dupin_last_layer"]), (first, last), name)
+        cells = read_vtu(os.path.join(self.out, "cells.vtu"))
+        layer = [cells.GetCellData().GetArray("layer").GetValue(c) for c in range(cells.GetNumberOfCells())]
+        self.assertEqual(layer, [c // F + 1 for c in range(L * F)])
+        self.assertEqual([c["layer"] for c in self.doc["cells"]], layer)
+        voxel = 0.05
+        for cid, c in enumerate(self.doc["cells"]):
+            centre = Exact(c).point(0.5, 0.5, 0.5)
+            for k in range(1, L + 1):
+                g = by_name[f"layer_{k}"]
+                ijk = [round(x) for x in g.transform.worldToIndex(tuple(centre))]
+                phi = g.getConstAccessor().getValue(tuple(ijk))
+                if k == layer[cid]:
+                    self.assertLess(phi, -voxel, (cid, k))
+                else:
+                    self.assertGreater(phi, voxel, (cid, k))
+        lin = read_vtu(os.path.join(self.out, "cells_linear.vtu"))
+        parent = lin.GetCellData().GetArray("cell")
+        for q in range(lin.GetNumberOfCells()):
+            self.assertEqual(lin.GetCellData().GetArray("layer").GetValue(q), layer[parent.GetValue(q)])
+        tets = read_vtu(os.path.join(self.out, "tets.vtu"))
+        tet_layer, tet_cell = tets.GetCellData().GetArray("layer"), tets.GetCellData().GetArray("cell")
+        self.assertGreater(tets.GetNumberOfCells(), L * F)
+        for t in range(tets.GetNumberOfCells()):
+            self.assertEqual(tet_layer.GetValue(t), layer[tet_cell.GetValue(t)])
+        self.assertEqual(sorted({tet_layer.GetValue(t) for t in range(tets.GetNumberOfCells())}), [1, 2, 3])
+        w, h, _, drawn = png_summary(os.path.join(self.out, "shell.png"))  # legend: the same array
+        self.assertEqual((w, h), (400, 300))
+        self.assertGreater(drawn, 0.05)
 
 
 PV_SCRIPT = r'''

@@ -41,7 +41,8 @@ CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global) {
               "  --thickness-field F.txt    per-vertex targets: N numbers, or N lines of L numbers\n"
               "  --design D.json            {\"layers\": [{\"thickness\": 0.3}, {\"thickness\": \"0.2 + 0.01*h\"},\n"
               "                              {\"min\": 0.2, \"max\": 0.4}, {\"thickness_field\": \"f.txt\"}]}\n"
-              "  expressions may use x, y, z (vertex of the layer below), r = sqrt(x^2+y^2), h = z - min z, k = layer\n"
+              "  expressions may use x, y, z (vertex of the layer below), r = sqrt(x^2+y^2), h = z - min z,\n"
+              "  k = layer - 1 (0 in layer 1; layers are numbered 1..L)\n"
               "Variable layers are solved so that every face stays circular (a constraint, checked to --tolerance);\n"
               "the thickness error is reported. Writes OUTDIR/volume.json (docs/volume-json.md).");
   sub->add_option("input", args->input, "cas.json written by 'dupin cas'")->required();
