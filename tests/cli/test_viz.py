@@ -660,6 +660,16 @@ class LayerNumbering(unittest.TestCase):
         for t in range(tets.GetNumberOfCells()):
             self.assertEqual(tet_layer.GetValue(t), layer[tet_cell.GetValue(t)])
         self.assertEqual(sorted({tet_layer.GetValue(t) for t in range(tets.GetNumberOfCells())}), [1, 2, 3])
+        # dupin info: layer k with the chords between vertex layers k - 1 and k, measured here
+        info = dupin("info", os.path.join(self.out, "volume.json")).stdout
+        rows = re.findall(r"^\s*layer (\d+): thickness (\S+) \.\. (\S+)$", info, re.M)
+        self.assertEqual([int(r[0]) for r in rows], [1, 2, 3], info)
+        V, lay = self.doc["vertices"], self.doc["layers"]
+        for k, lo, hi in rows:
+            k = int(k)
+            chords = [norm(sub(V[a], V[b])) for a, b in zip(lay[k], lay[k - 1])]
+            self.assertAlmostEqual(float(lo), min(chords), delta=2e-3 * min(chords))
+            self.assertAlmostEqual(float(hi), max(chords), delta=2e-3 * max(chords))
         w, h, _, drawn = png_summary(os.path.join(self.out, "shell.png"))  # legend: the same array
         self.assertEqual((w, h), (400, 300))
         self.assertGreater(drawn, 0.05)

@@ -98,6 +98,9 @@ CommandRunner registerInfo(CLI::App& app, const GlobalOptions& global) {
                   m.numCells, m.numVertices);
       std::printf("  max face circularity %.3g, holonomy %.3g, cell orthogonality %.3g, volume %.6g\n",
                   m.maxFaceCircularity, m.maxHolonomy, m.maxCellOrthogonalityError, m.totalVolume);
+      // Layers numbered 1 .. L (layer 1 on the CAS), as in every summary and file.
+      for (int k = 0; k < m.numLayers && k < static_cast<int>(m.layerThicknessMin.size()); ++k)
+        std::printf("  layer %d: thickness %.3g .. %.3g\n", k + 1, m.layerThicknessMin[k], m.layerThicknessMax[k]);
     } else if (endsWith(*file, ".json") && isGeneralCas(*file)) {
       describeGeneralCas(*file);
     } else if (endsWith(*file, ".json")) {
