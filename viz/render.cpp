@@ -19,7 +19,6 @@
 #include <vtkCompositeDataIterator.h>
 #include <vtkDataSetSurfaceFilter.h>
 #include <vtkFloatArray.h>
-#include <vtkGlyph3D.h>
 #include <vtkLookupTable.h>
 #include <vtkMultiBlockDataSet.h>
 #include <vtkPNGWriter.h>
@@ -31,10 +30,8 @@
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
 #include <vtkScalarBarActor.h>
-#include <vtkSphereSource.h>
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
-#include <vtkTubeFilter.h>
 #include <vtkUnstructuredGrid.h>
 #include <vtkVariant.h>
 #include <vtkWindowToImageFilter.h>

@@ -13,9 +13,10 @@
 
 namespace dupin {
 
-/// What to draw: surfaces (curved cells and patches, subdivided for display), arcs (drawn as
-/// tubes) and nodes (small spheres), a title, and a preferred view. Built by the scene functions
-/// below; the geometry is held as VTK data inside viz/ (opaque here).
+/// What to draw: surfaces (exact patches, tessellated when rendered to the picture's pixel size;
+/// or polygons read from a file), arcs (drawn as tubes) and nodes (small spheres), a title, and a
+/// preferred view. Built by the scene functions below; the geometry is held inside viz/ (opaque
+/// here).
 class RenderScene {
 public:
   struct Data;
@@ -30,7 +31,8 @@ public:
   const std::string& defaultMetric() const;
   /// Axis-aligned bounds (xmin, xmax, ymin, ymax, zmin, zmax) of everything drawn.
   std::array<double, 6> bounds() const;
-  /// Numbers of drawn surface cells, arc pieces and nodes.
+  /// Numbers of drawn surfaces (exact patches plus polygons from files), arcs (exact arcs plus
+  /// polyline pieces from files) and nodes.
   int numSurfaceCells() const;
   int numArcs() const;
   int numNodes() const;
