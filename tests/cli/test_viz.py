@@ -533,8 +533,9 @@ class VizRender(unittest.TestCase):
             f.writelines(" ".join(map(repr, v)) + "\n" for v in vertices)
             f.writelines(f"4 {' '.join(map(str, q))}\n" for q in faces)
         with open(ply, "w") as f:
-            f.write(f"ply\nformat ascii 1.0\nelement vertex {len(vertices)}\nproperty double x\nproperty double y\n"
-                    f"property double z\nelement face {len(faces)}\nproperty list uchar int vertex_indices\nend_header\n")
+            f.write(f"ply\nformat ascii 1.0\nelement vertex {len(vertices)}\nproperty double x\n"
+                    f"property double y\nproperty double z\nelement face {len(faces)}\n"
+                    "property list uchar int vertex_indices\nend_header\n")
             f.writelines(" ".join(map(repr, v)) + "\n" for v in vertices)
             f.writelines(f"4 {' '.join(map(str, q))}\n" for q in faces)
         import numpy as np
