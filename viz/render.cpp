@@ -840,6 +840,7 @@ void renderToPng(const std::string& pngPath, const RenderScene& scene, const Ren
     if (array) {
       double range[2];
       auto colours = colourMap(array, range);
+      colours->SetRange(range); // as the mapper would set it while drawing: the legend is laid out first
       mapper->SetScalarModeToUseCellFieldData();
       mapper->SelectColorArray(metric.c_str());
       mapper->SetLookupTable(colours);
@@ -933,14 +934,12 @@ void renderToPng(const std::string& pngPath, const RenderScene& scene, const Ren
   window->SetMultiSamples(0);
   window->AddRenderer(renderer);
   const KeepRenderModulesMapped keep;
-  window->Render();
-  keep.pin();
-
-  auto grab = vtkSmartPointer<vtkWindowToImageFilter>::New();
+  auto grab = vtkSmartPointer<vtkWindowToImageFilter>::New(); // renders the one frame
   grab->SetInput(window);
   grab->SetInputBufferTypeToRGB();
   grab->ReadFrontBufferOff();
   grab->Update();
+  keep.pin();
   const std::string tmp = temporaryPathFor(pngPath);
   auto writer = vtkSmartPointer<vtkPNGWriter>::New();
   trap.watch(writer);
