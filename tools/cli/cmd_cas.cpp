@@ -5,6 +5,7 @@
 #include "common/error.h"
 #include "mesh/polygon_mesh.h"
 #include "viz/cas_vtk.h"
+#include "viz/paraview_script.h"
 
 #include <chrono>
 #include <cstdio>
@@ -98,9 +99,12 @@ CommandRunner registerCas(CLI::App& app, const GlobalOptions& global) {
                       sci(off.metrics.maxCircularity) + ", s_symm " + sci(off.metrics.sSymm));
       writeOne(off, "cas_" + offsetTag(i));
     }
+    if (!args->noVtk) written.push_back(writeParaViewScript(args->outdir + "/open_in_paraview.py", written));
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     for (const auto& f : written) say(global, "wrote " + f);
-    say(global, "done in " + sci(secs) + " s. Open the .vtu files in ParaView (Nonlinear Subdivision Level >= 3).");
+    say(global,
+        "done in " + sci(secs) + " s." +
+            (args->noVtk ? "" : " Open in ParaView: paraview --script=" + args->outdir + "/open_in_paraview.py"));
     return kExitOk;
   };
 }

@@ -188,8 +188,8 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
       std::printf(" total %.2f s\n", total);
       std::printf("files:\n");
       for (const auto& f : written) std::printf("  %s\n", f.c_str());
-      std::printf("Open in ParaView: paraview %s/cells.vtu %s/layers.vtm  (set Nonlinear Subdivision Level >= 2)\n",
-                  args->outdir.c_str(), args->outdir.c_str());
+      if (design.outputs.vtk)
+        std::printf("Open in ParaView: paraview --script=%s/open_in_paraview.py\n", args->outdir.c_str());
     }
     return kExitOk;
   };

@@ -2,6 +2,7 @@
 
 #include "common/error.h"
 #include "viz/cas_vtk.h"
+#include "viz/paraview_script.h"
 #include "viz/render.h"
 #include "viz/tets_vtk.h"
 #include "viz/volume_vtk.h"
@@ -70,6 +71,7 @@ ShellOutputReport writeShellOutputs(const std::string& outdir, const Design& des
       rep.files.push_back(outdir + "/shell.png");
     });
   }
+  if (design.outputs.vtk) rep.files.push_back(writeParaViewScript(outdir + "/open_in_paraview.py", rep.files));
   return rep;
 }
 
