@@ -76,22 +76,25 @@ def reader(name, kind=XMLUnstructuredGridReader):
 
 
 def colour_by_layer(display, source, view):
-    """Colours `display` by the cell array `layer`, one colour per layer number present in `source`
-    (whatever the first number is), with a legend."""
+    """Colours `display` by the cell array `layer`: one colour per layer number present in `source`
+    (whatever the first number is), with a legend; a plain colour map if the values are not a few
+    whole numbers."""
     lo, hi = source.CellData["layer"].GetRange()
-    lo, hi = int(round(lo)), int(round(hi))
     ColorBy(display, ("CELLS", "layer"))
     lut = GetColorTransferFunction("layer")
-    lut.InterpretValuesAsCategories = 1
-    lut.AnnotationsInitialized = 1
-    values = list(range(lo, hi + 1))
-    lut.Annotations = [x for v in values for x in (str(v), f"layer {v}")]
-    lut.IndexedColors = [c for i, _ in enumerate(values) for c in PALETTE[i % len(PALETTE)]]
+    if lo == int(lo) and hi == int(hi) and hi - lo < 64:
+        values = list(range(int(lo), int(hi) + 1))
+        lut.InterpretValuesAsCategories = 1
+        lut.AnnotationsInitialized = 1
+        lut.Annotations = [x for v in values for x in (str(v), f"layer {v}")]
+        lut.IndexedColors = [c for i, _ in enumerate(values) for c in PALETTE[i % len(PALETTE)]]
+    else:
+        lut.InterpretValuesAsCategories = 0
+        lut.RescaleTransferFunction(lo, hi)
     display.SetScalarBarVisibility(view, True)
     bar = GetScalarBar(lut, view)
     bar.WindowLocation = "Upper Right Corner"
     bar.ScalarBarLength = 0.2
-    return lo, hi
 
 
 def bounds(source):
@@ -180,6 +183,7 @@ def open_cas(view):
         frames.OrientationArray = ["POINTS", "normal"]
         frames.ScaleArray = ["POINTS", "No scale array"]
         frames.ScaleFactor = 0.03 * diagonal
+        frames.GlyphMode = "All Points"  # ParaView's default samples a random subset of the nodes
         d = Show(frames, view)
         d.ColorArrayName = ["POINTS", ""]  # solid colour
         SetActiveSource(p)

@@ -37,3 +37,8 @@ set_tests_properties(viz_end_to_end PROPERTIES LABELS "cli;viz" TIMEOUT 600 RESO
 add_test(NAME pvpython_render COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_viz.py ${_dupin_viz_args}
                                       ParaViewRender)
 set_tests_properties(pvpython_render PROPERTIES LABELS "cli;viz;paraview" TIMEOUT 300 RESOURCE_LOCK xvfb)
+# open_in_paraview.py of dupin shell / dupin cas folders (moved), run by pvbatch as a file and as the
+# paraview GUI runs a --script: its pipeline, the layer numbers ParaView sees, the cut-away, the picture.
+add_test(NAME pvpython_script COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_viz.py ${_dupin_viz_args}
+                                      ParaViewScript)
+set_tests_properties(pvpython_script PROPERTIES LABELS "cli;viz;paraview" TIMEOUT 600 RESOURCE_LOCK xvfb)

@@ -579,6 +579,293 @@ class ParaViewRender(unittest.TestCase):
         self.assertGreater(drawn, 0.05)
 
 
+class XServer:
+    """One virtual X display for many runs: Xvfb picks a free display itself (-displayfd), so runs of
+    other processes that start their own servers at the same time cannot take it; without Xvfb,
+    every run goes through xvfb-run -a."""
+
+    def __init__(self):
+        self.proc, self.name = None, None
+        self.start()
+
+    def start(self):
+        import subprocess
+        xvfb_bin = shutil.which("Xvfb")
+        if not xvfb_bin:
+            return
+        read, write = os.pipe()
+        self.proc = subprocess.Popen([xvfb_bin, "-displayfd", str(write), "-screen", "0", "1280x1024x24",
+                                      "-nolisten", "tcp"], pass_fds=(write,), stdout=subprocess.DEVNULL,
+                                     stderr=subprocess.DEVNULL)
+        os.close(write)
+        with os.fdopen(read) as f:
+            number = f.readline().strip()
+        if not number.isdigit():
+            self.stop()
+            raise AssertionError("Xvfb did not report a display")
+        self.name = ":" + number
+
+    def run(self, *args, env, timeout):
+        for attempt in (1, 2):
+            try:
+                if not self.name:
+                    return run(ARGS.xvfb_run, "-a", "-s", "-screen 0 1280x1024x24", *args, env=env, timeout=timeout)
+                return run(*args, env=dict(env, DISPLAY=self.name), timeout=timeout)
+            except AssertionError as e:
+                # the X server went away (on a shared machine another process may end it): once more
+                # on a new one; any other failure is the test's
+                if attempt == 2 or "bad X server connection" not in str(e):
+                    raise
+                print(f"X server {self.name} lost ({'ended' if self.proc and self.proc.poll() is not None else 'running'})"
+                      "; one more run on a new one")
+                self.stop()
+                time.sleep(2)
+                self.start()
+
+    def stop(self):
+        if self.proc:
+            self.proc.terminate()
+            self.proc.wait(timeout=30)
+            self.proc, self.name = None, None
+
+
+# Runs a folder's open_in_paraview.py inside pvbatch and reports what ParaView holds afterwards.
+# mode "file": as `pvbatch SCRIPT --screenshot PNG` (runpy sets __file__; the script saves the
+# picture); mode "gui": as the paraview GUI runs a --script (the text without __file__; the process
+# has the --script argument), the picture saved here.
+PV_INSPECT = r"""
+import json, runpy, sys
+mode, script, png = sys.argv[1:4]
+if mode == "file":
+    sys.argv = [script, "--screenshot", png, "--size", "800x600"]
+    runpy.run_path(script, run_name="__main__")
+else:
+    sys.argv = [""]
+    with open(script) as f:
+        exec(compile(f.read(), "<script>", "exec"), {"__name__": "__main__"})
+from paraview.simple import Clip, GetActiveView, GetColorTransferFunction, GetSources, SaveScreenshot
+from paraview import servermanager
+from vtkmodules.util.numpy_support import vtk_to_numpy
+view = GetActiveView()
+if mode != "file":
+    view.ViewSize = [800, 600]
+    SaveScreenshot(png, view, ImageResolution=[800, 600])
+out = {}
+for (name, _), proxy in GetSources().items():
+    rep = servermanager.GetRepresentation(proxy, view)  # None if the script never showed it
+    e = {"visible": bool(rep and rep.Visibility), "colour": list(rep.ColorArrayName) if rep else None,
+         "subdivision": rep.NonlinearSubdivisionLevel if rep else None}
+    data = servermanager.Fetch(proxy)
+    if data.IsA("vtkDataSet"):
+        e["cells"] = data.GetNumberOfCells()
+        e["types"] = sorted({data.GetCellType(i) for i in range(data.GetNumberOfCells())})
+        e["bounds"] = list(data.GetBounds())
+        if data.GetCellData().GetArray("layer"):
+            e["layer"] = [float(v) for v in vtk_to_numpy(data.GetCellData().GetArray("layer"))]
+            e["layer_range"] = list(proxy.CellData["layer"].GetRange())  # as ParaView reports it
+        if data.GetPoints():
+            e["points"] = vtk_to_numpy(data.GetPoints().GetData()).tolist()
+        if data.GetPointData().GetArray("normal"):
+            e["normal"] = vtk_to_numpy(data.GetPointData().GetArray("normal")).tolist()
+    if "ScaleFactor" in proxy.ListProperties():
+        e["scale"] = proxy.ScaleFactor
+    if "ClipType" in proxy.ListProperties():
+        e["clip"] = {"origin": list(proxy.ClipType.Origin), "normal": list(proxy.ClipType.Normal),
+                     "invert": proxy.Invert, "crinkle": proxy.Crinkleclip}
+    out[name] = e
+lut = GetColorTransferFunction("layer")
+result = {"sources": out, "annotations": list(lut.Annotations), "categorical": lut.InterpretValuesAsCategories}
+# The upstream bug the script works around: a plain Clip of the Bezier cells (same plane).
+cut = [p for (n, _), p in GetSources().items() if n.startswith("cut-away")]
+cells = [p for (n, _), p in GetSources().items() if n == "cells.vtu"]
+if cut and cells:
+    plain = Clip(Input=cells[0])
+    plain.ClipType = "Plane"
+    plain.ClipType.Origin = cut[0].ClipType.Origin
+    plain.ClipType.Normal = cut[0].ClipType.Normal
+    data = servermanager.Fetch(plain)
+    result["plain_clip_layer"] = [float(v) for v in vtk_to_numpy(data.GetCellData().GetArray("layer"))]
+print("RESULT " + json.dumps(result))
+"""
+
+
+class ParaViewScript(unittest.TestCase):
+    """open_in_paraview.py, written by dupin shell and dupin cas, run by ParaView 5.11's pvbatch from a
+    moved folder: the pipeline it builds, the layer numbers ParaView sees, the cut-away, the picture."""
+
+    LAYERS, ROWS, COLS = 3, 5, 7
+
+    @classmethod
+    def setUpClass(cls):
+        if not (ARGS.pvbatch and ARGS.xvfb_run and ARGS.paraview_python):
+            raise unittest.SkipTest("pvbatch, ParaView's Python modules or xvfb-run not found")
+        cls.tmp = tempfile.mkdtemp(prefix="dupin_pvscript_")
+        cls.display = XServer()
+        cls.inspect = os.path.join(cls.tmp, "pv_inspect_folder.py")  # not inspect.py: the stdlib module
+        with open(cls.inspect, "w") as f:
+            f.write(PV_INSPECT)
+        cls.shell = cls.shell_folder("with linear cells", 2)
+        cls.crinkle = cls.shell_folder("without linear cells", 0)
+        net = os.path.join(cls.tmp, "roof.obj")
+        dupin("generate", "dome", "--rows", cls.ROWS, "--cols", cls.COLS, "--invert", "13,-21,17,25", "-o", net)
+        dupin("cas", net, "-o", os.path.join(cls.tmp, "cas-written"))
+        cls.cas = os.path.join(cls.tmp, "cas moved")
+        os.rename(os.path.join(cls.tmp, "cas-written"), cls.cas)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.display.stop()
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    @classmethod
+    def shell_folder(cls, name, subdivide):
+        """dupin shell on a small dome with 3 layers, the output folder then renamed to NAME."""
+        design = os.path.join(cls.tmp, f"design{subdivide}.json")
+        with open(design, "w") as f:
+            json.dump({"base": {"generate": {"kind": "dome", "rows": cls.ROWS, "cols": cls.COLS,
+                                             "invert": [13, -21, 17, 25]}},
+                       "layers": [{"thickness": 0.3}, {"thickness": 0.2}, {"thickness": 0.1}],
+                       "outputs": {"vtk": {"subdivide": subdivide}, "vdb": False, "png": False, "tets": False}}, f)
+        written = os.path.join(cls.tmp, f"written{subdivide}")
+        p = dupin("shell", design, "-o", written)
+        self_listed = os.path.join(written, "open_in_paraview.py")
+        assert self_listed in p.stdout, p.stdout  # listed with the files
+        folder = os.path.join(cls.tmp, name)
+        os.rename(written, folder)
+        return folder
+
+    def pvbatch(self, *args):
+        env = dict(os.environ)
+        env["PYTHONPATH"] = ARGS.paraview_python + (":" + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+        t0 = time.time()
+        # from another folder (this test's): the script must find its files by its own location
+        p = self.display.run(ARGS.pvbatch, *args, env=env, timeout=280)
+        TIMINGS[f"pvbatch {' '.join(os.path.basename(str(a)) for a in args)}"] = time.time() - t0
+        return p
+
+    def inspect_folder(self, folder, mode):
+        script = os.path.join(folder, "open_in_paraview.py")
+        png = os.path.join(self.tmp, f"{os.path.basename(folder)}-{mode}.png")
+        extra = [f"--script={script}"] if mode == "gui" else []
+        p = self.pvbatch(self.inspect, mode, script, png, *extra)
+        lines = [l for l in p.stdout.splitlines() if l.startswith("RESULT ")]
+        self.assertEqual(len(lines), 1, p.stdout + p.stderr)
+        self.assertIn("open_in_paraview.py: opened " + folder, p.stdout)
+        return json.loads(lines[0][len("RESULT "):]), png
+
+    def check_picture(self, png):
+        w, h, colours, drawn = png_summary(png)
+        self.assertEqual((w, h), (800, 600))
+        self.assertGreater(colours, 50, "a blank or flat picture")
+        self.assertGreater(drawn, 0.03, "almost nothing drawn")
+        self.assertLess(drawn, 0.95, "no background visible")
+
+    def volume(self, folder):
+        with open(os.path.join(folder, "volume.json")) as f:
+            return json.load(f)
+
+    def check_layers(self, r, folder):
+        """ParaView's layer array of cells.vtu: one value per layer of volume.json, consecutive
+        integers, cell by cell the layer of volume.json (up to the first number)."""
+        doc = self.volume(folder)
+        cells = r["sources"]["cells.vtu"]
+        self.assertEqual(cells["cells"], len(doc["cells"]))
+        self.assertEqual(cells["types"], [79])  # VTK_BEZIER_HEXAHEDRON
+        self.assertEqual(cells["subdivision"], 2)
+        lo, hi = cells["layer_range"]
+        self.assertEqual(hi - lo + 1, doc["num_layers"])
+        self.assertEqual(doc["num_layers"], self.LAYERS)
+        values = sorted(set(cells["layer"]))
+        self.assertEqual(values, [lo + k for k in range(doc["num_layers"])])
+        first = min(c["layer"] for c in doc["cells"])
+        for c, v in zip(doc["cells"], cells["layer"]):
+            self.assertEqual(v - lo, c["layer"] - first)
+        self.assertEqual(r["categorical"], 1)
+        self.assertEqual(r["annotations"][1::2], [f"layer {int(v)}" for v in values])  # the legend
+        return values
+
+    def check_cut(self, r, name, values, crinkle):
+        cut = r["sources"][name]
+        self.assertTrue(cut["visible"])
+        self.assertEqual(cut["colour"], ["CELLS", "layer"])
+        self.assertGreater(cut["cells"], 0)
+        # every layer number is a real layer (no garbage), and the cut through the centre shows all
+        self.assertEqual(sorted(set(cut["layer"])), values)
+        clip = cut["clip"]
+        self.assertEqual(clip["crinkle"], 1 if crinkle else 0)
+        diag = math.dist(r["sources"]["cells.vtu"]["bounds"][0::2], r["sources"]["cells.vtu"]["bounds"][1::2])
+        side = [dot(sub(p, clip["origin"]), clip["normal"]) * (1 if clip["invert"] else -1) for p in cut["points"]]
+        if crinkle:  # whole cells: some points beyond the plane, but the cells are a part of the shell
+            self.assertEqual(cut["types"], [79])
+            self.assertLess(cut["cells"], len(r["sources"]["cells.vtu"]["layer"]))
+            self.assertLess(min(side), -0.1 * diag)
+        else:  # a plane cut: nothing beyond the plane, and the cut face reaches it
+            self.assertLess(max(side), 1e-9 * diag)
+            self.assertGreater(max(side), -1e-9 * diag)
+            self.assertLess(min(side), -0.1 * diag)
+
+    def test_shell_folder_moved_opens_under_pvbatch_and_as_the_gui_runs_it(self):
+        for mode in ("file", "gui"):
+            with self.subTest(mode=mode):
+                r, png = self.inspect_folder(self.shell, mode)
+                cut = "cut-away (Clip of cells_linear.vtu)"
+                self.assertEqual(sorted(r["sources"]), sorted(["cells.vtu", "cells_linear.vtu", "layers.vtm", cut]))
+                self.assertEqual([n for n, e in r["sources"].items() if e["visible"]], [cut])
+                self.assertEqual(r["sources"]["layers.vtm"]["subdivision"], 2)
+                values = self.check_layers(r, self.shell)
+                self.assertEqual(r["sources"]["cells_linear.vtu"]["types"], [12])  # VTK_HEXAHEDRON
+                self.check_cut(r, cut, values, crinkle=False)
+                self.check_picture(png)
+                # what the workaround avoids (README): a plain Clip of cells.vtu gives layer values
+                # that are no layer (if this fails, ParaView fixed it: update README and the script)
+                garbage = [v for v in r["plain_clip_layer"] if v not in values]
+                self.assertGreater(len(garbage), 0)
+                print(f"plain Clip of cells.vtu: {len(garbage)} of {len(r['plain_clip_layer'])} cells with "
+                      f"layer values that are no layer, from {min(garbage):.3g} to {max(garbage):.3g}")
+
+    def test_without_linear_cells_the_cut_is_a_crinkle_clip_of_the_exact_cells(self):
+        with open(os.path.join(self.crinkle, "open_in_paraview.py")) as f:
+            self.assertIn("CELLS_LINEAR = None  # not written by this run", f.read())
+        self.assertFalse(os.path.exists(os.path.join(self.crinkle, "cells_linear.vtu")))
+        r, png = self.inspect_folder(self.crinkle, "file")
+        cut = "cut-away (Crinkle clip of cells.vtu)"
+        self.assertEqual(sorted(r["sources"]), sorted(["cells.vtu", "layers.vtm", cut]))
+        values = self.check_layers(r, self.crinkle)
+        self.check_cut(r, cut, values, crinkle=True)
+        self.check_picture(png)
+
+    def test_plain_pvbatch_run_saves_the_picture(self):
+        """Exactly as documented: pvbatch FOLDER/open_in_paraview.py --screenshot PNG --size WxH."""
+        png = os.path.join(self.tmp, "plain.png")
+        p = self.pvbatch(os.path.join(self.shell, "open_in_paraview.py"), "--screenshot", png, "--size", "800x600")
+        self.assertIn("wrote " + png, p.stdout)
+        self.check_picture(png)
+
+    def test_cas_folder_shows_patches_arcs_and_frames(self):
+        r, png = self.inspect_folder(self.cas, "file")
+        frames = "frames of cas_nodes.vtu"
+        names = ["cas_patches.vtu", "cas_arcs.vtu", "cas_nodes.vtu", frames]
+        self.assertEqual(sorted(r["sources"]), sorted(names))
+        self.assertEqual(sorted(n for n, e in r["sources"].items() if e["visible"]),
+                         sorted(["cas_patches.vtu", "cas_arcs.vtu", frames]))  # the nodes as arrows
+        patches = r["sources"]["cas_patches.vtu"]
+        self.assertEqual(patches["cells"], self.ROWS * self.COLS)
+        self.assertEqual(patches["types"], [77])  # VTK_BEZIER_QUADRILATERAL
+        self.assertEqual(patches["colour"], ["CELLS", "circularity"])
+        self.assertEqual(patches["subdivision"], 2)
+        # an arrow from every node along its frame normal: the glyph has points at the node and at
+        # the tip node + scale * normal (ParaView's arrow runs from 0 to 1 along its axis)
+        nodes, arrows = r["sources"]["cas_nodes.vtu"], r["sources"][frames]
+        self.assertEqual(nodes["cells"], (self.ROWS + 1) * (self.COLS + 1))
+        scale = arrows["scale"]
+        self.assertGreater(scale, 0)
+        for x, n in zip(nodes["points"], nodes["normal"]):
+            tip = [a + scale * b for a, b in zip(x, n)]
+            self.assertLess(min(norm(sub(p, tip)) for p in arrows["points"]), 1e-6 * scale)
+            self.assertLess(min(norm(sub(p, x)) for p in arrows["points"]), 0.1 * scale)
+        self.check_picture(png)
+
+
 def main():
     global ARGS
     parser = argparse.ArgumentParser()
@@ -595,7 +882,8 @@ def main():
             setattr(ARGS, attr, "")
     if ARGS.paraview_python and not os.path.exists(os.path.join(ARGS.paraview_python, "paraview", "simple.py")):
         ARGS.paraview_python = ""
-    if ARGS.tests == ["ParaViewRender"] and not (ARGS.pvbatch and ARGS.paraview_python and ARGS.xvfb_run):
+    paraview_only = ARGS.tests and all(t.startswith("ParaView") for t in ARGS.tests)
+    if paraview_only and not (ARGS.pvbatch and ARGS.paraview_python and ARGS.xvfb_run):
         print("FAILED: pvbatch, ParaView's Python modules (paraview.simple) or xvfb-run missing; "
               "tools/scripts/install-deps.sh provides them")
         return 1

@@ -59,7 +59,8 @@ CommandRunner registerCas(CLI::App& app, const GlobalOptions& global) {
   auto args = std::make_shared<CasArgs>();
   CLI::App* sub = app.add_subcommand("cas", "Build the exact cyclidic CAS through a circular quad mesh");
   sub->footer("Writes OUTDIR/cas.json (docs/cas-json.md), OUTDIR/cas.obj and, unless --no-vtk,\n"
-              "OUTDIR/cas_patches.vtu, cas_arcs.vtu, cas_nodes.vtu for ParaView.\n"
+              "OUTDIR/cas_patches.vtu, cas_arcs.vtu, cas_nodes.vtu for ParaView and open_in_paraview.py\n"
+              "(paraview --script=OUTDIR/open_in_paraview.py opens them in a ready view).\n"
               "Example: dupin generate dome -o dome.obj && dupin cas dome.obj -o out/");
   sub->add_option("input", args->input, "Circular quad mesh (OBJ, OFF or PLY)")->required();
   sub->add_option("-o,--output", args->outdir, "Output folder (created if missing)")->required();

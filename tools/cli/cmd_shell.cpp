@@ -63,7 +63,8 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
   sub->footer("Pipeline: base circular mesh (a file, a generate recipe, or a reference surface -> curvature-\n"
               "line network -> circularize) -> cyclidic CAS -> layers (3D cyclidic structure) -> outputs.\n"
               "The design file is documented in docs/design-json.md; examples: data/designs/default.json\n"
-              "(make demo), data/designs/hypar.json (from a surface). Rendering needs a display: xvfb-run -a.");
+              "(make demo), data/designs/hypar.json (from a surface). Rendering needs a display: xvfb-run -a.\n"
+              "paraview --script=OUTDIR/open_in_paraview.py opens the results in a ready view (README).");
   sub->add_option("design", args->design, "Design file (JSON)")->required()->check(CLI::ExistingFile);
   sub->add_option("-o,--output", args->outdir, "Output folder")->required();
   sub->add_option("--voxel", args->voxel, "Voxel size of the level sets (mesh units; overrides the design)")
