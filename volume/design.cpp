@@ -480,11 +480,14 @@ Design designFromJson(const json& doc, const std::string& path, bool requireBase
         d.outputs.subdivide = integer((*s)["subdivide"], path, "outputs.vtk.subdivide");
         if (d.outputs.subdivide < 0 || d.outputs.subdivide > 16) bad(path, "outputs.vtk.subdivide", "must be in 0..16");
       }
-    if (const json* s = section("vdb", d.outputs.vdb, {"voxel"}))
+    if (const json* s = section("vdb", d.outputs.vdb, {"voxel", "isosurfaces"})) {
       if (s->contains("voxel")) {
         d.outputs.voxel = number((*s)["voxel"], path, "outputs.vdb.voxel");
         if (!(d.outputs.voxel > 0)) bad(path, "outputs.vdb.voxel", "must be positive");
       }
+      if (s->contains("isosurfaces"))
+        d.outputs.isosurfaces = boolean((*s)["isosurfaces"], path, "outputs.vdb.isosurfaces");
+    }
     if (const json* s = section("tets", d.outputs.tets, {"switches", "max_volume"})) {
       if (s->contains("switches")) {
         if (!(*s)["switches"].is_string()) bad(path, "outputs.tets.switches", "expected a string of TetGen switches");

@@ -94,7 +94,8 @@ struct Design {
     bool vtk = true;
     int subdivide = 0;
     bool vdb = true;
-    double voxel = 0.0; ///< 0: diagonal / 400
+    double voxel = 0.0;       ///< 0: diagonal / 400
+    bool isosurfaces = false; ///< also write isosurface_GRID.vtp, the zero isosurface of each level set
     bool tets = false;
     std::string tetSwitches = "pq1.414a";
     double tetMaxVolume = 0.0;

@@ -6,6 +6,7 @@
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/MeshToVolume.h>
+#include <openvdb/tools/VolumeToMesh.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -126,6 +127,27 @@ openvdb::FloatGrid::Ptr levelSetOfMesh(const TriangleMesh& mesh, const Eigen::Ve
   return grid;
 }
 
+/// The zero isosurface of a level set, vertices in world coordinates computed in double precision
+/// from index space (volumeToMesh on a copy of the grid with the identity transform).
+PolygonMesh isosurfaceOf(const openvdb::FloatGrid::Ptr& grid, const Eigen::Vector3d& origin, double voxel) {
+  openvdb::FloatGrid::Ptr indexGrid = grid->copy(); // shares the tree
+  indexGrid->setTransform(openvdb::math::Transform::createLinearTransform(1.0));
+  std::vector<openvdb::Vec3s> points;
+  std::vector<openvdb::Vec3I> triangles;
+  std::vector<openvdb::Vec4I> quads;
+  openvdb::tools::volumeToMesh(*indexGrid, points, triangles, quads, 0.0, 0.0);
+  PolygonMesh mesh;
+  mesh.vertices.reserve(points.size());
+  for (const auto& q : points) mesh.vertices.push_back(origin + voxel * Eigen::Vector3d(q.x(), q.y(), q.z()));
+  mesh.faces.reserve(quads.size() + triangles.size());
+  for (const auto& q : quads)
+    mesh.faces.push_back(
+        {static_cast<int>(q[0]), static_cast<int>(q[1]), static_cast<int>(q[2]), static_cast<int>(q[3])});
+  for (const auto& t : triangles)
+    mesh.faces.push_back({static_cast<int>(t[0]), static_cast<int>(t[1]), static_cast<int>(t[2])});
+  return mesh;
+}
+
 } // namespace
 
 LevelSetSummary writeShellLevelSets(const std::string& path, const VolumeStructure& vol, const LevelSetOptions& options,
@@ -234,6 +256,22 @@ LevelSetSummary writeShellLevelSets(const std::string& path, const VolumeStructu
     grids.push_back(grid);
   }
   summary.grids = static_cast<int>(grids.size());
+  if (options.isosurfaces) {
+    t0 = Clock::now();
+    summary.isosurfaces.resize(numGrids);
+    try {
+      arena.execute([&] {
+        tbb::parallel_for(0, numGrids, [&](int g) {
+          summary.isosurfaces[g] = {levelSets[g]->getName(), isosurfaceOf(levelSets[g], origin, voxel)};
+        });
+      });
+    } catch (const std::bad_alloc&) {
+      throw ComputationError("level sets: out of memory extracting the isosurfaces at voxel " + formatNumber(voxel));
+    } catch (const openvdb::Exception& e) {
+      throw ComputationError(std::string("level sets: OpenVDB failed extracting the isosurfaces: ") + e.what());
+    }
+    summary.isosurfaceSeconds = since(t0);
+  }
 
   t0 = Clock::now();
   const std::string temporary = temporaryPathFor(path);

@@ -4,6 +4,7 @@
 /// tessellations of the exact cell boundaries (volume/tessellation.h) by
 /// openvdb::tools::meshToLevelSet. The only translation unit that includes OpenVDB.
 #include "common/log.h"
+#include "mesh/polygon_mesh.h"
 #include "volume/tessellation.h"
 #include "volume/volume_structure.h"
 
@@ -23,6 +24,17 @@ struct LevelSetOptions {
   /// voxel^2 * 2 * halfWidthVoxels) exceeds this (about 4 bytes of memory each, more while meshing).
   double maxVoxels = 2e8;
   int threads = 0; ///< TBB worker threads (tessellation and meshToVolume); 0 = TBB's default (all cores)
+  /// Also extract the zero isosurface of every grid (openvdb::tools::volumeToMesh, adaptivity 0) into
+  /// LevelSetSummary::isosurfaces.
+  bool isosurfaces = false;
+};
+
+/// The zero isosurface of one grid: quads and triangles as OpenVDB's volumeToMesh makes them
+/// (vertices in mesh units, computed in double from index space; a closed surface for a closed
+/// level set, within about a voxel of the exact boundary).
+struct LevelSetIsosurface {
+  std::string grid; ///< "shell", "layer_1", ...
+  PolygonMesh mesh;
 };
 
 /// What writeShellLevelSets() did.
@@ -35,6 +47,8 @@ struct LevelSetSummary {
   std::int64_t triangles = 0;      ///< over all tessellations
   int grids = 0;
   double tessellationSeconds = 0.0, meshToVolumeSeconds = 0.0, writeSeconds = 0.0; ///< wall time of each phase
+  std::vector<LevelSetIsosurface> isosurfaces; ///< per grid, in file order, if options.isosurfaces
+  double isosurfaceSeconds = 0.0;
 };
 
 /// Writes `path` (a .vdb file) with FloatGrid level sets (GRID_LEVEL_SET, negative inside, values
@@ -46,8 +60,9 @@ struct LevelSetSummary {
 /// space in double precision, so far-away world coordinates keep float precision. Every grid has
 /// the same linear transform: voxel size `options.voxelSize`, index (0, 0, 0) at a voxel-aligned
 /// point at or below the structure's bounding box. Grid metadata "dupin_layer_begin"/"_end" give
-/// the layer range [begin, end) (0-based). BLOSC compression (ZIP if this OpenVDB has no BLOSC),
-/// written atomically (temporary file, then rename). The grids are built concurrently (TBB).
+/// the layer range [begin, end) (0-based). With options.isosurfaces, the zero isosurface of each
+/// grid is returned in the summary (the caller writes it, e.g. viz/isosurface_vtk.h). BLOSC compression (ZIP if this
+/// OpenVDB has no BLOSC), written atomically (temporary file, then rename). The grids are built concurrently (TBB).
 /// Throws InputError for a structure without cells, a bad voxel size, or one so small that the
 /// grids would exceed options.maxVoxels (the message names the smallest acceptable size);
 /// ComputationError if OpenVDB fails (e.g. out of memory); OutputError if the file cannot be written.

@@ -31,7 +31,7 @@ find_path(DUPIN_PARAVIEW_PYTHONPATH paraview/simple.py PATHS /usr/lib/python3/di
 set(_dupin_viz_args --dupin $<TARGET_FILE:dupin> --write-viz $<TARGET_FILE:write_viz> --xvfb-run "${XVFB_RUN}"
                     --pvbatch "${DUPIN_PVBATCH}" --paraview-python "${DUPIN_PARAVIEW_PYTHONPATH}")
 add_test(NAME viz_end_to_end COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_viz.py ${_dupin_viz_args}
-                                     VizFiles VizRender)
+                                     VizFiles VizRender Isosurfaces)
 set_tests_properties(viz_end_to_end PROPERTIES LABELS "cli;viz" TIMEOUT 600 RESOURCE_LOCK xvfb)
 # ParaView 5.11 (pvbatch, offscreen) opens and renders cells.vtu and layers.vtm; fails without it.
 add_test(NAME pvpython_render COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_viz.py ${_dupin_viz_args}

@@ -579,6 +579,123 @@ class ParaViewRender(unittest.TestCase):
         self.assertGreater(drawn, 0.05)
 
 
+# 5-point Gauss-Legendre nodes and weights on [0, 1]
+GAUSS5 = [((x + 1) / 2, w / 2) for x, w in ((-0.9061798459386640, 0.2369268850561891),
+                                             (-0.5384693101056831, 0.4786286704993665),
+                                             (0.0, 0.5688888888888889),
+                                             (0.5384693101056831, 0.4786286704993665),
+                                             (0.9061798459386640, 0.2369268850561891))]
+
+
+class Isosurfaces(unittest.TestCase):
+    """dupin shell --isosurfaces: isosurface_GRID.vtp next to shell.vdb, read with python3-vtk9 and
+    compared with the exact cells of volume.json (boundary area by quadrature, cell volumes)."""
+
+    VOXEL = 0.06
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="dupin_iso_")
+        cls.design = os.path.join(cls.tmp, "iso.json")
+        with open(cls.design, "w") as f:
+            json.dump({"base": {"generate": {"kind": "dome", "rows": 4, "cols": 6, "invert": [13, -21, 17, 25]}},
+                       "layers": [{"thickness": 0.3}, {"thickness": 0.25}],
+                       "outputs": {"vtk": True, "vdb": {"voxel": cls.VOXEL}, "png": False, "tets": False}}, f)
+        cls.out = os.path.join(cls.tmp, "out")
+        t0 = time.time()
+        cls.stdout = dupin("shell", cls.design, "-o", cls.out, "--isosurfaces").stdout
+        TIMINGS["shell --isosurfaces (4x6 dome, 2 layers, voxel 0.06)"] = time.time() - t0
+        with open(os.path.join(cls.out, "volume.json")) as f:
+            cls.doc = json.load(f)
+        cls.exact = [Exact(c) for c in cls.doc["cells"]]
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def face_area(self, cid, axis, value):
+        """Area of a face of an exact cell: Gauss quadrature of |x_p x x_q| (central differences)."""
+        e, h, area = self.exact[cid], 1e-6, 0.0
+        def at(p, q):
+            x = [p, q]
+            x.insert(axis, float(value))
+            return e.point(*x)
+        for p, wp in GAUSS5:
+            for q, wq in GAUSS5:
+                dp, dq = sub(at(p + h, q), at(p - h, q)), sub(at(p, q + h), at(p, q - h))
+                area += wp * wq * norm(cross(dp, dq)) / (4 * h * h)
+        return area
+
+    def boundary_area(self, cells):
+        """Area of the boundary of a set of exact cells: the faces not shared by two of them."""
+        faces, count = [], {}
+        for c in cells:
+            verts = self.doc["cells"][c]["vertices"]
+            for axis in range(3):
+                for value in (0, 1):
+                    key = frozenset(verts[k] for k, uvs in enumerate(HEX_CORNERS) if uvs[axis] == value)
+                    count[key] = count.get(key, 0) + 1
+                    faces.append((key, c, axis, value))
+        return sum(self.face_area(c, axis, value) for key, c, axis, value in faces if count[key] == 1)
+
+    def test_each_level_set_has_a_closed_isosurface_with_the_cells_volume_and_area(self):
+        import vtk
+        cells = self.doc["cells"]
+        first = min(c["layer"] for c in cells)
+        layers = self.doc["num_layers"]
+        grids = [("shell", list(range(len(cells))))]
+        grids += [(f"layer_{k + 1}", [i for i, c in enumerate(cells) if c["layer"] - first == k]) for k in range(layers)]
+        self.assertEqual(sorted(n for n in os.listdir(self.out) if n.endswith(".vtp")),
+                         sorted(f"isosurface_{g}.vtp" for g, _ in grids))
+        for g, members in grids:
+            with self.subTest(grid=g):
+                path = os.path.join(self.out, f"isosurface_{g}.vtp")
+                self.assertIn(path, self.stdout)  # listed with the files
+                r = vtk.vtkXMLPolyDataReader()
+                r.SetFileName(path)
+                r.Update()
+                surface = r.GetOutput()
+                self.assertGreater(surface.GetNumberOfPolys(), 1000)
+                # closed: no boundary and no non-manifold edges, one piece
+                edges = vtk.vtkFeatureEdges()
+                edges.SetInputData(surface)
+                edges.BoundaryEdgesOn()
+                edges.NonManifoldEdgesOn()
+                edges.FeatureEdgesOff()
+                edges.ManifoldEdgesOff()
+                edges.Update()
+                self.assertEqual(edges.GetOutput().GetNumberOfLines(), 0)
+                pieces = vtk.vtkPolyDataConnectivityFilter()
+                pieces.SetInputData(surface)
+                pieces.SetExtractionModeToAllRegions()
+                pieces.Update()
+                self.assertEqual(pieces.GetNumberOfExtractedRegions(), 1)
+                triangles = vtk.vtkTriangleFilter()
+                triangles.SetInputData(surface)
+                mass = vtk.vtkMassProperties()
+                mass.SetInputConnection(triangles.GetOutputPort())
+                mass.Update()
+                area, volume = mass.GetSurfaceArea(), mass.GetVolume()
+                exact_volume = sum(cells[i]["volume"] for i in members)
+                exact_area = self.boundary_area(members)
+                # within voxel error: the volume off by less than a tenth of a voxel times the area
+                # (measured 0.005-0.01), the area by less than 2% (measured 0.6%)
+                self.assertLess(abs(volume - exact_volume), 0.1 * self.VOXEL * exact_area, (volume, exact_volume))
+                self.assertLess(abs(area - exact_area), 0.02 * exact_area, (area, exact_area))
+                print(f"{g}: volume {volume:.4f} (cells {exact_volume:.4f}), area {area:.3f} (exact {exact_area:.3f})")
+
+    def test_the_design_key_and_its_refusal(self):
+        with open(self.design) as f:
+            doc = json.load(f)
+        doc["outputs"]["vdb"]["isosurfaces"] = "yes"
+        bad = os.path.join(self.tmp, "bad.json")
+        with open(bad, "w") as f:
+            json.dump(doc, f)
+        p = dupin("shell", bad, "-o", os.path.join(self.tmp, "bad"), expect=2)
+        self.assertIn("outputs.vdb.isosurfaces", p.stderr)
+        self.assertFalse(os.path.exists(os.path.join(self.tmp, "bad")))
+
+
 class XServer:
     """One virtual X display for many runs: Xvfb picks a free display itself (-displayfd), so runs of
     other processes that start their own servers at the same time cannot take it; without Xvfb,

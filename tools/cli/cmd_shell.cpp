@@ -26,6 +26,7 @@ struct ShellArgs {
   double voxel = 0.0;
   int subdivide = -1;
   bool noVdb = false, noTets = false, noPng = false;
+  bool isosurfaces = false;
 };
 
 /// Stage timer printing "[k/n] what ... s".
@@ -73,6 +74,9 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
                   "Also write cells_linear.vtu: every cell as k^3 linear hexahedra (overrides the design; 0 = no)")
       ->check(CLI::Range(0, 16));
   sub->add_flag("--no-vdb", args->noVdb, "Skip the OpenVDB level sets");
+  sub->add_flag("--isosurfaces", args->isosurfaces,
+                "Also write isosurface_shell.vtp, isosurface_layer_K.vtp: the zero isosurface of each level set "
+                "(ParaView 5.11 has no VDB reader)");
   sub->add_flag("--no-tets", args->noTets, "Skip the TetGen mesh");
   sub->add_flag("--no-png", args->noPng, "Skip the picture");
   return [args, &global]() {
@@ -82,6 +86,7 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
     if (args->voxel > 0) design.outputs.voxel = args->voxel;
     if (args->subdivide >= 0) design.outputs.subdivide = args->subdivide;
     if (args->noVdb) design.outputs.vdb = false;
+    if (args->isosurfaces) design.outputs.isosurfaces = true;
     if (args->noTets) design.outputs.tets = false;
     if (args->noPng) design.outputs.png = false;
     checkShellOutputsPossible(design);

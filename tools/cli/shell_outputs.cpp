@@ -2,6 +2,7 @@
 
 #include "common/error.h"
 #include "viz/cas_vtk.h"
+#include "viz/isosurface_vtk.h"
 #include "viz/paraview_script.h"
 #include "viz/render.h"
 #include "viz/tets_vtk.h"
@@ -43,8 +44,10 @@ ShellOutputReport writeShellOutputs(const std::string& outdir, const Design& des
       LevelSetOptions o;
       o.voxelSize = design.outputs.voxel > 0 ? design.outputs.voxel : vol.metrics.diagonal / 400.0;
       o.threads = global.threads;
+      o.isosurfaces = design.outputs.isosurfaces;
       const LevelSetSummary s = writeShellLevelSets(outdir + "/shell.vdb", vol, o, log);
       rep.files.push_back(outdir + "/shell.vdb");
+      for (const auto& f : writeIsosurfacesVtp(outdir, s)) rep.files.push_back(f);
       rep.summary.push_back("level sets: " + std::to_string(s.grids) + " grids, voxel " + sci(o.voxelSize) + ", " +
                             std::to_string(s.activeVoxels) + " active voxels, chord error " + sci(s.chordError));
     });
