@@ -150,15 +150,13 @@ def open_shell(view):
         d = Show(layers, view)
         d.NonlinearSubdivisionLevel = SUBDIVISION
         Hide(layers, view)
-    for name in ([TETS] if TETS else []) + ISOSURFACES:
-        other = reader(name, XMLPolyDataReader if name.endswith(".vtp") else XMLUnstructuredGridReader)
-        Show(other, view)
-        Hide(other, view)
+    for name in ([TETS] if TETS else []) + ISOSURFACES:  # loaded when their eye icon is clicked
+        reader(name, XMLPolyDataReader if name.endswith(".vtp") else XMLUnstructuredGridReader)
     SetActiveSource(cut)
     HideInteractiveWidgets(proxy=cut.ClipType)  # the GUI's plane widget (no-op under pvbatch)
-    side = [0.0, 0.0, 0.0]
-    side[1 - axis] = -0.45
-    look_at(view, centre, diagonal, [n + s for n, s in zip(normal, side)][:2] + [0.55])
+    direction = [0.0, 0.0, 0.55]  # from the cut side, a little from the side and from above
+    direction[axis], direction[1 - axis] = 1.0, -0.45
+    look_at(view, centre, diagonal, direction)
 
 
 def open_cas(view):
