@@ -32,7 +32,8 @@ PALETTE = [(0.90, 0.62, 0.00), (0.34, 0.71, 0.91), (0.00, 0.62, 0.45), (0.94, 0.
 
 def script_folder():
     """The folder of this script: from __file__ (pvbatch, pvpython), else from the process's
-    --script argument (the paraview GUI, Linux /proc), else the current folder."""
+    arguments (the paraview GUI, Linux /proc: --script=PATH, --script PATH or a positional PATH.py
+    whose folder holds this run's files), else the current folder."""
     here = globals().get("__file__")
     if here:
         return os.path.dirname(os.path.abspath(here))
@@ -41,11 +42,19 @@ def script_folder():
             args = [a.decode(errors="replace") for a in f.read().split(b"\0")]
     except OSError:
         args = []
-    for i, a in enumerate(args):
+    candidates = []
+    for i, a in enumerate(args[1:], 1):
         if a.startswith("--script="):
-            return os.path.dirname(os.path.abspath(a[len("--script="):]))
-        if a == "--script" and i + 1 < len(args):
-            return os.path.dirname(os.path.abspath(args[i + 1]))
+            candidates.append(a[len("--script="):])
+        elif a == "--script" and i + 1 < len(args):
+            candidates.append(args[i + 1])
+        elif a.endswith(".py") and not a.startswith("-"):
+            candidates.append(a)
+    first = CELLS or (CAS[0][0] if CAS else None)
+    for c in candidates:
+        folder = os.path.dirname(os.path.abspath(c))
+        if first and os.path.exists(os.path.join(folder, first)):
+            return folder
     return os.getcwd()
 
 

@@ -37,7 +37,8 @@ def dupin(*args, **kw):
 
 def xvfb(*args, **kw):
     """Runs a command under a virtual X display (Debian's VTK renders through GLX only)."""
-    return run(ARGS.xvfb_run, "-a", "-s", "-screen 0 1280x1024x24", *args, **kw)
+    # -noreset: see XServer (the server would drop connections while it resets between clients)
+    return run(ARGS.xvfb_run, "-a", "-s", "-noreset -screen 0 1280x1024x24", *args, **kw)
 
 
 
@@ -697,47 +698,40 @@ class Isosurfaces(unittest.TestCase):
 
 
 class XServer:
-    """One virtual X display for many runs: Xvfb picks a free display itself (-displayfd), so runs of
-    other processes that start their own servers at the same time cannot take it; without Xvfb,
+    """One virtual X display for many runs, on a random free high display number, with -noreset:
+    by default Xvfb resets when its last client disconnects and drops the connections that arrive
+    meanwhile, and pvbatch connects more than once (measured: 25-30% of back-to-back connections
+    to a plain Xvfb failed, "bad X server connection"; none of 300 with -noreset). Without Xvfb,
     every run goes through xvfb-run -a."""
 
     def __init__(self):
         self.proc, self.name = None, None
-        self.start()
-
-    def start(self):
         import subprocess
         xvfb_bin = shutil.which("Xvfb")
         if not xvfb_bin:
             return
-        read, write = os.pipe()
-        self.proc = subprocess.Popen([xvfb_bin, "-displayfd", str(write), "-screen", "0", "1280x1024x24",
-                                      "-nolisten", "tcp"], pass_fds=(write,), stdout=subprocess.DEVNULL,
-                                     stderr=subprocess.DEVNULL)
-        os.close(write)
-        with os.fdopen(read) as f:
-            number = f.readline().strip()
-        if not number.isdigit():
-            self.stop()
-            raise AssertionError("Xvfb did not report a display")
-        self.name = ":" + number
+        rng = random.Random()
+        for _ in range(20):
+            number = rng.randrange(2000, 30000)
+            if os.path.exists(f"/tmp/.X{number}-lock"):
+                continue
+            proc = subprocess.Popen([xvfb_bin, f":{number}", "-noreset", "-screen", "0", "1280x1024x24",
+                                     "-nolisten", "tcp"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            for _ in range(100):  # the socket appears when the server is ready
+                if proc.poll() is not None or os.path.exists(f"/tmp/.X11-unix/X{number}"):
+                    break
+                time.sleep(0.1)
+            if proc.poll() is None and os.path.exists(f"/tmp/.X11-unix/X{number}"):
+                self.proc, self.name = proc, f":{number}"
+                return
+            proc.kill()
+            proc.wait()
+        raise AssertionError("could not start Xvfb on a free display")
 
     def run(self, *args, env, timeout):
-        for attempt in (1, 2):
-            try:
-                if not self.name:
-                    return run(ARGS.xvfb_run, "-a", "-s", "-screen 0 1280x1024x24", *args, env=env, timeout=timeout)
-                return run(*args, env=dict(env, DISPLAY=self.name), timeout=timeout)
-            except AssertionError as e:
-                # the X server went away (on a shared machine another process may end it): once more
-                # on a new one; any other failure is the test's
-                if attempt == 2 or "bad X server connection" not in str(e):
-                    raise
-                print(f"X server {self.name} lost ({'ended' if self.proc and self.proc.poll() is not None else 'running'})"
-                      "; one more run on a new one")
-                self.stop()
-                time.sleep(2)
-                self.start()
+        if not self.name:
+            return xvfb(*args, env=env, timeout=timeout)
+        return run(*args, env=dict(env, DISPLAY=self.name), timeout=timeout)
 
     def stop(self):
         if self.proc:
@@ -748,8 +742,9 @@ class XServer:
 
 # Runs a folder's open_in_paraview.py inside pvbatch and reports what ParaView holds afterwards.
 # mode "file": as `pvbatch SCRIPT --screenshot PNG` (runpy sets __file__; the script saves the
-# picture); mode "gui": as the paraview GUI runs a --script (the text without __file__; the process
-# has the --script argument), the picture saved here.
+# picture); modes "gui" and "gui-positional": as the paraview GUI runs `paraview --script=SCRIPT`
+# or `paraview SCRIPT` (the text without __file__; the process has the --script=SCRIPT argument,
+# or only SCRIPT as a positional one), the picture saved here.
 PV_INSPECT = r"""
 import json, runpy, sys
 mode, script, png = sys.argv[1:4]
@@ -922,7 +917,7 @@ class ParaViewScript(unittest.TestCase):
             self.assertLess(min(side), -0.1 * diag)
 
     def test_shell_folder_moved_opens_under_pvbatch_and_as_the_gui_runs_it(self):
-        for mode in ("file", "gui"):
+        for mode in ("file", "gui", "gui-positional"):
             with self.subTest(mode=mode):
                 r, png = self.inspect_folder(self.shell, mode)
                 cut = "cut-away (Clip of cells_linear.vtu)"
