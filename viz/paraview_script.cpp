@@ -303,8 +303,11 @@ std::string writeParaViewScript(const std::string& path, const ParaViewScriptFil
                      : "  # linear hexahedra: the cut-away is a Clip of these";
   writeFileAtomically(path, [&](std::ostream& out) {
     out << "# open_in_paraview.py: written by dupin next to the files it opens.\n"
-           "#   paraview --script=FOLDER/open_in_paraview.py     a ready view in the ParaView GUI\n"
-           "#   pvbatch FOLDER/open_in_paraview.py --screenshot view.png [--size 1600x1000]   the same, offscreen\n"
+           "#   paraview --script=FOLDER/open_in_paraview.py   (or paraview FOLDER/open_in_paraview.py)\n"
+           "#       a ready view in the ParaView GUI\n"
+           "#   pvbatch FOLDER/open_in_paraview.py --screenshot view.png [--size 1600x1000]\n"
+           "#       the same, offscreen (without a display: xvfb-run -a -s \"-noreset -screen 0 1600x1000x24\" pvbatch "
+           "...)\n"
            "# (If ParaView's Python modules are not installed system-wide, put their folder on PYTHONPATH.)\n"
            "#\n"
            "# The files of this run, by name in this script's folder (None: not written):\n"
