@@ -746,8 +746,9 @@ class XServer:
 # or `paraview SCRIPT` (the text without __file__; the process has the --script=SCRIPT argument,
 # or only SCRIPT as a positional one), the picture saved here.
 PV_INSPECT = r"""
-import json, runpy, sys
-mode, script, png = sys.argv[1:4]
+import json, os, runpy, sys
+mode, png = sys.argv[1:3]
+script = os.environ["DUPIN_SCRIPT_UNDER_TEST"]  # in the process's arguments only as the GUI would have it
 if mode == "file":
     sys.argv = [script, "--screenshot", png, "--size", "800x600"]
     runpy.run_path(script, run_name="__main__")
@@ -846,8 +847,10 @@ class ParaViewScript(unittest.TestCase):
         os.rename(written, folder)
         return folder
 
-    def pvbatch(self, *args):
+    def pvbatch(self, *args, script=None):
         env = dict(os.environ)
+        if script:
+            env["DUPIN_SCRIPT_UNDER_TEST"] = script
         env["PYTHONPATH"] = ARGS.paraview_python + (":" + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
         t0 = time.time()
         # from another folder (this test's): the script must find its files by its own location
@@ -858,8 +861,8 @@ class ParaViewScript(unittest.TestCase):
     def inspect_folder(self, folder, mode):
         script = os.path.join(folder, "open_in_paraview.py")
         png = os.path.join(self.tmp, f"{os.path.basename(folder)}-{mode}.png")
-        extra = [f"--script={script}"] if mode == "gui" else []
-        p = self.pvbatch(self.inspect, mode, script, png, *extra)
+        extra = {"file": [], "gui": [f"--script={script}"], "gui-positional": [script]}[mode]
+        p = self.pvbatch(self.inspect, mode, png, *extra, script=script)
         lines = [l for l in p.stdout.splitlines() if l.startswith("RESULT ")]
         self.assertEqual(len(lines), 1, p.stdout + p.stderr)
         self.assertIn("open_in_paraview.py: opened " + folder, p.stdout)
