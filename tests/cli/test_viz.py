@@ -695,6 +695,16 @@ class Isosurfaces(unittest.TestCase):
         p = dupin("shell", bad, "-o", os.path.join(self.tmp, "bad"), expect=2)
         self.assertIn("outputs.vdb.isosurfaces", p.stderr)
         self.assertFalse(os.path.exists(os.path.join(self.tmp, "bad")))
+        # isosurfaces without level sets are refused, not silently left out
+        p = dupin("shell", self.design, "-o", os.path.join(self.tmp, "bad"), "--isosurfaces", "--no-vdb", expect=2)
+        self.assertIn("--isosurfaces", p.stderr)
+        doc["outputs"]["vdb"] = False
+        with open(bad, "w") as f:
+            json.dump(doc, f)
+        p = dupin("shell", bad, "-o", os.path.join(self.tmp, "bad"), "--isosurfaces", expect=2)
+        self.assertIn("bad.json", p.stderr)
+        self.assertIn("--isosurfaces needs the level sets", p.stderr)
+        self.assertFalse(os.path.exists(os.path.join(self.tmp, "bad")))
 
 
 class XServer:

@@ -73,10 +73,11 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--subdivide", args->subdivide,
                   "Also write cells_linear.vtu: every cell as k^3 linear hexahedra (overrides the design; 0 = no)")
       ->check(CLI::Range(0, 16));
-  sub->add_flag("--no-vdb", args->noVdb, "Skip the OpenVDB level sets");
-  sub->add_flag("--isosurfaces", args->isosurfaces,
-                "Also write isosurface_shell.vtp, isosurface_layer_K.vtp: the zero isosurface of each level set "
-                "(ParaView 5.11 has no VDB reader)");
+  CLI::Option* noVdb = sub->add_flag("--no-vdb", args->noVdb, "Skip the OpenVDB level sets");
+  CLI::Option* iso = sub->add_flag("--isosurfaces", args->isosurfaces,
+                                   "Also write isosurface_shell.vtp, isosurface_layer_K.vtp: the zero isosurface of "
+                                   "each level set (ParaView 5.11 has no VDB reader)");
+  iso->excludes(noVdb);
   sub->add_flag("--no-tets", args->noTets, "Skip the TetGen mesh");
   sub->add_flag("--no-png", args->noPng, "Skip the picture");
   return [args, &global]() {
@@ -89,6 +90,8 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
     if (args->isosurfaces) design.outputs.isosurfaces = true;
     if (args->noTets) design.outputs.tets = false;
     if (args->noPng) design.outputs.png = false;
+    if (design.outputs.isosurfaces && !design.outputs.vdb) // only --isosurfaces can ask for them then
+      throw InputError(design.file, "--isosurfaces needs the level sets, which the design turns off (\"vdb\": false)");
     checkShellOutputsPossible(design);
     ensureDirectory(args->outdir);
     Stages stages(global, design.surface ? 6 : 4);
