@@ -31,7 +31,7 @@ find_path(DUPIN_PARAVIEW_PYTHONPATH paraview/simple.py PATHS /usr/lib/python3/di
 set(_dupin_viz_args --dupin $<TARGET_FILE:dupin> --write-viz $<TARGET_FILE:write_viz> --xvfb-run "${XVFB_RUN}"
                     --pvbatch "${DUPIN_PVBATCH}" --paraview-python "${DUPIN_PARAVIEW_PYTHONPATH}")
 add_test(NAME viz_end_to_end COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_viz.py ${_dupin_viz_args}
-                                     VizFiles VizRender LayerNumbering)
+                                     VizFiles VizRender LayerNumbering Isosurfaces)
 set_tests_properties(viz_end_to_end PROPERTIES LABELS "cli;viz" TIMEOUT 600 RESOURCE_LOCK xvfb)
 # ParaView 5.11 (pvbatch, offscreen) opens and renders cells.vtu and layers.vtm; fails without it.
 add_test(NAME pvpython_render COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_viz.py ${_dupin_viz_args}
@@ -41,3 +41,8 @@ set_tests_properties(pvpython_render PROPERTIES LABELS "cli;viz;paraview" TIMEOU
 add_test(NAME cli_output_folders COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_output_folders.py
                                          $<TARGET_FILE:dupin> ${PROJECT_SOURCE_DIR}/data)
 set_tests_properties(cli_output_folders PROPERTIES LABELS cli TIMEOUT 600)
+# open_in_paraview.py of dupin shell / dupin cas folders (moved), run by pvbatch as a file and as the
+# paraview GUI runs a --script: its pipeline, the layer numbers ParaView sees, the cut-away, the picture.
+add_test(NAME pvpython_script COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_viz.py ${_dupin_viz_args}
+                                      ParaViewScript)
+set_tests_properties(pvpython_script PROPERTIES LABELS "cli;viz;paraview" TIMEOUT 600 RESOURCE_LOCK xvfb)

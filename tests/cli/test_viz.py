@@ -762,6 +762,417 @@ class ParaViewRender(unittest.TestCase):
         self.assertGreater(drawn, 0.05)
 
 
+# 5-point Gauss-Legendre nodes and weights on [0, 1]
+GAUSS5 = [((x + 1) / 2, w / 2) for x, w in ((-0.9061798459386640, 0.2369268850561891),
+                                             (-0.5384693101056831, 0.4786286704993665),
+                                             (0.0, 0.5688888888888889),
+                                             (0.5384693101056831, 0.4786286704993665),
+                                             (0.9061798459386640, 0.2369268850561891))]
+
+
+class Isosurfaces(unittest.TestCase):
+    """dupin shell --isosurfaces: isosurface_GRID.vtp next to shell.vdb, read with python3-vtk9 and
+    compared with the exact cells of volume.json (boundary area by quadrature, cell volumes)."""
+
+    VOXEL = 0.06
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="dupin_iso_")
+        cls.design = os.path.join(cls.tmp, "iso.json")
+        with open(cls.design, "w") as f:
+            json.dump({"base": {"generate": {"kind": "dome", "rows": 4, "cols": 6, "invert": [13, -21, 17, 25]}},
+                       "layers": [{"thickness": 0.3}, {"thickness": 0.25}],
+                       "outputs": {"vtk": True, "vdb": {"voxel": cls.VOXEL}, "png": False, "tets": False}}, f)
+        cls.out = os.path.join(cls.tmp, "out")
+        t0 = time.time()
+        cls.stdout = dupin("shell", cls.design, "-o", cls.out, "--isosurfaces").stdout
+        TIMINGS["shell --isosurfaces (4x6 dome, 2 layers, voxel 0.06)"] = time.time() - t0
+        with open(os.path.join(cls.out, "volume.json")) as f:
+            cls.doc = json.load(f)
+        cls.exact = [Exact(c) for c in cls.doc["cells"]]
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def face_area(self, cid, axis, value):
+        """Area of a face of an exact cell: Gauss quadrature of |x_p x x_q| (central differences)."""
+        e, h, area = self.exact[cid], 1e-6, 0.0
+        def at(p, q):
+            x = [p, q]
+            x.insert(axis, float(value))
+            return e.point(*x)
+        for p, wp in GAUSS5:
+            for q, wq in GAUSS5:
+                dp, dq = sub(at(p + h, q), at(p - h, q)), sub(at(p, q + h), at(p, q - h))
+                area += wp * wq * norm(cross(dp, dq)) / (4 * h * h)
+        return area
+
+    def boundary_area(self, cells):
+        """Area of the boundary of a set of exact cells: the faces not shared by two of them."""
+        faces, count = [], {}
+        for c in cells:
+            verts = self.doc["cells"][c]["vertices"]
+            for axis in range(3):
+                for value in (0, 1):
+                    key = frozenset(verts[k] for k, uvs in enumerate(HEX_CORNERS) if uvs[axis] == value)
+                    count[key] = count.get(key, 0) + 1
+                    faces.append((key, c, axis, value))
+        return sum(self.face_area(c, axis, value) for key, c, axis, value in faces if count[key] == 1)
+
+    def test_each_level_set_has_a_closed_isosurface_with_the_cells_volume_and_area(self):
+        import vtk
+        cells = self.doc["cells"]
+        first = min(c["layer"] for c in cells)
+        layers = self.doc["num_layers"]
+        grids = [("shell", list(range(len(cells))))]
+        grids += [(f"layer_{k + 1}", [i for i, c in enumerate(cells) if c["layer"] - first == k]) for k in range(layers)]
+        self.assertEqual(sorted(n for n in os.listdir(self.out) if n.endswith(".vtp")),
+                         sorted(f"isosurface_{g}.vtp" for g, _ in grids))
+        for g, members in grids:
+            with self.subTest(grid=g):
+                path = os.path.join(self.out, f"isosurface_{g}.vtp")
+                self.assertIn(path, self.stdout)  # listed with the files
+                r = vtk.vtkXMLPolyDataReader()
+                r.SetFileName(path)
+                r.Update()
+                surface = r.GetOutput()
+                self.assertGreater(surface.GetNumberOfPolys(), 1000)
+                # closed: no boundary and no non-manifold edges, one piece
+                edges = vtk.vtkFeatureEdges()
+                edges.SetInputData(surface)
+                edges.BoundaryEdgesOn()
+                edges.NonManifoldEdgesOn()
+                edges.FeatureEdgesOff()
+                edges.ManifoldEdgesOff()
+                edges.Update()
+                self.assertEqual(edges.GetOutput().GetNumberOfLines(), 0)
+                pieces = vtk.vtkPolyDataConnectivityFilter()
+                pieces.SetInputData(surface)
+                pieces.SetExtractionModeToAllRegions()
+                pieces.Update()
+                self.assertEqual(pieces.GetNumberOfExtractedRegions(), 1)
+                triangles = vtk.vtkTriangleFilter()
+                triangles.SetInputData(surface)
+                mass = vtk.vtkMassProperties()
+                mass.SetInputConnection(triangles.GetOutputPort())
+                mass.Update()
+                area, volume = mass.GetSurfaceArea(), mass.GetVolume()
+                exact_volume = sum(cells[i]["volume"] for i in members)
+                exact_area = self.boundary_area(members)
+                # within voxel error: the volume off by less than a tenth of a voxel times the area
+                # (measured 0.005-0.01), the area by less than 2% (measured 0.6%)
+                self.assertLess(abs(volume - exact_volume), 0.1 * self.VOXEL * exact_area, (volume, exact_volume))
+                self.assertLess(abs(area - exact_area), 0.02 * exact_area, (area, exact_area))
+                print(f"{g}: volume {volume:.4f} (cells {exact_volume:.4f}), area {area:.3f} (exact {exact_area:.3f})")
+
+    def test_the_design_key_and_its_refusal(self):
+        with open(self.design) as f:
+            doc = json.load(f)
+        doc["outputs"]["vdb"]["isosurfaces"] = "yes"
+        bad = os.path.join(self.tmp, "bad.json")
+        with open(bad, "w") as f:
+            json.dump(doc, f)
+        p = dupin("shell", bad, "-o", os.path.join(self.tmp, "bad"), expect=2)
+        self.assertIn("outputs.vdb.isosurfaces", p.stderr)
+        self.assertFalse(os.path.exists(os.path.join(self.tmp, "bad")))
+        # isosurfaces without level sets are refused, not silently left out
+        p = dupin("shell", self.design, "-o", os.path.join(self.tmp, "bad"), "--isosurfaces", "--no-vdb", expect=2)
+        self.assertIn("--isosurfaces", p.stderr)
+        doc["outputs"]["vdb"] = False
+        with open(bad, "w") as f:
+            json.dump(doc, f)
+        p = dupin("shell", bad, "-o", os.path.join(self.tmp, "bad"), "--isosurfaces", expect=2)
+        self.assertIn("bad.json", p.stderr)
+        self.assertIn("--isosurfaces needs the level sets", p.stderr)
+        self.assertFalse(os.path.exists(os.path.join(self.tmp, "bad")))
+
+
+class XServer:
+    """One virtual X display for many runs, on a random free high display number, with -noreset:
+    by default Xvfb resets when its last client disconnects and drops the connections that arrive
+    meanwhile, and pvbatch connects more than once (measured: 25-30% of back-to-back connections
+    to a plain Xvfb failed, "bad X server connection"; none of 300 with -noreset). Without Xvfb,
+    every run goes through xvfb-run -a."""
+
+    def __init__(self):
+        self.proc, self.name = None, None
+        import subprocess
+        xvfb_bin = shutil.which("Xvfb")
+        if not xvfb_bin:
+            return
+        rng = random.Random()
+        for _ in range(20):
+            number = rng.randrange(2000, 30000)
+            if os.path.exists(f"/tmp/.X{number}-lock"):
+                continue
+            proc = subprocess.Popen([xvfb_bin, f":{number}", "-noreset", "-screen", "0", "1280x1024x24",
+                                     "-nolisten", "tcp"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            for _ in range(100):  # the socket appears when the server is ready
+                if proc.poll() is not None or os.path.exists(f"/tmp/.X11-unix/X{number}"):
+                    break
+                time.sleep(0.1)
+            if proc.poll() is None and os.path.exists(f"/tmp/.X11-unix/X{number}"):
+                self.proc, self.name = proc, f":{number}"
+                return
+            proc.kill()
+            proc.wait()
+        raise AssertionError("could not start Xvfb on a free display")
+
+    def run(self, *args, env, timeout):
+        if not self.name:
+            return xvfb(*args, env=env, timeout=timeout)
+        return run(*args, env=dict(env, DISPLAY=self.name), timeout=timeout)
+
+    def stop(self):
+        if self.proc:
+            self.proc.terminate()
+            self.proc.wait(timeout=30)
+            self.proc, self.name = None, None
+
+
+# Runs a folder's open_in_paraview.py inside pvbatch and reports what ParaView holds afterwards.
+# mode "file": as `pvbatch SCRIPT --screenshot PNG` (runpy sets __file__; the script saves the
+# picture); modes "gui" and "gui-positional": as the paraview GUI runs `paraview --script=SCRIPT`
+# or `paraview SCRIPT` (the text without __file__; the process has the --script=SCRIPT argument,
+# or only SCRIPT as a positional one), the picture saved here.
+PV_INSPECT = r"""
+import json, os, runpy, sys
+mode, png = sys.argv[1:3]
+script = os.environ["DUPIN_SCRIPT_UNDER_TEST"]  # in the process's arguments only as the GUI would have it
+if mode == "file":
+    sys.argv = [script, "--screenshot", png, "--size", "800x600"]
+    runpy.run_path(script, run_name="__main__")
+else:
+    sys.argv = [""]
+    with open(script) as f:
+        exec(compile(f.read(), "<script>", "exec"), {"__name__": "__main__"})
+from paraview.simple import Clip, GetActiveView, GetColorTransferFunction, GetSources, SaveScreenshot
+from paraview import servermanager
+from vtkmodules.util.numpy_support import vtk_to_numpy
+view = GetActiveView()
+if mode != "file":
+    view.ViewSize = [800, 600]
+    SaveScreenshot(png, view, ImageResolution=[800, 600])
+out = {}
+for (name, _), proxy in GetSources().items():
+    rep = servermanager.GetRepresentation(proxy, view)  # None if the script never showed it
+    e = {"visible": bool(rep and rep.Visibility), "colour": list(rep.ColorArrayName) if rep else None,
+         "subdivision": rep.NonlinearSubdivisionLevel if rep else None}
+    data = servermanager.Fetch(proxy)
+    if data.IsA("vtkDataSet"):
+        e["cells"] = data.GetNumberOfCells()
+        e["types"] = sorted({data.GetCellType(i) for i in range(data.GetNumberOfCells())})
+        e["bounds"] = list(data.GetBounds())
+        if data.GetCellData().GetArray("layer"):
+            e["layer"] = [float(v) for v in vtk_to_numpy(data.GetCellData().GetArray("layer"))]
+            e["layer_range"] = list(proxy.CellData["layer"].GetRange())  # as ParaView reports it
+        if data.GetPoints():
+            e["points"] = vtk_to_numpy(data.GetPoints().GetData()).tolist()
+        if data.GetPointData().GetArray("normal"):
+            e["normal"] = vtk_to_numpy(data.GetPointData().GetArray("normal")).tolist()
+    if "ScaleFactor" in proxy.ListProperties():
+        e["scale"] = proxy.ScaleFactor
+    if "ClipType" in proxy.ListProperties():
+        e["clip"] = {"origin": list(proxy.ClipType.Origin), "normal": list(proxy.ClipType.Normal),
+                     "invert": proxy.Invert, "crinkle": proxy.Crinkleclip}
+    out[name] = e
+lut = GetColorTransferFunction("layer")
+result = {"sources": out, "annotations": list(lut.Annotations), "categorical": lut.InterpretValuesAsCategories}
+# The upstream bug the script works around: a plain Clip of the Bezier cells (same plane).
+cut = [p for (n, _), p in GetSources().items() if n.startswith("cut-away")]
+cells = [p for (n, _), p in GetSources().items() if n == "cells.vtu"]
+if cut and cells:
+    plain = Clip(Input=cells[0])
+    plain.ClipType = "Plane"
+    plain.ClipType.Origin = cut[0].ClipType.Origin
+    plain.ClipType.Normal = cut[0].ClipType.Normal
+    data = servermanager.Fetch(plain)
+    result["plain_clip_layer"] = [float(v) for v in vtk_to_numpy(data.GetCellData().GetArray("layer"))]
+print("RESULT " + json.dumps(result))
+"""
+
+
+class ParaViewScript(unittest.TestCase):
+    """open_in_paraview.py, written by dupin shell and dupin cas, run by ParaView 5.11's pvbatch from a
+    moved folder: the pipeline it builds, the layer numbers ParaView sees, the cut-away, the picture."""
+
+    LAYERS, ROWS, COLS = 3, 5, 7
+
+    @classmethod
+    def setUpClass(cls):
+        if not (ARGS.pvbatch and ARGS.xvfb_run and ARGS.paraview_python):
+            raise unittest.SkipTest("pvbatch, ParaView's Python modules or xvfb-run not found")
+        cls.tmp = tempfile.mkdtemp(prefix="dupin_pvscript_")
+        cls.display = XServer()
+        cls.inspect = os.path.join(cls.tmp, "pv_inspect_folder.py")  # not inspect.py: the stdlib module
+        with open(cls.inspect, "w") as f:
+            f.write(PV_INSPECT)
+        cls.shell = cls.shell_folder("with linear cells", 2)
+        cls.crinkle = cls.shell_folder("without linear cells", 0)
+        net = os.path.join(cls.tmp, "roof.obj")
+        dupin("generate", "dome", "--rows", cls.ROWS, "--cols", cls.COLS, "--invert", "13,-21,17,25", "-o", net)
+        dupin("cas", net, "-o", os.path.join(cls.tmp, "cas-written"))
+        cls.cas = os.path.join(cls.tmp, "cas moved")
+        os.rename(os.path.join(cls.tmp, "cas-written"), cls.cas)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.display.stop()
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    @classmethod
+    def shell_folder(cls, name, subdivide):
+        """dupin shell on a small dome with 3 layers, the output folder then renamed to NAME."""
+        design = os.path.join(cls.tmp, f"design{subdivide}.json")
+        with open(design, "w") as f:
+            json.dump({"base": {"generate": {"kind": "dome", "rows": cls.ROWS, "cols": cls.COLS,
+                                             "invert": [13, -21, 17, 25]}},
+                       "layers": [{"thickness": 0.3}, {"thickness": 0.2}, {"thickness": 0.1}],
+                       "outputs": {"vtk": {"subdivide": subdivide}, "vdb": False, "png": False, "tets": False}}, f)
+        written = os.path.join(cls.tmp, f"written{subdivide}")
+        p = dupin("shell", design, "-o", written)
+        self_listed = os.path.join(written, "open_in_paraview.py")
+        assert self_listed in p.stdout, p.stdout  # listed with the files
+        folder = os.path.join(cls.tmp, name)
+        os.rename(written, folder)
+        return folder
+
+    def pvbatch(self, *args, script=None):
+        env = dict(os.environ)
+        if script:
+            env["DUPIN_SCRIPT_UNDER_TEST"] = script
+        env["PYTHONPATH"] = ARGS.paraview_python + (":" + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+        t0 = time.time()
+        # from another folder (this test's): the script must find its files by its own location
+        p = self.display.run(ARGS.pvbatch, *args, env=env, timeout=280)
+        TIMINGS[f"pvbatch {' '.join(os.path.basename(str(a)) for a in args)}"] = time.time() - t0
+        return p
+
+    def inspect_folder(self, folder, mode):
+        script = os.path.join(folder, "open_in_paraview.py")
+        png = os.path.join(self.tmp, f"{os.path.basename(folder)}-{mode}.png")
+        extra = {"file": [], "gui": [f"--script={script}"], "gui-positional": [script]}[mode]
+        p = self.pvbatch(self.inspect, mode, png, *extra, script=script)
+        lines = [l for l in p.stdout.splitlines() if l.startswith("RESULT ")]
+        self.assertEqual(len(lines), 1, p.stdout + p.stderr)
+        self.assertIn("open_in_paraview.py: opened " + folder, p.stdout)
+        return json.loads(lines[0][len("RESULT "):]), png
+
+    def check_picture(self, png):
+        w, h, colours, drawn = png_summary(png)
+        self.assertEqual((w, h), (800, 600))
+        self.assertGreater(colours, 50, "a blank or flat picture")
+        self.assertGreater(drawn, 0.03, "almost nothing drawn")
+        self.assertLess(drawn, 0.95, "no background visible")
+
+    def volume(self, folder):
+        with open(os.path.join(folder, "volume.json")) as f:
+            return json.load(f)
+
+    def check_layers(self, r, folder):
+        """ParaView's layer array of cells.vtu: one value per layer of volume.json, consecutive
+        integers, cell by cell the layer of volume.json (up to the first number)."""
+        doc = self.volume(folder)
+        cells = r["sources"]["cells.vtu"]
+        self.assertEqual(cells["cells"], len(doc["cells"]))
+        self.assertEqual(cells["types"], [79])  # VTK_BEZIER_HEXAHEDRON
+        self.assertEqual(cells["subdivision"], 2)
+        lo, hi = cells["layer_range"]
+        self.assertEqual(hi - lo + 1, doc["num_layers"])
+        self.assertEqual(doc["num_layers"], self.LAYERS)
+        values = sorted(set(cells["layer"]))
+        self.assertEqual(values, [lo + k for k in range(doc["num_layers"])])
+        first = min(c["layer"] for c in doc["cells"])
+        for c, v in zip(doc["cells"], cells["layer"]):
+            self.assertEqual(v - lo, c["layer"] - first)
+        self.assertEqual(r["categorical"], 1)
+        self.assertEqual(r["annotations"][1::2], [f"layer {int(v)}" for v in values])  # the legend
+        return values
+
+    def check_cut(self, r, name, values, crinkle):
+        cut = r["sources"][name]
+        self.assertTrue(cut["visible"])
+        self.assertEqual(cut["colour"], ["CELLS", "layer"])
+        self.assertGreater(cut["cells"], 0)
+        # every layer number is a real layer (no garbage), and the cut through the centre shows all
+        self.assertEqual(sorted(set(cut["layer"])), values)
+        clip = cut["clip"]
+        self.assertEqual(clip["crinkle"], 1 if crinkle else 0)
+        diag = math.dist(r["sources"]["cells.vtu"]["bounds"][0::2], r["sources"]["cells.vtu"]["bounds"][1::2])
+        side = [dot(sub(p, clip["origin"]), clip["normal"]) * (1 if clip["invert"] else -1) for p in cut["points"]]
+        if crinkle:  # whole cells: some points beyond the plane, but the cells are a part of the shell
+            self.assertEqual(cut["types"], [79])
+            self.assertLess(cut["cells"], len(r["sources"]["cells.vtu"]["layer"]))
+            self.assertLess(min(side), -0.1 * diag)
+        else:  # a plane cut: nothing beyond the plane, and the cut face reaches it
+            self.assertLess(max(side), 1e-9 * diag)
+            self.assertGreater(max(side), -1e-9 * diag)
+            self.assertLess(min(side), -0.1 * diag)
+
+    def test_shell_folder_moved_opens_under_pvbatch_and_as_the_gui_runs_it(self):
+        for mode in ("file", "gui", "gui-positional"):
+            with self.subTest(mode=mode):
+                r, png = self.inspect_folder(self.shell, mode)
+                cut = "cut-away (Clip of cells_linear.vtu)"
+                self.assertEqual(sorted(r["sources"]), sorted(["cells.vtu", "cells_linear.vtu", "layers.vtm", cut]))
+                self.assertEqual([n for n, e in r["sources"].items() if e["visible"]], [cut])
+                self.assertEqual(r["sources"]["layers.vtm"]["subdivision"], 2)
+                values = self.check_layers(r, self.shell)
+                self.assertEqual(r["sources"]["cells_linear.vtu"]["types"], [12])  # VTK_HEXAHEDRON
+                self.check_cut(r, cut, values, crinkle=False)
+                self.check_picture(png)
+                # what the workaround avoids (README): a plain Clip of cells.vtu gives layer values
+                # that are no layer (if this fails, ParaView fixed it: update README and the script)
+                garbage = [v for v in r["plain_clip_layer"] if v not in values]
+                self.assertGreater(len(garbage), 0)
+                print(f"plain Clip of cells.vtu: {len(garbage)} of {len(r['plain_clip_layer'])} cells with "
+                      f"layer values that are no layer, from {min(garbage):.3g} to {max(garbage):.3g}")
+
+    def test_without_linear_cells_the_cut_is_a_crinkle_clip_of_the_exact_cells(self):
+        with open(os.path.join(self.crinkle, "open_in_paraview.py")) as f:
+            self.assertIn("CELLS_LINEAR = None  # not written by this run", f.read())
+        self.assertFalse(os.path.exists(os.path.join(self.crinkle, "cells_linear.vtu")))
+        r, png = self.inspect_folder(self.crinkle, "file")
+        cut = "cut-away (Crinkle clip of cells.vtu)"
+        self.assertEqual(sorted(r["sources"]), sorted(["cells.vtu", "layers.vtm", cut]))
+        values = self.check_layers(r, self.crinkle)
+        self.check_cut(r, cut, values, crinkle=True)
+        self.check_picture(png)
+
+    def test_plain_pvbatch_run_saves_the_picture(self):
+        """Exactly as documented: pvbatch FOLDER/open_in_paraview.py --screenshot PNG --size WxH."""
+        png = os.path.join(self.tmp, "plain.png")
+        p = self.pvbatch(os.path.join(self.shell, "open_in_paraview.py"), "--screenshot", png, "--size", "800x600")
+        self.assertIn("wrote " + png, p.stdout)
+        self.check_picture(png)
+
+    def test_cas_folder_shows_patches_arcs_and_frames(self):
+        r, png = self.inspect_folder(self.cas, "file")
+        frames = "frames of cas_nodes.vtu"
+        names = ["cas_patches.vtu", "cas_arcs.vtu", "cas_nodes.vtu", frames]
+        self.assertEqual(sorted(r["sources"]), sorted(names))
+        self.assertEqual(sorted(n for n, e in r["sources"].items() if e["visible"]),
+                         sorted(["cas_patches.vtu", "cas_arcs.vtu", frames]))  # the nodes as arrows
+        patches = r["sources"]["cas_patches.vtu"]
+        self.assertEqual(patches["cells"], self.ROWS * self.COLS)
+        self.assertEqual(patches["types"], [77])  # VTK_BEZIER_QUADRILATERAL
+        self.assertEqual(patches["colour"], ["CELLS", "circularity"])
+        self.assertEqual(patches["subdivision"], 2)
+        # an arrow from every node along its frame normal: the glyph has points at the node and at
+        # the tip node + scale * normal (ParaView's arrow runs from 0 to 1 along its axis)
+        nodes, arrows = r["sources"]["cas_nodes.vtu"], r["sources"][frames]
+        self.assertEqual(nodes["cells"], (self.ROWS + 1) * (self.COLS + 1))
+        scale = arrows["scale"]
+        self.assertGreater(scale, 0)
+        for x, n in zip(nodes["points"], nodes["normal"]):
+            tip = [a + scale * b for a, b in zip(x, n)]
+            self.assertLess(min(norm(sub(p, tip)) for p in arrows["points"]), 1e-6 * scale)
+            self.assertLess(min(norm(sub(p, x)) for p in arrows["points"]), 0.1 * scale)
+        self.check_picture(png)
+
+
 def main():
     global ARGS
     parser = argparse.ArgumentParser()
@@ -778,7 +1189,8 @@ def main():
             setattr(ARGS, attr, "")
     if ARGS.paraview_python and not os.path.exists(os.path.join(ARGS.paraview_python, "paraview", "simple.py")):
         ARGS.paraview_python = ""
-    if ARGS.tests == ["ParaViewRender"] and not (ARGS.pvbatch and ARGS.paraview_python and ARGS.xvfb_run):
+    paraview_only = ARGS.tests and all(t.startswith("ParaView") for t in ARGS.tests)
+    if paraview_only and not (ARGS.pvbatch and ARGS.paraview_python and ARGS.xvfb_run):
         print("FAILED: pvbatch, ParaView's Python modules (paraview.simple) or xvfb-run missing; "
               "tools/scripts/install-deps.sh provides them")
         return 1

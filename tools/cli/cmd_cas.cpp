@@ -6,6 +6,7 @@
 #include "common/output_folder.h"
 #include "mesh/polygon_mesh.h"
 #include "viz/cas_vtk.h"
+#include "viz/paraview_script.h"
 
 #include <chrono>
 #include <cstdio>
@@ -60,7 +61,8 @@ CommandRunner registerCas(CLI::App& app, const GlobalOptions& global) {
   auto args = std::make_shared<CasArgs>();
   CLI::App* sub = app.add_subcommand("cas", "Build the exact cyclidic CAS through a circular quad mesh");
   sub->footer("Writes OUTDIR/cas.json (docs/cas-json.md), OUTDIR/cas.obj and, unless --no-vtk,\n"
-              "OUTDIR/cas_patches.vtu, cas_arcs.vtu, cas_nodes.vtu for ParaView.\n"
+              "OUTDIR/cas_patches.vtu, cas_arcs.vtu, cas_nodes.vtu for ParaView and open_in_paraview.py\n"
+              "(paraview --script=OUTDIR/open_in_paraview.py opens them in a ready view).\n"
               "Example: dupin generate dome -o dome.obj && dupin cas dome.obj -o out/");
   sub->add_option("input", args->input, "Circular quad mesh (OBJ, OFF or PLY)")->required();
   sub->add_option("-o,--output", args->outdir, "Output folder (created if missing)")->required();
@@ -102,10 +104,12 @@ CommandRunner registerCas(CLI::App& app, const GlobalOptions& global) {
                       sci(off.metrics.maxCircularity) + ", s_symm " + sci(off.metrics.sSymm));
       writeOne(off, "cas_" + offsetTag(i));
     }
+    if (!args->noVtk) written.push_back(writeParaViewScript(outdir + "/open_in_paraview.py", written));
     folder.commit();
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     for (const auto& f : written) say(global, "wrote " + folder.finalOf(f));
-    say(global, "done in " + sci(secs) + " s. Open the .vtu files in ParaView (Nonlinear Subdivision Level >= 3).");
+    say(global, "done in " + sci(secs) + " s." +
+                    (args->noVtk ? "" : " Open in ParaView: paraview --script=" + folder.finalPath("open_in_paraview.py")));
     return kExitOk;
   };
 }

@@ -28,6 +28,7 @@ struct ShellArgs {
   double voxel = 0.0;
   int subdivide = -1;
   bool noVdb = false, noTets = false, noPng = false, force = false;
+  bool isosurfaces = false;
   double minThicknessRatio = kPinchRatio;
 };
 
@@ -66,7 +67,8 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
   sub->footer("Pipeline: base circular mesh (a file, a generate recipe, or a reference surface -> curvature-\n"
               "line network -> circularize) -> cyclidic CAS -> layers (3D cyclidic structure) -> outputs.\n"
               "The design file is documented in docs/design-json.md; examples: data/designs/default.json\n"
-              "(make demo), data/designs/hypar.json (from a surface). Rendering needs a display: xvfb-run -a.");
+              "(make demo), data/designs/hypar.json (from a surface). Rendering needs a display: xvfb-run -a.\n"
+              "paraview --script=OUTDIR/open_in_paraview.py opens the results in a ready view (README).");
   sub->add_option("design", args->design, "Design file (JSON)")->required()->check(CLI::ExistingFile);
   sub->add_option("-o,--output", args->outdir, "Output folder")->required();
   sub->add_option("--voxel", args->voxel, "Voxel size of the level sets (mesh units; overrides the design)")
@@ -74,7 +76,11 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--subdivide", args->subdivide,
                   "Also write cells_linear.vtu: every cell as k^3 linear hexahedra (overrides the design; 0 = no)")
       ->check(CLI::Range(0, 16));
-  sub->add_flag("--no-vdb", args->noVdb, "Skip the OpenVDB level sets");
+  CLI::Option* noVdb = sub->add_flag("--no-vdb", args->noVdb, "Skip the OpenVDB level sets");
+  CLI::Option* iso = sub->add_flag("--isosurfaces", args->isosurfaces,
+                                   "Also write isosurface_shell.vtp, isosurface_layer_K.vtp: the zero isosurface of "
+                                   "each level set (ParaView 5.11 has no VDB reader)");
+  iso->excludes(noVdb);
   sub->add_flag("--no-tets", args->noTets, "Skip the TetGen mesh");
   sub->add_flag("--no-png", args->noPng, "Skip the picture");
   addForceOption(sub, args->force);
@@ -89,8 +95,11 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
     if (args->voxel > 0) design.outputs.voxel = args->voxel;
     if (args->subdivide >= 0) design.outputs.subdivide = args->subdivide;
     if (args->noVdb) design.outputs.vdb = false;
+    if (args->isosurfaces) design.outputs.isosurfaces = true;
     if (args->noTets) design.outputs.tets = false;
     if (args->noPng) design.outputs.png = false;
+    if (design.outputs.isosurfaces && !design.outputs.vdb) // only --isosurfaces can ask for them then
+      throw InputError(design.file, "--isosurfaces needs the level sets, which the design turns off (\"vdb\": false)");
     checkShellOutputsPossible(design);
     OutputFolder folder(args->outdir, "shell", args->force);
     const std::string& outdir = folder.staging(); // files appear in args->outdir at commit()
@@ -207,8 +216,8 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
       std::printf(" total %.2f s\n", total);
       std::printf("files:\n");
       for (const auto& f : written) std::printf("  %s\n", folder.finalOf(f).c_str());
-      std::printf("Open in ParaView: paraview %s/cells.vtu %s/layers.vtm  (set Nonlinear Subdivision Level >= 2)\n",
-                  args->outdir.c_str(), args->outdir.c_str());
+      if (design.outputs.vtk)
+        std::printf("Open in ParaView: paraview --script=%s\n", folder.finalPath("open_in_paraview.py").c_str());
     }
     return kExitOk;
   };
