@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -27,7 +28,94 @@ std::string GeneralCasOptions::validate() const {
   if (maxRounds < 1 || iterationsPerRound < 1) return "maxRounds and iterationsPerRound must be >= 1";
   if (threads < 0) return "threads must be >= 0";
   if (cgIterations < 1 || directLimit < 0) return "cgIterations must be >= 1 and directLimit >= 0";
+  if (!(goals.plDeg >= 0 && goals.cons >= 0 && goals.ang >= 0)) return "goals must be >= 0 (0: the type's default)";
   return "";
+}
+
+GeneralCasGoals defaultGoals(CasType type) {
+  switch (type) {
+  case CasType::Quad:
+    return {1e-5, 1e-6, 7e-5};
+  case CasType::Hex:
+    return {7e-6, 2e-7, 1e-4};
+  case CasType::Tri:
+    return {2e-3, 2e-4, 1e-3};
+  }
+  return {};
+}
+
+namespace {
+std::string sci(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", x);
+  return buf;
+}
+} // namespace
+
+std::vector<std::string> GeneralCas::missedGoals() const {
+  std::vector<std::string> out;
+  const GeneralCasMetrics& m = metrics;
+  auto check = [&](const char* name, double value, double goal, const char* unit) {
+    if (!(value <= goal))
+      out.push_back(std::string(name) + " " + sci(value) + unit + " (goal " + sci(goal) + unit + ")");
+  };
+  check("s_pl", m.sPlDeg, goals.plDeg, " deg");
+  check("s_cons", m.sCons, goals.cons, "");
+  check("s_ang", m.sAng, goals.ang, "");
+  if (!foldedFaces.empty()) {
+    std::string list = std::to_string(foldedFaces.size()) + " folded faces (a tangle):";
+    for (size_t i = 0; i < foldedFaces.size() && i < 10; ++i) list += " " + std::to_string(foldedFaces[i]);
+    if (foldedFaces.size() > 10) list += " ...";
+    out.push_back(list);
+  }
+  return out;
+}
+
+std::vector<int> foldedFaces(const PolygonMesh& mesh, const ReferenceSurface& reference) {
+  using Vec2 = Eigen::Vector2d;
+  std::vector<std::pair<double, int>> flipped, crossing;
+  auto orient = [](const Vec2& a, const Vec2& b, const Vec2& c) {
+    return (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
+  };
+  for (int f = 0; f < mesh.numFaces(); ++f) {
+    const auto& face = mesh.faces[f];
+    const int k = static_cast<int>(face.size());
+    if (k < 3) continue;
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (int v : face) centroid += mesh.vertices[v];
+    centroid /= k;
+    const Eigen::Vector3d n = reference.closestPoint(centroid).normal.normalized();
+    const Eigen::Vector3d t1 = n.unitOrthogonal(), t2 = n.cross(t1);
+    std::vector<Vec2> q(k);
+    double perimeter = 0;
+    for (int i = 0; i < k; ++i) {
+      const Eigen::Vector3d d = mesh.vertices[face[i]] - centroid;
+      q[i] = Vec2(d.dot(t1), d.dot(t2));
+      perimeter += (mesh.vertices[face[(i + 1) % k]] - mesh.vertices[face[i]]).norm();
+    }
+    double area = 0;
+    for (int i = 0; i < k; ++i) area += 0.5 * orient(Vec2::Zero(), q[i], q[(i + 1) % k]);
+    const double relative = perimeter > 0 ? area / (perimeter * perimeter) : 0;
+    if (!(relative > 0)) {
+      flipped.emplace_back(relative, f);
+      continue;
+    }
+    // Proper crossings of two edges that share no vertex.
+    bool crosses = false;
+    for (int i = 0; i < k && !crosses; ++i)
+      for (int j = i + 2; j < k && !crosses; ++j) {
+        if (i == 0 && j == k - 1) continue;
+        const Vec2 &a = q[i], &b = q[(i + 1) % k], &c = q[j], &d = q[(j + 1) % k];
+        crosses = orient(a, b, c) * orient(a, b, d) < 0 && orient(c, d, a) * orient(c, d, b) < 0;
+      }
+    if (crosses) crossing.emplace_back(relative, f);
+  }
+  std::sort(flipped.begin(), flipped.end());
+  std::sort(crossing.begin(), crossing.end());
+  std::vector<int> out;
+  for (const auto& p : flipped) out.push_back(p.second);
+  for (const auto& p : crossing) out.push_back(p.second);
+  return out;
 }
 
 std::vector<CircularArc> GeneralCas::arcs() const {
@@ -216,14 +304,21 @@ private:
   int n_;
 };
 
+/// Ends a Ceres solve successfully when `met` returns true (called after every iteration).
+class GoalCallback final : public ceres::IterationCallback {
+public:
+  explicit GoalCallback(std::function<bool()> met) : met_(std::move(met)) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
+    if (summary.iteration == 0 || !summary.step_is_successful) return ceres::SOLVER_CONTINUE;
+    return met_() ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+
+private:
+  std::function<bool()> met_;
+};
+
 double seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
-}
-
-std::string sci(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", x);
-  return buf;
 }
 
 /// What the optimization works on (normalized: x = (p − origin) / diagonal).
@@ -261,6 +356,10 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
   const auto start = std::chrono::steady_clock::now();
   if (const std::string problem = options.validate(); !problem.empty())
     throw std::invalid_argument("fit options: " + problem);
+  GeneralCasGoals goals = defaultGoals(type);
+  if (options.goals.plDeg > 0) goals.plDeg = options.goals.plDeg;
+  if (options.goals.cons > 0) goals.cons = options.goals.cons;
+  if (options.goals.ang > 0) goals.ang = options.goals.ang;
   const PolygonMesh& mesh = initial.mesh;
   const MeshTopology topo(mesh);
   const int nv = mesh.numVertices();
@@ -409,7 +508,8 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
   cas.type = type;
   cas.angleDeg = angleDeg;
   cas.onBoundary = initial.onBoundary;
-  auto measure = [&](GeneralCasMetrics& m) {
+  // `full`: also s_prox, s_Δ and the normals (not needed to check the goals).
+  auto measure = [&](GeneralCasMetrics& m, bool full = true) {
     m.numVertices = nv;
     m.numEdges = topo.numEdges();
     m.numFaces = topo.numFaces();
@@ -418,11 +518,14 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
     m.fairnessTerms = static_cast<int>(pb.secondDiff.size() + pb.tangentDiff.size() + pb.laplacian.size());
     m.sProx = m.sPlDeg = m.sCons = m.sAng = m.sDeltaV = 0;
     m.sDeltaE = type == CasType::Hex ? std::numeric_limits<double>::quiet_NaN() : 0.0;
-    cas.normals.assign(nv, Vec3::UnitZ());
+    if (full) cas.normals.assign(nv, Vec3::UnitZ());
     for (int v = 0; v < nv; ++v) {
-      const Vec3 p = origin + diagonal * Eigen::Map<const Vec3>(pb.xv(v));
-      const SurfacePoint sp = reference.closestPoint(p);
-      m.sProx = std::max(m.sProx, (p - sp.point).norm() / diagonal);
+      SurfacePoint sp;
+      if (full) {
+        const Vec3 p = origin + diagonal * Eigen::Map<const Vec3>(pb.xv(v));
+        sp = reference.closestPoint(p);
+        m.sProx = std::max(m.sProx, (p - sp.point).norm() / diagonal);
+      }
       const auto& fan = topo.fan(v);
       Eigen::Matrix3Xd vectors(3, fan.size());
       for (size_t i = 0; i < fan.size(); ++i) vectors.col(i) = Eigen::Map<const Vec3>(pb.ah(fan[i]));
@@ -432,7 +535,7 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
         n = svd.matrixU().col(2);
         if (n.dot(sp.normal) < 0) n = -n;
       }
-      cas.normals[v] = n;
+      if (full) cas.normals[v] = n;
       for (int h : fan) {
         const double c = std::clamp(n.dot(Eigen::Map<const Vec3>(pb.ah(h))), -1.0, 1.0);
         m.sPlDeg = std::max(m.sPlDeg, std::abs(90.0 - std::acos(c) * 180.0 / M_PI));
@@ -448,6 +551,7 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
     for (const auto& t : pb.angles)
       m.sAng = std::max(
           m.sAng, std::abs(Eigen::Map<const Vec3>(pb.ah(t.h1)).dot(Eigen::Map<const Vec3>(pb.ah(t.h2))) - t.cosine));
+    if (!full) return;
     for (const auto& t : pb.secondDiff) {
       const Vec3 r = Eigen::Map<const Vec3>(pb.xv(t[0])) - 2 * Eigen::Map<const Vec3>(pb.xv(t[1])) +
                      Eigen::Map<const Vec3>(pb.xv(t[2]));
@@ -489,6 +593,15 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
   so.gradient_tolerance = 1e-16;
   so.parameter_tolerance = 1e-14;
   so.logging_type = ceres::SILENT;
+  // Goals checked after every iteration: a round ends as soon as they hold (the parameter blocks
+  // are then current, update_state_every_iteration).
+  GeneralCasMetrics probe;
+  GoalCallback goalCallback([&] {
+    measure(probe, false);
+    return probe.sPlDeg <= goals.plDeg && probe.sCons <= goals.cons && probe.sAng <= goals.ang;
+  });
+  so.update_state_every_iteration = true;
+  so.callbacks.push_back(&goalCallback);
 
   GeneralCasMetrics metrics;
   measure(metrics);
@@ -499,6 +612,7 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
                  "; start: s_prox " + sci(metrics.sProx) + ", s_pl " + sci(metrics.sPlDeg) + " deg, s_cons " +
                  sci(metrics.sCons) + ", s_ang " + sci(metrics.sAng));
   int iterations = 0, round = 0;
+  std::vector<double> excess; // worst residual/goal ratio after each round
   for (; round < options.maxRounds; ++round) {
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
@@ -530,7 +644,17 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
       r.metrics = metrics;
       roundsOut->push_back(r);
     }
-    if (metrics.sPlDeg <= options.goalPlDeg && metrics.sCons <= options.goalCons && metrics.sAng <= options.goalAng) {
+    if (metrics.sPlDeg <= goals.plDeg && metrics.sCons <= goals.cons && metrics.sAng <= goals.ang) {
+      ++round;
+      break;
+    }
+    // Stalled: the worst residual/goal ratio gained less than a factor 2 over the last three rounds
+    // (from the fifth on: the first rounds at low weight may not move at all).
+    excess.push_back(std::max({metrics.sPlDeg / goals.plDeg, metrics.sCons / goals.cons, metrics.sAng / goals.ang}));
+    const size_t r = excess.size();
+    if (r >= 5 && !(excess[r - 4] >= 2 * excess[r - 1])) {
+      metrics.stalled = true;
+      logMessage(log, LogLevel::Info, "fit: no progress toward the goals in the last three rounds; stopping");
       ++round;
       break;
     }
@@ -547,6 +671,9 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
     edge.awv = Eigen::Map<const Vec3>(pb.ah(2 * e + 1));
     cas.edges.push_back(edge);
   }
+  cas.goals = goals;
+  cas.foldedFaces = foldedFaces(cas.mesh, reference);
+  metrics.foldedFaces = static_cast<int>(cas.foldedFaces.size());
   metrics.iterations = iterations;
   metrics.rounds = round;
   metrics.seconds = seconds(start);
@@ -609,8 +736,11 @@ nlohmann::json generalCasToJson(const GeneralCas& cas, const std::string& source
                     {"s_delta_e", numberOrNull(m.sDeltaE)},
                     {"angle_constraints", m.angleConstraints},
                     {"singular_vertices", m.singularVertices},
+                    {"folded_faces", m.foldedFaces},
                     {"iterations", m.iterations},
-                    {"rounds", m.rounds}};
+                    {"rounds", m.rounds},
+                    {"converged", cas.converged()}};
+  doc["goals"] = {{"s_pl_deg", cas.goals.plDeg}, {"s_cons", cas.goals.cons}, {"s_ang", cas.goals.ang}};
   return doc;
 }
 

@@ -34,6 +34,19 @@ namespace dupin {
 
 class ReferenceSurface;
 
+/// Goals of the constraint residuals (the Figure 23 columns s_pl in degrees, s_cons and s_ang
+/// dimensionless; see GeneralCasMetrics).
+struct GeneralCasGoals {
+  double plDeg = 0, cons = 0, ang = 0;
+};
+
+/// The documented goals per type (docs/benchmarks.md, "General CAS"): quad s_pl 1e-5°, s_cons
+/// 1e-6, s_ang 7e-5 and hex 7e-6°, 2e-7, 1e-4 — the paper's Figure 23 rows of Figures 3a and 3b;
+/// tri 2e-3°, 2e-4, 1e-3 — a triangular CAS has about as many constraints as unknowns (six arcs
+/// at 60° in one plane at every node), so it reaches less: about half of these on an ellipsoid cap
+/// at 500 vertices (the paper's own: 0.16°, 2e-3, 0.09).
+GeneralCasGoals defaultGoals(CasType type);
+
 struct GeneralCasOptions {
   double proximityWeight = 100; ///< λ1 (paper: 100)
   double fairnessWeight = 100;  ///< λ4 (paper: 100)
@@ -52,8 +65,10 @@ struct GeneralCasOptions {
   enum class Solver { Auto, Cholesky, ConjugateGradients } solver = Solver::Auto;
   int directLimit = 20000;
   int cgIterations = 30; ///< conjugate-gradient iterations per step at most
-  /// Stop when all three hold (s_pl in degrees; s_cons, s_ang dimensionless).
-  double goalPlDeg = 5e-5, goalCons = 5e-7, goalAng = 5e-5;
+  /// What the optimization aims for: it stops as soon as all three hold, and a result that misses
+  /// one is not converged (GeneralCas::converged()). A goal of 0 means the type's default
+  /// (defaultGoals()).
+  GeneralCasGoals goals;
   std::string validate() const;
 };
 
@@ -66,6 +81,8 @@ struct GeneralCasMetrics {
   int iterations = 0, rounds = 0;
   int angleConstraints = 0, fairnessTerms = 0;
   int singularVertices = 0; ///< interior vertices of another valence than the type's (angles 360°/k)
+  int foldedFaces = 0;      ///< faces folded over or self-crossing (foldedFaces())
+  bool stalled = false;     ///< stopped early: two rounds without progress toward the goals
 };
 
 /// A general CAS: vertices, polygon faces, a normal per node and the edge vectors of every arc.
@@ -81,9 +98,22 @@ struct GeneralCas {
   std::vector<Edge> edges;
   std::vector<char> onBoundary; ///< vertex on ∂Φ
   GeneralCasMetrics metrics;
+  GeneralCasGoals goals;        ///< the goals the optimization had (defaults filled in)
+  std::vector<int> foldedFaces; ///< faces folded over or self-crossing, worst first (foldedFaces())
   /// The arcs: through v and w, tangent to a_vw at v.
   std::vector<CircularArc> arcs() const;
+  /// What the result misses, one phrase each: residuals above their goal ("s_pl 23 deg (goal
+  /// 1e-05 deg)") and folded faces ("12 folded faces: 3 17 40 ..."); empty when converged.
+  std::vector<std::string> missedGoals() const;
+  bool converged() const { return missedGoals().empty(); }
 };
+
+/// Faces of `mesh` that fold over (a tangle): each face projected to the tangent plane of Φ at the
+/// closest point of its centroid must be a simple polygon turning counter-clockwise about Φ's
+/// normal (the orientation of latticeOnSurface() and meshOnSurface() meshes). Returns the faces
+/// with a non-positive signed area (most negative first, relative to the face's squared
+/// perimeter), then the self-crossing ones.
+std::vector<int> foldedFaces(const PolygonMesh& mesh, const ReferenceSurface& reference);
 
 /// One round of the optimization, for progress and benchmarks.
 struct GeneralCasRound {
@@ -93,7 +123,10 @@ struct GeneralCasRound {
 };
 
 /// Optimizes the CAS starting from `initial` (e.g. latticeOnSurface()), near `reference`. The
-/// prescribed angles are those of the planar lattice at its interior vertices. `rounds` (optional)
+/// prescribed angles are those of the planar lattice at its interior vertices. Rounds of growing
+/// constraint weight run until the goals are met, `maxRounds` are done, or two rounds in a row
+/// gain less than a factor 1.5 on the worst residual/goal ratio (metrics.stalled); the result is
+/// returned in every case (check converged()). `rounds` (optional)
 /// receives one entry per round; progress goes to `log`. Throws std::invalid_argument for bad
 /// options, InputError if the initial mesh is not a manifold, oriented polygon mesh.
 GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleDeg, const ReferenceSurface& reference,

@@ -51,7 +51,8 @@ std::vector<Eigen::Vector2d> conformalParameterization(const PolygonMesh& triang
 }
 
 std::vector<Eigen::Vector2d> parameterizeDisk(const PolygonMesh& triangles, const std::string& file,
-                                              ParameterizationMethod method, double maxFoldedFraction) {
+                                              ParameterizationMethod method, double maxFoldedFraction,
+                                              ParameterizationQuality* quality) {
   const MeshTopology topology(triangles, file);
   const auto loops = topology.boundaryLoops();
   if (topology.numComponents() != 1 || loops.size() != 1 || topology.eulerCharacteristic() != 1) {
@@ -113,6 +114,10 @@ std::vector<Eigen::Vector2d> parameterizeDisk(const PolygonMesh& triangles, cons
   for (const auto& face : triangles.faces) {
     const Eigen::Vector2d e1 = uv[face[1]] - uv[face[0]], e2 = uv[face[2]] - uv[face[0]];
     folded += (e1.x() * e2.y() - e1.y() * e2.x()) <= 0;
+  }
+  if (quality) {
+    quality->flippedTriangles = folded;
+    quality->oneToOne = Lscm().is_one_to_one_mapping(mesh, border, uvMap);
   }
   if (folded > maxFoldedFraction * triangles.numFaces())
     throw InputError(file, std::string("the ") + toString(method) + " parameterization folds over in " +

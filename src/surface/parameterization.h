@@ -29,9 +29,19 @@ enum class ParameterizationMethod { Lscm, Arap };
 /// "lscm", "arap".
 const char* toString(ParameterizationMethod method);
 
-/// conformalParameterization() with a choice of method (same normalization and checks).
+/// Whether a parameterization is an embedding.
+struct ParameterizationQuality {
+  int flippedTriangles = 0; ///< triangles whose image turns clockwise or is degenerate
+  /// CGAL's own check of the result (is_one_to_one_mapping: no flipped triangle and no two
+  /// triangle images overlapping).
+  bool oneToOne = true;
+};
+
+/// conformalParameterization() with a choice of method (same normalization and checks);
+/// `quality` (optional) receives the fold count and CGAL's one-to-one check.
 std::vector<Eigen::Vector2d> parameterizeDisk(const PolygonMesh& triangles, const std::string& file,
-                                              ParameterizationMethod method, double maxFoldedFraction = 0.01);
+                                              ParameterizationMethod method, double maxFoldedFraction = 0.01,
+                                              ParameterizationQuality* quality = nullptr);
 
 /// ∫|K| dA of a triangle mesh: the sum of |angle defect| over interior vertices (radians). Small
 /// values (≲ 0.1) mean a nearly developable surface.

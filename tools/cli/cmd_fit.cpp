@@ -38,6 +38,8 @@ struct FitArgs {
   std::string init;
   bool dual = false;
   std::string parameterization = "auto";
+  bool accept = false;
+  GeneralCasGoals goals; ///< 0: the type's default
 };
 
 std::string column(double x) {
@@ -54,6 +56,9 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
               "with the paper's target functional (1): f_prox, f_pl, f_cons, f_delta, f_ang (Ceres LM).\n"
               "Or start from your own mesh (--init), e.g. the dual of a triangle mesh for a hex CAS (--dual).\n"
               "Writes OUTDIR/cas.json (kind \"general\"), cas_arcs.vtu, cas_nodes.vtu, figure23.json, fit.png.\n"
+              "A fit that misses a goal (s_pl, s_cons, s_ang; defaults per type: quad 1e-5 deg, 1e-6, 7e-5;\n"
+              "hex 7e-6 deg, 2e-7, 1e-4; tri 2e-3 deg, 2e-4, 1e-3) or ends with folded faces (a tangle) is\n"
+              "refused: exit 3, the missed goals named, nothing written (--accept keeps it).\n"
               "Examples: dupin fit roof.stl --type hex --count 2300 -o out/hex\n"
               "          dupin fit roof.stl --type hex --init roof_coarse.obj --dual -o out/hex");
   sub->add_option("surface", args->input, "Reference surface: disk-like triangle mesh (OBJ, OFF, PLY or STL)")
@@ -98,6 +103,17 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
                   "auto (cholesky up to 20000 unknowns)")
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "cholesky", "cg"}));
+  sub->add_option("--goal-pl", args->goals.plDeg,
+                  "Goal of s_pl (degrees: arcs at a node off their common tangent plane); default per type")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--goal-cons", args->goals.cons,
+                  "Goal of s_cons (|rho_vw(a_vw) - a_wv|: end tangents of an arc off one circle); default per type")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--goal-ang", args->goals.ang,
+                  "Goal of s_ang (|<a_uv, a_uw> - cos phi|: angles between arcs off the prescribed); default per type")
+      ->check(CLI::PositiveNumber);
+  sub->add_flag("--accept", args->accept,
+                "Write the result even if it misses a goal or is tangled (a warning instead of exit 3)");
   sub->add_flag("--no-png", args->noPng, "Skip the picture");
   return [args, &global]() {
     const auto start = std::chrono::steady_clock::now();
@@ -124,6 +140,7 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
     say(global, "read " + args->input + ": " + std::to_string(surface.numVertices()) + " vertices, " +
                     std::to_string(surface.numFaces()) + " triangles");
     LatticeMesh initial;
+    std::string other, parameterizationNote; // the other parameterization method; why to try it
     if (args->init.empty()) {
       ParameterizationMethod method =
           args->parameterization == "arap" ? ParameterizationMethod::Arap : ParameterizationMethod::Lscm;
@@ -134,8 +151,20 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
                    "fit: total absolute Gaussian curvature " + sci(curvature) + ": " + toString(method) +
                        " parameterization");
       }
-      const auto uv = parameterizeDisk(surface, args->input, method);
+      ParameterizationQuality quality;
+      const auto uv = parameterizeDisk(surface, args->input, method, 1.0, &quality);
       elapsed(std::string(toString(method)) + " parameterization");
+      other = method == ParameterizationMethod::Lscm ? "arap" : "lscm";
+      const bool folded = quality.flippedTriangles > 0 || !quality.oneToOne;
+      if (folded) {
+        parameterizationNote = std::string("the ") + toString(method) + " parameterization folds over (" +
+                               std::to_string(quality.flippedTriangles) + " of " + std::to_string(surface.numFaces()) +
+                               " triangles flipped" + (quality.oneToOne ? "" : ", not one-to-one") +
+                               "): try --parameterization " + other;
+        if (quality.flippedTriangles > 0.01 * surface.numFaces())
+          throw ComputationError(args->input + ": " + parameterizationNote);
+        logMessage(log, LogLevel::Warning, "fit: " + parameterizationNote);
+      }
       LatticeOptions lattice;
       lattice.type = type;
       lattice.angleDeg = args->angle;
@@ -171,9 +200,25 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
     options.solver = args->solver == "cholesky" ? GeneralCasOptions::Solver::Cholesky
                      : args->solver == "cg"     ? GeneralCasOptions::Solver::ConjugateGradients
                                                 : GeneralCasOptions::Solver::Auto;
+    options.goals = args->goals;
     const GeneralCas cas = fitGeneralCas(initial, type, args->angle, *reference, options, log);
     const GeneralCasMetrics& m = cas.metrics;
     elapsed("optimization");
+    // Never a silent success: missed goals or a tangle are refused unless --accept.
+    if (const std::vector<std::string> missed = cas.missedGoals(); !missed.empty()) {
+      std::string message = "the fit of " + args->input + " did not meet its goals (" + std::to_string(m.rounds) +
+                            " rounds" + (m.stalled ? ", no more progress" : "") + "): ";
+      for (size_t i = 0; i < missed.size(); ++i) message += (i ? "; " : "") + missed[i];
+      if (!parameterizationNote.empty())
+        message += "; " + parameterizationNote;
+      else if (!other.empty() && m.foldedFaces > 0)
+        message += "; try --parameterization " + other;
+      if (!m.stalled && m.foldedFaces == 0) message += "; more rounds may reach them (--max-rounds)";
+      if (!args->accept)
+        throw ComputationError(message + "; nothing written (--accept keeps the result; --goal-pl, --goal-cons, "
+                                         "--goal-ang set the goals)");
+      logMessage(log, LogLevel::Warning, message + "; written anyway (--accept)");
+    }
 
     ensureDirectory(args->outdir);
     std::vector<std::string> written;
