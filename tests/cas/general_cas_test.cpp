@@ -85,8 +85,8 @@ struct FitCase {
   int count;
 };
 
-GeneralCas fit(const FitCase& c, double& diagonal, LatticeMesh* initialOut = nullptr) {
-  const PolygonMesh mesh = c.surface->mesh(30);
+GeneralCas fit(const FitCase& c, double& diagonal, LatticeMesh* initialOut = nullptr, int resolution = 30) {
+  const PolygonMesh mesh = c.surface->mesh(resolution);
   const auto reference = ReferenceSurface::fromMesh(mesh, c.name);
   diagonal = reference->diagonal();
   const auto uv = conformalParameterization(mesh, c.name);
@@ -155,10 +155,15 @@ TEST(GeneralCas, QuadAndHexMeetThePapersFiguresOnAnalyticSurfaces) {
                 c.name, cas.metrics.numVertices, m.prox, m.pl, m.cons, m.ang, cas.metrics.sProx, cas.metrics.sPlDeg,
                 cas.metrics.sCons, cas.metrics.sAng, cas.metrics.iterations, cas.metrics.seconds);
     EXPECT_GT(cas.metrics.numVertices, 200);
-    EXPECT_LE(m.pl, 1e-4);
-    EXPECT_LE(m.cons, 1e-6);
-    EXPECT_LE(m.ang, 1e-4);
+    // The paper's Figure 23 rows (3a quad: s_pl 1e-5°, s_cons 1e-6, s_ang 7e-5; 3b hex: 7e-6°,
+    // 2e-7, 1e-4), dupin's documented goals for these types.
+    const bool hex = c.type == CasType::Hex;
+    EXPECT_LE(m.pl, hex ? 7e-6 : 1e-5);
+    EXPECT_LE(m.cons, hex ? 2e-7 : 1e-6);
+    EXPECT_LE(m.ang, hex ? 1e-4 : 7e-5);
     EXPECT_LE(m.prox, 0.01);
+    EXPECT_TRUE(cas.converged()) << cas.missedGoals().front();
+    EXPECT_TRUE(cas.foldedFaces.empty());
     // The optimizer reports what it reached (no better than measured here, up to rounding).
     EXPECT_NEAR(cas.metrics.sCons, m.cons, 1e-9 + 1e-6 * m.cons);
   }
@@ -172,11 +177,102 @@ TEST(GeneralCas, TriangularWithinThePapersLooserFigures) {
   const Measured m = measure(cas, saddle, diagonal, c.type, c.angleDeg);
   std::printf("[ measure  ] %s: |V| %d, s_prox %.2g, s_pl %.2g deg, s_cons %.2g, s_ang %.2g\n", c.name,
               cas.metrics.numVertices, m.prox, m.pl, m.cons, m.ang);
-  // Figure 23, row 3c: s_prox 0.04, s_pl 0.16°, s_cons 2e-3, s_ang 0.09.
+  // dupin's documented goals for triangular CAS (s_pl 2e-3°, s_cons 2e-4, s_ang 1e-3; Figure 23, row
+  // 3c: s_prox 0.04, s_pl 0.16°, s_cons 2e-3, s_ang 0.09).
   EXPECT_LE(m.prox, 0.04);
-  EXPECT_LE(m.pl, 0.16);
-  EXPECT_LE(m.cons, 2e-3);
-  EXPECT_LE(m.ang, 0.09);
+  EXPECT_LE(m.pl, 2e-3);
+  EXPECT_LE(m.cons, 2e-4);
+  EXPECT_LE(m.ang, 1e-3);
+  EXPECT_TRUE(cas.converged());
+}
+
+TEST(GeneralCas, QuadAtTheFigure23SizeReachesThePapersFigures) {
+  // The size of the paper's quad CAS (6008 vertices) and of tools/bench/run_fit_bench.sh, where
+  // the steps are inexact (conjugate gradients): the goals hold all the same, measured here.
+  const HyperbolicParaboloid saddle(1.2, 1.6, 1.0);
+  const FitCase c{"saddle, quad 90°, 6000", &saddle, CasType::Quad, 90, 6000};
+  double diagonal = 0;
+  const GeneralCas cas = fit(c, diagonal, nullptr, 80); // the benchmark's reference mesh (19 441 vertices)
+  const Measured m = measure(cas, saddle, diagonal, c.type, c.angleDeg);
+  std::printf("[ measure  ] %s: |V| %d, s_prox %.2g, s_pl %.2g deg, s_cons %.2g, s_ang %.2g, %d iterations in %d "
+              "rounds, %.2f s\n",
+              c.name, cas.metrics.numVertices, m.prox, m.pl, m.cons, m.ang, cas.metrics.iterations, cas.metrics.rounds,
+              cas.metrics.seconds);
+  EXPECT_GT(cas.metrics.numVertices, 5500);
+  EXPECT_LE(m.pl, 1e-5);
+  EXPECT_LE(m.cons, 1e-6);
+  EXPECT_LE(m.ang, 7e-5);
+  EXPECT_LE(m.prox, 0.01);
+  EXPECT_TRUE(cas.foldedFaces.empty());
+}
+
+/// A planar n × n grid of unit quads in z = 0, counter-clockwise seen from +z.
+PolygonMesh quadGrid(int n) {
+  PolygonMesh grid;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) grid.vertices.emplace_back(i, j, 0);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = j * (n + 1) + i;
+      grid.faces.push_back({a, a + 1, a + n + 2, a + n + 1});
+    }
+  return grid;
+}
+
+TEST(GeneralCas, FoldedAndSelfCrossingFacesAreFound) {
+  // Reference: the plane z = 0 (triangles of a larger grid), normal +z.
+  PolygonMesh plane = quadGrid(8);
+  for (auto& p : plane.vertices) p = 2 * p - Eigen::Vector3d(4, 4, 0);
+  const auto reference = ReferenceSurface::fromMesh(triangulateFaces(plane), "plane");
+  PolygonMesh mesh = quadGrid(4);
+  for (auto& p : mesh.vertices) p += Eigen::Vector3d(-2, -2, 0.1 * p.x() * p.y() / 16);
+  EXPECT_TRUE(foldedFaces(mesh, *reference).empty());
+  // Faces with a non-positive area in the xy plane or two crossing edges, by this test's own
+  // shoelace formula and segment test.
+  auto expected = [&](const PolygonMesh& m) {
+    std::vector<int> out;
+    auto cross2 = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+      return (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
+    };
+    for (int f = 0; f < m.numFaces(); ++f) {
+      const auto& face = m.faces[f];
+      const int k = static_cast<int>(face.size());
+      double area = 0;
+      bool crossing = false;
+      for (int i = 0; i < k; ++i) {
+        const Eigen::Vector3d &a = m.vertices[face[i]], &b = m.vertices[face[(i + 1) % k]];
+        area += a.x() * b.y() - b.x() * a.y();
+        for (int j = i + 2; j < k; ++j) {
+          if (i == 0 && j == k - 1) continue;
+          const Eigen::Vector3d &c = m.vertices[face[j]], &d = m.vertices[face[(j + 1) % k]];
+          crossing = crossing || (cross2(a, b, c) * cross2(a, b, d) < 0 && cross2(c, d, a) * cross2(c, d, b) < 0);
+        }
+      }
+      if (area <= 0 || crossing) out.push_back(f);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  auto found = [&](const PolygonMesh& m) {
+    std::vector<int> f = foldedFaces(m, *reference);
+    std::sort(f.begin(), f.end());
+    return f;
+  };
+  // An interior vertex pushed past its right-hand neighbour: the faces around it fold over.
+  PolygonMesh pushed = mesh;
+  pushed.vertices[2 * 5 + 2].x() += 1.6;
+  EXPECT_FALSE(expected(pushed).empty());
+  EXPECT_EQ(found(pushed), expected(pushed));
+  // A face turned clockwise, and a bow tie (two corners swapped).
+  PolygonMesh turned = mesh;
+  std::reverse(turned.faces[5].begin(), turned.faces[5].end());
+  EXPECT_EQ(found(turned), std::vector<int>{5});
+  // A figure eight with a positive area (the third edge crosses the first) next to a good face.
+  PolygonMesh eight;
+  eight.vertices = {{-2, -1, 0}, {2, -1, 0}, {-2, 0, 0}, {-1, -1.5, 0}, {-2, 1, 0}, {2, 1, 0}, {-2, 2, 0}};
+  eight.faces = {{0, 1, 2, 3}, {2, 1, 5, 4}, {4, 5, 6}};
+  EXPECT_EQ(expected(eight), std::vector<int>{0});
+  EXPECT_EQ(found(eight), std::vector<int>{0});
 }
 
 TEST(GeneralCas, LatticeVerticesLieOnTheSurfaceAndBoundaryVerticesOnItsBoundary) {

@@ -1,8 +1,10 @@
 #!/usr/bin/python3
-"""dupin fit end to end (issue 6): a general CAS on an analytic surface written by `dupin surface`,
+"""dupin fit end to end (issues 6, 12): a general CAS on an analytic surface written by `dupin surface`,
 read back from cas.json and checked with this file's own circle geometry: every arc rebuilt from
-(v, w, a_vw) passes through w and arrives there with the stored tangent a_wv; the arcs at a node
-share its tangent plane; the Figure 23 row is printed and stored.
+(v, w, a_vw) passes through w and arrives there with the stored tangent a_wv, the arcs at a node
+share its tangent plane and meet at the prescribed angles, all within the documented goals of the
+type; no face folds over (the surfaces are graphs over the xy plane). A fit that misses its goals
+or ends in a tangle exits 3 and writes nothing, unless --accept.
 Usage: test_fit.py DUPIN_EXECUTABLE"""
 import json
 import math
@@ -24,6 +26,87 @@ def run(*args, expect=0):
 
 def scale(a, s):
     return [x * s for x in a]
+
+
+# The documented goals of `dupin fit` (s_pl in degrees, s_cons, s_ang; docs/benchmarks.md), written
+# here, not read from dupin.
+GOALS = {"quad": (1e-5, 1e-6, 7e-5), "hex": (7e-6, 2e-7, 1e-4), "tri": (2e-3, 2e-4, 1e-3)}
+VALENCE = {"quad": 4, "hex": 3, "tri": 6}
+
+
+def folded_in_xy(vertices, faces):
+    """Faces of a mesh over a graph z = h(x, y) that fold over: projected to the xy plane they must
+    be simple and counter-clockwise (the orientation of the surface written by `dupin surface` and of
+    the height fields here, normals up)."""
+    def orient(a, b, c):
+        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    out = []
+    for f, face in enumerate(faces):
+        q = [vertices[i][:2] for i in face]
+        k = len(q)
+        area = sum(q[i][0] * q[(i + 1) % k][1] - q[(i + 1) % k][0] * q[i][1] for i in range(k)) / 2
+        crossing = any(orient(q[i], q[(i + 1) % k], q[j]) * orient(q[i], q[(i + 1) % k], q[(j + 1) % k]) < 0 and
+                       orient(q[j], q[(j + 1) % k], q[i]) * orient(q[j], q[(j + 1) % k], q[(i + 1) % k]) < 0
+                       for i in range(k) for j in range(i + 2, k) if not (i == 0 and j == k - 1))
+        if area <= 0 or crossing:
+            out.append(f)
+    return out
+
+
+def worst_angle_error(doc, kind, angle_deg):
+    """max |<a_uv, a_uw> - cos(phi)| over consecutive arcs (ordered about the node's normal) at the
+    interior vertices of the type's valence; phi is the type's angle (quad: alpha or 180 - alpha)."""
+    vertices, normals = doc["vertices"], doc["normals"]
+    uses = {}
+    for face in doc["faces"]:
+        for i in range(len(face)):
+            key = tuple(sorted((face[i], face[(i + 1) % len(face)])))
+            uses[key] = uses.get(key, 0) + 1
+    fans, interior = {}, {}
+    for e in doc["edges"]:
+        for node, t in ((e["v"], e["a_vw"]), (e["w"], e["a_wv"])):
+            fans.setdefault(node, []).append(t)
+        inner = uses.get(tuple(sorted((e["v"], e["w"]))), 0) == 2
+        for node in (e["v"], e["w"]):
+            interior[node] = interior.get(node, True) and inner
+    if kind == "quad":
+        allowed = [math.cos(math.radians(angle_deg)), math.cos(math.radians(180 - angle_deg))]
+    else:
+        allowed = [math.cos(math.radians(120 if kind == "hex" else 60))]
+    worst = 0.0
+    for node, fan in fans.items():
+        if not interior[node] or len(fan) != VALENCE[kind]:
+            continue
+        n = normals[node]
+        e1 = sub(fan[0], scale(n, dot(fan[0], n)))
+        e1 = scale(e1, 1 / norm(e1))
+        e2 = cross(n, e1)
+        fan = sorted(fan, key=lambda t: math.atan2(dot(t, e2), dot(t, e1)))
+        for i in range(len(fan)):
+            c = dot(fan[i], fan[(i + 1) % len(fan)])
+            worst = max(worst, min(abs(c - a) for a in allowed))
+    return worst
+
+
+def height_field(path, amplitude, n=60):
+    """A terrain: five Gaussian bumps and dips of `amplitude` over [-1, 1]^2, n x n squares cut into
+    triangles (counter-clockwise seen from above). Returns h."""
+    bumps = [(-0.5, -0.4, 1.0, 0.3), (0.45, -0.3, -0.8, 0.25), (0.1, 0.5, 1.2, 0.3), (-0.55, 0.55, 0.6, 0.2),
+             (0.6, 0.6, -0.7, 0.22)]
+
+    def h(x, y):
+        return amplitude * sum(a * math.exp(-((x - cx) ** 2 + (y - cy) ** 2) / (2 * s * s)) for cx, cy, a, s in bumps)
+
+    with open(path, "w") as f:
+        for j in range(n + 1):
+            for i in range(n + 1):
+                x, y = -1 + 2 * i / n, -1 + 2 * j / n
+                f.write(f"v {x} {y} {h(x, y)}\n")
+        for j in range(n):
+            for i in range(n):
+                a = j * (n + 1) + i + 1
+                f.write(f"f {a} {a + 1} {a + n + 2}\nf {a} {a + n + 2} {a + n + 1}\n")
+    return h
 
 
 def arc_end(v, w, a):
@@ -89,10 +172,17 @@ class FitEndToEnd(unittest.TestCase):
             worst_end = max(worst_end, norm(sub(expected, b)))
             for node, t in ((e["v"], a), (e["w"], b)):
                 worst_plane = max(worst_plane, abs(90 - math.degrees(math.acos(max(-1, min(1, dot(normals[node], t)))))))
+        worst_angle = worst_angle_error(doc, kind, doc.get("angle_deg", 90))
+        folded = folded_in_xy(vertices, doc["faces"])
         print(f"[ measure  ] {kind}: |V| {row['V']}, rebuilt arcs end within {worst_end:.2g} of a_wv, "
-              f"tangent planes within {worst_plane:.2g} deg; row {row}")
-        self.assertLessEqual(worst_end, 1e-6 if kind != "tri" else 2e-3)
-        self.assertLessEqual(worst_plane, 1e-4 if kind != "tri" else 0.16)
+              f"tangent planes within {worst_plane:.2g} deg, angles within {worst_angle:.2g}, "
+              f"{len(folded)} folded faces; row {row}")
+        goal_pl, goal_cons, goal_ang = GOALS[kind]
+        self.assertLessEqual(worst_end, goal_cons * (1 + 1e-6) + 1e-12)
+        self.assertLessEqual(worst_plane, goal_pl * (1 + 1e-6))
+        self.assertLessEqual(worst_angle, goal_ang * (1 + 1e-6))
+        self.assertEqual(folded, [])
+        self.assertTrue(doc["metrics"]["converged"])
         self.assertLessEqual(row["s_prox"], 0.01)
         self.assertTrue(os.path.exists(os.path.join(out, "cas_arcs.vtu")))
         self.assertTrue(os.path.exists(os.path.join(out, "cas_nodes.vtu")))
@@ -168,6 +258,61 @@ class FitEndToEnd(unittest.TestCase):
         self.assertEqual(doc["metrics"]["singular_vertices"], 1)
         p = run("info", os.path.join(self.tmp, "quad_star", "cas.json"))
         self.assertIn("1 singular vertices", p.stdout)
+
+    def test_missed_goals_exit_3_and_write_nothing_unless_accepted(self):
+        # One round cannot reach the quad goals; a goal of 1e-7 deg is beyond a triangular CAS.
+        for kind, extra, named in (("quad", ("--max-rounds", 1), "--max-rounds"),
+                                   ("tri", ("--goal-pl", 1e-7), "(goal 1e-07 deg)")):
+            out = os.path.join(self.tmp, f"missed_{kind}")
+            p = run("fit", self.surface, "--type", kind, "--count", 300, *extra, "-o", out, "--no-png", expect=3)
+            self.assertIn("s_pl", p.stderr)
+            self.assertIn(named, p.stderr)
+            self.assertIn("--accept", p.stderr)
+            self.assertIn("nothing written", p.stderr)
+            self.assertFalse(os.path.exists(out))
+            p = run("fit", self.surface, "--type", kind, "--count", 300, *extra, "--accept", "-o", out, "--no-png")
+            self.assertIn("warning", p.stderr)
+            with open(os.path.join(out, "cas.json")) as f:
+                doc = json.load(f)
+            self.assertFalse(doc["metrics"]["converged"])
+            # The refusal was right: this file's own measure of the tangent planes misses the goal.
+            vertices, normals = doc["vertices"], doc["normals"]
+            worst_plane = max(abs(90 - math.degrees(math.acos(max(-1, min(1, dot(normals[node], t))))))
+                              for e in doc["edges"] for node, t in ((e["v"], e["a_vw"]), (e["w"], e["a_wv"])))
+            goal = 1e-7 if kind == "tri" else GOALS[kind][0]
+            print(f"[ measure  ] {kind} {extra}: tangent planes within {worst_plane:.2g} deg (goal {goal:g})")
+            self.assertGreater(worst_plane, goal)
+
+    def test_tangle_on_a_terrain_is_refused(self):
+        terrain = os.path.join(self.tmp, "terrain.obj")
+        h = height_field(terrain, 2.0)
+        out = os.path.join(self.tmp, "terrain_arap")
+        # As rigid as possible: the lattice stays in one piece but the structure folds over.
+        p = run("fit", terrain, "--type", "quad", "--count", 500, "--parameterization", "arap", "-o", out, "--no-png",
+                expect=3)
+        for word in ("s_pl", "s_cons", "folded faces", "--parameterization lscm", "--accept"):
+            self.assertIn(word, p.stderr)
+        self.assertFalse(os.path.exists(out))
+        p = run("fit", terrain, "--type", "quad", "--count", 500, "--parameterization", "arap", "--accept", "-o", out,
+                "--no-png")
+        self.assertIn("warning", p.stderr)
+        with open(os.path.join(out, "cas.json")) as f:
+            doc = json.load(f)
+        # This file's own check: over a height field a structure that follows the surface projects to
+        # non-overlapping counter-clockwise faces in the xy plane; here some fold over.
+        folded = folded_in_xy(doc["vertices"], doc["faces"])
+        worst_height = max(abs(z - h(x, y)) for x, y, z in doc["vertices"])
+        print(f"[ measure  ] terrain, arap: {len(folded)} of {len(doc['faces'])} faces fold over in xy, "
+              f"vertices up to {worst_height:.2g} off the height field; dupin: {doc['metrics']['folded_faces']}")
+        self.assertGreater(len(folded), 0)
+        self.assertGreater(doc["metrics"]["folded_faces"], 0)
+        # Conformal: the parameterization itself folds over, and the message says to try arap.
+        out = os.path.join(self.tmp, "terrain_lscm")
+        p = run("fit", terrain, "--type", "quad", "--count", 500, "--parameterization", "lscm", "-o", out, "--no-png",
+                expect=3)
+        self.assertIn("folds over", p.stderr)
+        self.assertIn("--parameterization arap", p.stderr)
+        self.assertFalse(os.path.exists(out))
 
     def test_bad_initial_meshes(self):
         out = os.path.join(self.tmp, "bad_init")
