@@ -3,8 +3,11 @@
 // committed). A failed download fails the test: it is not skipped.
 #include "cas/circularize.h"
 #include "cas/cyclidic_cas.h"
+#include "cas/general_cas.h"
+#include "cas/lattice.h"
 #include "surface/curvature.h"
 #include "surface/curvature_network.h"
+#include "surface/parameterization.h"
 #include "surface/reference_surface.h"
 
 #include "mesh/mesh_topology.h"
@@ -175,6 +178,63 @@ TEST(CgalDemoMesh, ScannedDiskClosestPointsAndCurvature) {
               network.quads.numFaces(), 100 * network.domainAreaFraction, network.umbilicVertices,
               network.flippedTriangles, network.meanAngleError, networkSeconds, circular.maxCircularity, circular.sProx,
               circularizeSeconds, cas.metrics.sCons);
+}
+
+TEST(CgalDemoMesh, TerrainFitThatFoldsIsNotConverged) {
+  // three_peaks.off: a 1907-vertex terrain with three steep peaks (issue 12: LSCM folds, ARAP tangles).
+  const CgalDemoMesh download("three_peaks.off");
+  ASSERT_TRUE(download.ok()) << "could not fetch libcgal-demo (needed for this test):\n" << download.log();
+  const PolygonMesh mesh = readMesh(download.path());
+  const auto reference = ReferenceSurface::fromMesh(mesh, download.path());
+  // LSCM folds: triangles whose (u, v) image turns the other way than most, counted here.
+  ParameterizationQuality lscm;
+  const auto uv = parameterizeDisk(mesh, download.path(), ParameterizationMethod::Lscm, 1.0, &lscm);
+  int clockwise = 0;
+  for (const auto& f : mesh.faces) {
+    const Eigen::Vector2d a = uv[f[1]] - uv[f[0]], b = uv[f[2]] - uv[f[0]];
+    clockwise += a.x() * b.y() - a.y() * b.x() <= 0;
+  }
+  std::printf("[ measure  ] three_peaks.off: LSCM flips %d of %d triangles (dupin: %d, one-to-one %d)\n", clockwise,
+              mesh.numFaces(), lscm.flippedTriangles, lscm.oneToOne);
+  EXPECT_GT(clockwise, 0);
+  EXPECT_EQ(lscm.flippedTriangles, clockwise);
+  EXPECT_FALSE(lscm.oneToOne);
+  // ARAP does not fold here, but the quad CAS fitted over it ends in a tangle.
+  ParameterizationQuality arap;
+  const auto uvArap = parameterizeDisk(mesh, download.path(), ParameterizationMethod::Arap, 1.0, &arap);
+  EXPECT_TRUE(arap.oneToOne);
+  LatticeOptions lattice;
+  lattice.count = 500;
+  const LatticeMesh initial = latticeOnSurface(mesh, uvArap, lattice, download.path());
+  const GeneralCas cas = fitGeneralCas(initial, CasType::Quad, 90, *reference, GeneralCasOptions());
+  // This test's own check: CAS faces whose normal (Newell) points against the normal of the
+  // nearest reference triangle (brute force over centroids).
+  int against = 0;
+  for (const auto& face : cas.mesh.faces) {
+    Eigen::Vector3d normal = Eigen::Vector3d::Zero(), centroid = Eigen::Vector3d::Zero();
+    for (size_t i = 0; i < face.size(); ++i) {
+      normal += cas.mesh.vertices[face[i]].cross(cas.mesh.vertices[face[(i + 1) % face.size()]]);
+      centroid += cas.mesh.vertices[face[i]] / static_cast<double>(face.size());
+    }
+    double best = std::numeric_limits<double>::infinity();
+    Eigen::Vector3d nearest = Eigen::Vector3d::UnitZ();
+    for (const auto& t : mesh.faces) {
+      const Eigen::Vector3d &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
+      const double d = ((a + b + c) / 3 - centroid).squaredNorm();
+      if (d < best) {
+        best = d;
+        nearest = (b - a).cross(c - a);
+      }
+    }
+    against += normal.dot(nearest) < 0;
+  }
+  std::printf("[ measure  ] three_peaks.off, ARAP, quad CAS: s_pl %.3g deg, s_cons %.3g, %d faces against the "
+              "surface normal (dupin: %zu folded faces)\n",
+              cas.metrics.sPlDeg, cas.metrics.sCons, against, cas.foldedFaces.size());
+  EXPECT_GT(against, 0);
+  EXPECT_FALSE(cas.foldedFaces.empty());
+  EXPECT_FALSE(cas.converged());
+  EXPECT_GT(cas.metrics.sCons, defaultGoals(CasType::Quad).cons);
 }
 
 } // namespace
