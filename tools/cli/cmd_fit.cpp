@@ -255,6 +255,9 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
       std::printf("  %-6d %-9s %-9s %-9s %-9s %-9s %-9s %-9s %d in %d rounds\n", m.numVertices, column(m.sProx).c_str(),
                   column(m.sPlDeg).c_str(), column(m.sCons).c_str(), column(m.sAng).c_str(), column(m.sDeltaV).c_str(),
                   column(m.sDeltaE).c_str(), sci(m.seconds + initSeconds).c_str(), m.iterations, m.rounds);
+      std::printf("  goals %s: s_pl %s deg, s_cons %s, s_ang %s, no folded face\n",
+                  cas.converged() ? "met" : "MISSED (kept: --accept)", sci(cas.goals.plDeg).c_str(),
+                  sci(cas.goals.cons).c_str(), sci(cas.goals.ang).c_str());
       std::printf("files:\n");
       for (const auto& f : written) std::printf("  %s\n", f.c_str());
     }
