@@ -1,5 +1,7 @@
 #include "volume/design.h"
 
+#include "common/format.h"
+
 #include "common/error.h"
 #include "common/expression.h"
 #include "common/json_file.h"
@@ -20,12 +22,6 @@ namespace dupin {
 
 namespace {
 using nlohmann::json;
-
-std::string sci(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", x);
-  return buf;
-}
 
 [[noreturn]] void bad(const std::string& file, const std::string& key, const std::string& what) {
   throw InputError(file, (key.empty() ? std::string("top level: ") : "key '" + key + "': ") + what);
@@ -200,8 +196,8 @@ ThicknessTarget thicknessTargets(const LayerWish& w, const std::vector<Eigen::Ve
       if (!std::isfinite(t) || !(t > 0))
         throw InputError(w.source, "layer " + std::to_string(layer + 1) + ": expression '" + w.expression +
                                        "' gives a " + (std::isfinite(t) ? "non-positive" : "non-finite") +
-                                       " thickness " + sci(t) + " at (" + sci(p.x()) + ", " + sci(p.y()) + ", " +
-                                       sci(p.z()) + ")");
+                                       " thickness " + formatShort(t) + " at (" + formatShort(p.x()) + ", " +
+                                       formatShort(p.y()) + ", " + formatShort(p.z()) + ")");
       target.target.push_back(t);
     }
     break;
@@ -245,9 +241,9 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
         std::max(target.target.empty() ? 0.0 : *std::max_element(target.target.begin(), target.target.end()),
                  target.upper.empty() ? 0.0 : *std::max_element(target.upper.begin(), target.upper.end()));
     if (largest > kMaxRelativeThickness * diagonal)
-      throw InputError(w.source, "layer " + std::to_string(k + 1) + ": thickness " + sci(largest) +
-                                     " is absurd (more than " + sci(kMaxRelativeThickness) +
-                                     " times the bounding-box diagonal " + sci(diagonal) + " of the CAS)");
+      throw InputError(w.source, "layer " + std::to_string(k + 1) + ": thickness " + formatShort(largest) +
+                                     " is absurd (more than " + formatShort(kMaxRelativeThickness) +
+                                     " times the bounding-box diagonal " + formatShort(diagonal) + " of the CAS)");
     double mean = 0;
     for (int v = 0; v < n; ++v)
       mean += (target.target.empty() ? 0.5 * (target.lower[v] + target.upper[v]) : target.target[v]) / n;
@@ -255,9 +251,9 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
         (mean < options.minRelativeThickness * diagonal || mean > options.maxRelativeThickness * diagonal))
       logMessage(options.log, LogLevel::Warning,
                  "layer " + std::to_string(k + 1) + ": a thickness of " + formatLength(mean, options.units) + " is " +
-                     sci(mean / diagonal) + " of the size of the structure (bounding-box diagonal " +
-                     formatLength(diagonal, options.units) + "; expected " + sci(options.minRelativeThickness) +
-                     " .. " + sci(options.maxRelativeThickness) + "): " +
+                     formatShort(mean / diagonal) + " of the size of the structure (bounding-box diagonal " +
+                     formatLength(diagonal, options.units) + "; expected " + formatShort(options.minRelativeThickness) +
+                     " .. " + formatShort(options.maxRelativeThickness) + "): " +
                      (options.units.empty() ? "are the thickness and the model in the same units? (say which with "
                                               "\"units\" in the design or --units)"
                                             : "are the model's coordinates really in " + options.units + "?"));
@@ -283,7 +279,7 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
       rep.maxCircularity = r.maxCircularity;
       if (r.maxCircularity > options.tolerance)
         throw ComputationError("layer " + std::to_string(k + 1) + ": could not make every face circular (residual " +
-                               sci(r.maxCircularity) + " > tolerance " + sci(options.tolerance) + ")");
+                               formatShort(r.maxCircularity) + " > tolerance " + formatShort(options.tolerance) + ")");
       if (!r.converged && !r.message.empty() && r.message.find("slid") != std::string::npos)
         throw ComputationError("layer " + std::to_string(k + 1) + ": " + r.message + "; ask for a smoother thickness");
       layer = r.layer;
@@ -301,12 +297,12 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
     sumSq += lsum;
     logMessage(options.log, LogLevel::Info,
                "layer " + std::to_string(k + 1) + ": " + rep.method + ", thickness error max " +
-                   sci(rep.maxThicknessError) + ", rms " + sci(rep.rmsThicknessError) + " (" + sci(rep.seconds) +
-                   " s)");
+                   formatShort(rep.maxThicknessError) + ", rms " + formatShort(rep.rmsThicknessError) + " (" +
+                   formatShort(rep.seconds) + " s)");
     if (rep.maxThicknessError > 0.01 * mean)
       logMessage(options.log, LogLevel::Warning,
                  "layer " + std::to_string(k + 1) + ": the wish cannot be met exactly by a circular layer: error " +
-                     sci(rep.maxThicknessError) + " at vertex " + std::to_string(rep.worstVertex));
+                     formatShort(rep.maxThicknessError) + " at vertex " + std::to_string(rep.worstVertex));
     if (reports) reports->push_back(rep);
     for (int v = 0; v < n; ++v) frames[v] = transportFrame(below.vertices[v], layer[v], frames[v], 2);
     below.vertices = layer;
@@ -366,9 +362,9 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
     const int c = folded.front(), layer = c / nf;
     const CellMetrics& cm = vol.cellMetrics[c];
     const std::string what = "layer " + std::to_string(layer + 1) + ": the cells over face(s) " +
-                             cellList(folded, layer) + " fold inside (Jacobian ratio " + sci(cm.minJacobianRatio) +
-                             ", volume " + sci(cm.volume) + "; thickness across the layer's cells " +
-                             layerRange(layer) + ")";
+                             cellList(folded, layer) + " fold inside (Jacobian ratio " +
+                             formatShort(cm.minJacobianRatio) + ", volume " + formatShort(cm.volume) +
+                             "; thickness across the layer's cells " + layerRange(layer) + ")";
     // A constant layer is an exact offset: it folds only when it is thicker than a radius of
     // curvature of the layer below (bad input). A solved layer is judged against the exact offset
     // at its mean thickness: if that folds there too, the thickness is too large (bad input);
@@ -400,7 +396,7 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
     throw ComputationError("layer " + std::to_string(layer + 1) + ": the cells over face(s) " +
                            cellList(pinched, layer) + " pinch: " + formatLength(cm.minThickness, options.units) +
                            " thick inside where their corners are " + formatLength(cm.thickness, options.units) +
-                           " apart (less than " + sci(pinchRatio) + " of it); the layer reaches only " +
+                           " apart (less than " + formatShort(pinchRatio) + " of it); the layer reaches only " +
                            layerRange(layer) + " across its cells for the wish '" + wishes[layer].describe() +
                            "'; ask for a smoother thickness, or accept thinner cells with --min-thickness-ratio");
   }

@@ -1,5 +1,7 @@
 #include "cas/circularize.h"
 
+#include "common/format.h"
+
 #include "common/error.h"
 #include "geometry/circle.h"
 #include "mesh/mesh_topology.h"
@@ -268,12 +270,6 @@ CircularityCheck measureFaces(const std::vector<Vec3>& p, const std::vector<std:
   return check;
 }
 
-std::string sci(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", x);
-  return buf;
-}
-
 /// Regularization weights of the current round, read by the cost functions through pointers.
 struct Weights {
   double closeness = 0, proximity = 0, fairness = 0;
@@ -409,9 +405,9 @@ public:
     history_.push_back(last_);
     logMessage(log_, LogLevel::Info,
                "circularize: iteration " + std::to_string(last_.iteration) + " (round " + std::to_string(round) +
-                   "): cost " + sci(s.cost) + ", max circularity " + sci(last_.maxCircularity) +
-                   (state_.reference ? ", max distance to reference " : ", max move ") + sci(last_.maxDistance) + ", " +
-                   sci(last_.seconds) + " s");
+                   "): cost " + formatShort(s.cost) + ", max circularity " + formatShort(last_.maxCircularity) +
+                   (state_.reference ? ", max distance to reference " : ", max move ") +
+                   formatShort(last_.maxDistance) + ", " + formatShort(last_.seconds) + " s");
     if (reached) return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
     if (advance && round + 1 < state_.options.maxRounds) {
       setRound(round + 1);
@@ -615,10 +611,11 @@ CircularizeResult circularize(const PolygonMesh& quads, const ReferenceSurface* 
 
   std::ostringstream msg;
   if (result.converged) {
-    msg << "every face within " << sci(options.tolerance) << " of the diagonal (max " << sci(result.maxCircularity)
-        << ") after " << result.iterations << " iterations, " << result.rounds << " rounds";
+    msg << "every face within " << formatShort(options.tolerance) << " of the diagonal (max "
+        << formatShort(result.maxCircularity) << ") after " << result.iterations << " iterations, " << result.rounds
+        << " rounds";
   } else {
-    msg << result.failedFaces.size() << " of " << nf << " faces not circular within " << sci(options.tolerance);
+    msg << result.failedFaces.size() << " of " << nf << " faces not circular within " << formatShort(options.tolerance);
     if (check.collapsedFaces) msg << " (" << check.collapsedFaces << " with a collapsed edge)";
     if (belowSafeguard) msg << " (" << belowSafeguard << " more with an edge below the safeguard)";
     msg << " after " << result.iterations << " iterations, " << result.rounds

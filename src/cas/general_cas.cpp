@@ -1,5 +1,7 @@
 #include "cas/general_cas.h"
 
+#include "common/format.h"
+
 #include "cas/circularize.h"
 #include "common/atomic_file.h"
 #include "common/error.h"
@@ -44,20 +46,12 @@ GeneralCasGoals defaultGoals(CasType type) {
   return {};
 }
 
-namespace {
-std::string sci(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", x);
-  return buf;
-}
-} // namespace
-
 std::vector<std::string> GeneralCas::missedGoals() const {
   std::vector<std::string> out;
   const GeneralCasMetrics& m = metrics;
   auto check = [&](const char* name, double value, double goal, const char* unit) {
     if (!(value <= goal))
-      out.push_back(std::string(name) + " " + sci(value) + unit + " (goal " + sci(goal) + unit + ")");
+      out.push_back(std::string(name) + " " + formatShort(value) + unit + " (goal " + formatShort(goal) + unit + ")");
   };
   check("s_pl", m.sPlDeg, goals.plDeg, " deg");
   check("s_cons", m.sCons, goals.cons, "");
@@ -609,8 +603,8 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
              std::string("fit: ") + toString(type) + " CAS, " + std::to_string(nv) + " vertices, " +
                  std::to_string(topo.numEdges()) + " arcs" +
                  (singular ? ", " + std::to_string(singular) + " singular vertices (angles 360/k)" : std::string()) +
-                 "; start: s_prox " + sci(metrics.sProx) + ", s_pl " + sci(metrics.sPlDeg) + " deg, s_cons " +
-                 sci(metrics.sCons) + ", s_ang " + sci(metrics.sAng));
+                 "; start: s_prox " + formatShort(metrics.sProx) + ", s_pl " + formatShort(metrics.sPlDeg) +
+                 " deg, s_cons " + formatShort(metrics.sCons) + ", s_ang " + formatShort(metrics.sAng));
   int iterations = 0, round = 0;
   std::vector<double> excess; // worst residual/goal ratio after each round
   for (; round < options.maxRounds; ++round) {
@@ -622,18 +616,19 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
     measure(metrics);
     {
       std::ostringstream t;
-      t << "fit: round " << round + 1 << " times: preprocessor " << sci(summary.preprocessor_time_in_seconds)
-        << " s, residuals " << sci(summary.residual_evaluation_time_in_seconds) << " s ("
-        << summary.num_residual_evaluations << "), jacobians " << sci(summary.jacobian_evaluation_time_in_seconds)
-        << " s (" << summary.num_jacobian_evaluations << "), linear solver "
-        << sci(summary.linear_solver_time_in_seconds) << " s (" << summary.num_linear_solves << "), metrics "
-        << sci(seconds(measureStart)) << " s";
+      t << "fit: round " << round + 1 << " times: preprocessor " << formatShort(summary.preprocessor_time_in_seconds)
+        << " s, residuals " << formatShort(summary.residual_evaluation_time_in_seconds) << " s ("
+        << summary.num_residual_evaluations << "), jacobians "
+        << formatShort(summary.jacobian_evaluation_time_in_seconds) << " s (" << summary.num_jacobian_evaluations
+        << "), linear solver " << formatShort(summary.linear_solver_time_in_seconds) << " s ("
+        << summary.num_linear_solves << "), metrics " << formatShort(seconds(measureStart)) << " s";
       logMessage(log, LogLevel::Debug, t.str());
     }
     std::ostringstream line;
-    line << "fit: round " << round + 1 << " (constraint weight " << sci(constraint) << "): s_prox "
-         << sci(metrics.sProx) << ", s_pl " << sci(metrics.sPlDeg) << " deg, s_cons " << sci(metrics.sCons)
-         << ", s_ang " << sci(metrics.sAng) << ", " << sci(seconds(start)) << " s";
+    line << "fit: round " << round + 1 << " (constraint weight " << formatShort(constraint) << "): s_prox "
+         << formatShort(metrics.sProx) << ", s_pl " << formatShort(metrics.sPlDeg) << " deg, s_cons "
+         << formatShort(metrics.sCons) << ", s_ang " << formatShort(metrics.sAng) << ", " << formatShort(seconds(start))
+         << " s";
     logMessage(log, LogLevel::Info, line.str());
     if (roundsOut) {
       GeneralCasRound r;

@@ -1,17 +1,10 @@
 #include "common/units.h"
 
+#include "common/format.h"
+
 #include <algorithm>
-#include <cstdio>
 
 namespace dupin {
-
-namespace {
-std::string threeDigits(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", x);
-  return buf;
-}
-} // namespace
 
 const std::vector<std::string>& lengthUnits() {
   static const std::vector<std::string> units = {"m", "cm", "mm", "km", "ft", "in"};
@@ -24,11 +17,11 @@ bool isLengthUnit(const std::string& units) {
 }
 
 std::string formatLength(double length, const std::string& units) {
-  return units.empty() ? threeDigits(length) : threeDigits(length) + " " + units;
+  return units.empty() ? formatShort(length) : formatShort(length) + " " + units;
 }
 
 std::string formatVolume(double volume, const std::string& units) {
-  return units.empty() ? threeDigits(volume) + " (cubic model units)" : threeDigits(volume) + " " + units + "^3";
+  return units.empty() ? formatShort(volume) + " (cubic model units)" : formatShort(volume) + " " + units + "^3";
 }
 
 } // namespace dupin

@@ -39,11 +39,9 @@ def circle_distance(a, b, c, d):
     return math.hypot(h, norm([q[k] - h * n[k] for k in range(3)]) - r)
 
 
-def vtk_cell_jacobians(cells, n=3, h=1e-6):
-    """Signed Jacobians det(f_u, f_v, f_s) of the cells of a volume.json (`cells` entries with
-    27 `control_points` and `weights` in VTK order), evaluated by VTK's own rational Bézier
-    hexahedron (python3-vtk9) on the (n+1)^3 grid of parameters, by central differences (one-sided
-    at the faces). Returns one list of n+1 cubed values per cell."""
+def vtk_bezier_hex_grid(cells):
+    """A vtkUnstructuredGrid of rational VTK_BEZIER_HEXAHEDRON cells (degree 2) from volume.json
+    `cells` entries (27 `control_points` and `weights` each, in VTK order), for VTK's own evaluation."""
     import vtk
 
     grid = vtk.vtkUnstructuredGrid()
@@ -64,6 +62,17 @@ def vtk_cell_jacobians(cells, n=3, h=1e-6):
     grid.SetPoints(points)
     grid.GetPointData().SetRationalWeights(weights)
     grid.GetCellData().SetHigherOrderDegrees(degrees)
+    return grid
+
+
+def vtk_cell_jacobians(cells, n=3, h=1e-6):
+    """Signed Jacobians det(f_u, f_v, f_s) of the cells of a volume.json (`cells` entries with
+    27 `control_points` and `weights` in VTK order), evaluated by VTK's own rational Bézier
+    hexahedron (python3-vtk9) on the (n+1)^3 grid of parameters, by central differences (one-sided
+    at the faces). Returns one list of n+1 cubed values per cell."""
+    import vtk
+
+    grid = vtk_bezier_hex_grid(cells)
     out = []
     for cid in range(len(cells)):
         cell = grid.GetCell(cid)

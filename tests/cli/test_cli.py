@@ -12,7 +12,7 @@ import tempfile
 import unittest
 
 from command import run_command
-from geometry_oracles import circle_distance, cross, dot, norm, sub
+from geometry_oracles import circle_distance, cross, dot, norm, sub, vtk_bezier_hex_grid
 
 DUPIN = None
 DATA = None
@@ -274,25 +274,8 @@ class DupinVolumeCli(unittest.TestCase):
 
     def test_vtk_bezier_hexahedra_from_the_file_are_triply_orthogonal(self):
         import vtk
-        grid = vtk.vtkUnstructuredGrid()
-        points = vtk.vtkPoints()
-        points.SetDataTypeToDouble()
-        weights = vtk.vtkDoubleArray()
-        weights.SetName("RationalWeights")
-        degrees = vtk.vtkIntArray()
-        degrees.SetNumberOfComponents(3)
-        degrees.SetName("HigherOrderDegrees")
         cells = self.doc["cells"][::7]
-        for c in cells:
-            ids = []
-            for x, w in zip(c["control_points"], c["weights"]):
-                ids.append(points.InsertNextPoint(x))
-                weights.InsertNextValue(w)
-            grid.InsertNextCell(79, 27, ids)  # VTK_BEZIER_HEXAHEDRON
-            degrees.InsertNextTuple3(2, 2, 2)
-        grid.SetPoints(points)
-        grid.GetPointData().SetRationalWeights(weights)
-        grid.GetCellData().SetHigherOrderDegrees(degrees)
+        grid = vtk_bezier_hex_grid(cells)
         rng = random.Random(3)
         diag = self.doc["metrics"]["bounding_box_diagonal"]
         for cid, c in enumerate(cells):

@@ -1,6 +1,7 @@
 #include "cli/cli_common.h"
 
 #include "common/error.h"
+#include "common/format.h"
 #include "common/units.h"
 
 #include <cstdio>
@@ -40,9 +41,7 @@ void addMinThicknessRatioOption(CLI::App* sub, double& ratio) {
 }
 
 std::string sci(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", x);
-  return buf;
+  return formatShort(x);
 }
 
 void say(const GlobalOptions& options, const std::string& line) {
