@@ -108,8 +108,9 @@ CommandRunner registerCas(CLI::App& app, const GlobalOptions& global) {
     folder.commit();
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     for (const auto& f : written) say(global, "wrote " + folder.finalOf(f));
-    say(global, "done in " + sci(secs) + " s." +
-                    (args->noVtk ? "" : " Open in ParaView: paraview --script=" + folder.finalPath("open_in_paraview.py")));
+    say(global,
+        "done in " + sci(secs) + " s." +
+            (args->noVtk ? "" : " Open in ParaView: paraview --script=" + folder.finalPath("open_in_paraview.py")));
     return kExitOk;
   };
 }
