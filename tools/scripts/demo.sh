@@ -8,7 +8,7 @@ out=${2:-out/demo}
 dupin="$build/tools/dupin"
 run=()
 if [ -z "${DISPLAY:-}" ] && command -v xvfb-run >/dev/null 2>&1; then
-  run=(xvfb-run -a -s "-screen 0 1280x1024x24")
+  run=(xvfb-run -a -s "-noreset -screen 0 1280x1024x24")
 fi
 "${run[@]}" "$dupin" shell data/designs/default.json -o "$out"
 cat <<TXT
@@ -17,5 +17,7 @@ The demo wrote its files to $out/ (see README.md, "What the demo writes"):
   cas.json, volume.json      the cyclidic CAS and the 3D cyclidic structure (docs/cas-json.md, docs/volume-json.md)
   cells.vtu, layers.vtm      exact Bezier cells and per-layer patches/arcs/frames for ParaView
   shell.vdb, shell.png       level sets of the shell and each layer; a picture
-Look at it: paraview $out/cells.vtu $out/layers.vtm   (Properties > Nonlinear Subdivision Level >= 2)
+  open_in_paraview.py        a ready ParaView view of the folder
+  .dupin-manifest.json       the files dupin wrote there (a rerun replaces only those; docs/output-folders.md)
+Look at it: paraview --script=$out/open_in_paraview.py   (or open cells.vtu, Nonlinear Subdivision Level >= 2)
 TXT
