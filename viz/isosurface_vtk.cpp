@@ -1,13 +1,12 @@
 #include "viz/isosurface_vtk.h"
 
-#include "common/atomic_file.h"
 #include "common/error.h"
+#include "viz/vtk_util.h"
 
 #include <vtkCellArray.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkSmartPointer.h>
-#include <vtkXMLPolyDataWriter.h>
 
 #include <cstdio>
 
@@ -28,18 +27,7 @@ void writeSurfaceVtp(const std::string& path, const PolygonMesh& mesh) {
   auto poly = vtkSmartPointer<vtkPolyData>::New();
   poly->SetPoints(points);
   poly->SetPolys(polys);
-  const std::string tmp = temporaryPathFor(path);
-  auto writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
-  writer->SetFileName(tmp.c_str());
-  writer->SetInputData(poly);
-  writer->SetDataModeToAppended();
-  writer->EncodeAppendedDataOff();
-  writer->SetCompressorTypeToZLib();
-  if (writer->Write() != 1) {
-    std::remove(tmp.c_str());
-    throw OutputError(path, "VTK could not write the file");
-  }
-  commitTemporary(tmp, path);
+  writeVtpAtomically(path, poly);
 }
 
 std::vector<std::string> writeIsosurfacesVtp(const std::string& folder, const LevelSetSummary& summary) {

@@ -10,7 +10,9 @@
 #include <vtkHigherOrderQuadrilateral.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
+#include <vtkPolyData.h>
 #include <vtkUnstructuredGrid.h>
+#include <vtkXMLPolyDataWriter.h>
 #include <vtkXMLUnstructuredGridWriter.h>
 
 #include <cmath>
@@ -18,11 +20,14 @@
 
 namespace dupin {
 
-void writeVtuAtomically(const std::string& path, vtkUnstructuredGrid* grid) {
+namespace {
+/// Binary appended XML (zlib) under a temporary name, then renamed into place.
+template <class Writer>
+void writeXmlAtomically(const std::string& path, vtkDataObject* data) {
   const std::string tmp = temporaryPathFor(path);
-  auto writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
+  auto writer = vtkSmartPointer<Writer>::New();
   writer->SetFileName(tmp.c_str());
-  writer->SetInputData(grid);
+  writer->SetInputData(data);
   writer->SetDataModeToAppended();
   writer->EncodeAppendedDataOff();
   writer->SetCompressorTypeToZLib();
@@ -31,6 +36,15 @@ void writeVtuAtomically(const std::string& path, vtkUnstructuredGrid* grid) {
     throw OutputError(path, "VTK could not write the file");
   }
   commitTemporary(tmp, path);
+}
+} // namespace
+
+void writeVtuAtomically(const std::string& path, vtkUnstructuredGrid* grid) {
+  writeXmlAtomically<vtkXMLUnstructuredGridWriter>(path, grid);
+}
+
+void writeVtpAtomically(const std::string& path, vtkPolyData* poly) {
+  writeXmlAtomically<vtkXMLPolyDataWriter>(path, poly);
 }
 
 vtkSmartPointer<vtkDoubleArray> namedDoubleArray(const char* name, int components) {

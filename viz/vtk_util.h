@@ -11,6 +11,7 @@
 #include <vector>
 
 class vtkUnstructuredGrid;
+class vtkPolyData;
 
 namespace dupin {
 
@@ -20,6 +21,9 @@ struct VolumeStructure;
 /// Writes an unstructured grid as binary appended .vtu (zlib) under a temporary name, then renames.
 /// Throws OutputError.
 void writeVtuAtomically(const std::string& path, vtkUnstructuredGrid* grid);
+
+/// The same for polygon data as binary appended .vtp (zlib). Throws OutputError.
+void writeVtpAtomically(const std::string& path, vtkPolyData* poly);
 
 /// An empty named array with `components` components per tuple.
 vtkSmartPointer<vtkDoubleArray> namedDoubleArray(const char* name, int components = 1);
