@@ -17,9 +17,12 @@
 #include <vtkUnstructuredGrid.h>
 #include <vtkXMLMultiBlockDataWriter.h>
 
+#include <array>
+#include <cstdint>
 #include <filesystem>
 #include <stdexcept>
 #include <system_error>
+#include <unordered_map>
 
 namespace dupin {
 
@@ -193,25 +196,87 @@ std::string writeCellsVtu(const std::string& path, const VolumeStructure& vol) {
   return path;
 }
 
+namespace {
+/// The entity a sample (i, j, l) of a cell's (k + 1)^3 grid lies on, in a numbering shared by all
+/// cells: a structure vertex, a horizontal arc (CAS edge at a vertex layer), a vertical arc (CAS
+/// vertex over a cell layer), a side face (CAS edge over a cell layer), a horizontal face (CAS face
+/// at a vertex layer) or the cell's interior, with the sample's indices along the entity in an
+/// orientation that does not depend on the cell (edges run from origin(2e) to target(2e)).
+struct SampleKey {
+  std::array<std::int64_t, 5> k{};
+  bool operator==(const SampleKey& o) const { return k == o.k; }
+};
+struct SampleKeyHash {
+  size_t operator()(const SampleKey& s) const {
+    std::uint64_t h = 1469598103934665603ull;
+    for (const std::int64_t x : s.k) h = (h ^ static_cast<std::uint64_t>(x)) * 1099511628211ull;
+    return static_cast<size_t>(h);
+  }
+};
+} // namespace
+
 std::string writeLinearCellsVtu(const std::string& path, const VolumeStructure& vol, int k) {
   requireCellsAndMetrics(vol, "writeLinearCellsVtu");
   if (k < 1) throw std::invalid_argument("writeLinearCellsVtu: subdivisions must be >= 1");
+  const MeshTopology topo(vol.base.mesh);
+  const int nf = vol.numBaseFaces(), m = k + 1;
   auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
   auto points = vtkSmartPointer<vtkPoints>::New();
   points->SetDataTypeToDouble();
-  const int m = k + 1;
   std::vector<int> parent;
   auto cellIndex = namedIntArray("cell");
   grid->Allocate(static_cast<vtkIdType>(vol.cells.size()) * k * k * k);
+  std::unordered_map<SampleKey, vtkIdType, SampleKeyHash> shared;
+  enum : std::int64_t { kCorner, kHorizontalArc, kVerticalArc, kSideFace, kHorizontalFace };
+  // Index t along the side from corner a to corner b of the face, in the edge's own direction.
+  auto alongEdge = [&](int a, int b, int t, int* edge) {
+    const int h = topo.findHalfedge(a, b);
+    *edge = topo.edge(h);
+    return topo.origin(2 * *edge) == a ? t : k - t;
+  };
+  std::vector<vtkIdType> ids(static_cast<size_t>(m) * m * m);
   for (size_t c = 0; c < vol.cells.size(); ++c) {
-    const vtkIdType base = points->GetNumberOfPoints();
+    const int layer = static_cast<int>(c) / nf, f = static_cast<int>(c) % nf;
+    const auto& face = vol.base.mesh.faces[f];
+    // The corner vertex at (ci, cj) in {0, 1}^2 (u along face[0] -> face[1], v along face[0] -> face[3]).
+    auto cornerVertex = [&](int ci, int cj) { return face[cj == 0 ? (ci == 0 ? 0 : 1) : (ci == 0 ? 3 : 2)]; };
     for (int l = 0; l < m; ++l)
       for (int j = 0; j < m; ++j)
         for (int i = 0; i < m; ++i) {
-          const Eigen::Vector3d x = vol.cells[c].point(double(i) / k, double(j) / k, double(l) / k);
-          points->InsertNextPoint(x.data());
+          const bool bi = i == 0 || i == k, bj = j == 0 || j == k, bl = l == 0 || l == k;
+          const int vlayer = layer + (l == k ? 1 : 0);
+          SampleKey key;
+          bool isShared = true;
+          int e = -1;
+          if (bi && bj) {
+            const int v = cornerVertex(i == k, j == k);
+            key.k = bl ? std::array<std::int64_t, 5>{kCorner, v, vlayer, 0, 0}
+                       : std::array<std::int64_t, 5>{kVerticalArc, v, layer, l, 0};
+          } else if (bi || bj) {
+            // On a side face u = 0 / u = 1 (parameter j) or v = 0 / v = 1 (parameter i).
+            const int a = bi ? cornerVertex(i == k, 0) : cornerVertex(0, j == k);
+            const int b = bi ? cornerVertex(i == k, 1) : cornerVertex(1, j == k);
+            const int t = alongEdge(a, b, bi ? j : i, &e);
+            key.k = bl ? std::array<std::int64_t, 5>{kHorizontalArc, e, vlayer, t, 0}
+                       : std::array<std::int64_t, 5>{kSideFace, e, layer, t, l};
+          } else if (bl) {
+            key.k = {kHorizontalFace, f, vlayer, i, j};
+          } else {
+            isShared = false;
+          }
+          vtkIdType id = -1;
+          if (isShared) {
+            const auto it = shared.find(key);
+            if (it != shared.end()) id = it->second;
+          }
+          if (id < 0) {
+            const Eigen::Vector3d x = vol.cells[c].point(double(i) / k, double(j) / k, double(l) / k);
+            id = points->InsertNextPoint(x.data());
+            if (isShared) shared.emplace(key, id);
+          }
+          ids[i + m * (j + m * l)] = id;
         }
-    auto id = [&](int i, int j, int l) { return base + i + m * (j + m * l); };
+    auto id = [&](int i, int j, int l) { return ids[i + m * (j + m * l)]; };
     for (int l = 0; l < k; ++l)
       for (int j = 0; j < k; ++j)
         for (int i = 0; i < k; ++i) {

@@ -23,9 +23,15 @@ namespace dupin {
 std::string writeCellsVtu(const std::string& path, const VolumeStructure& volume);
 
 /// Writes PATH (.vtu, atomically): every cell sampled on a (k + 1)^3 grid of exact points
-/// (CyclidicCell::point at i / k), as k^3 linear VTK_HEXAHEDRON cells per cell (points welded
-/// within a cell, not between cells). Cell data as writeCellsVtu (each sub-hexahedron carries
-/// its cell's values) plus `cell`, the index of the exact cell. k >= 1 (std::invalid_argument).
+/// (CyclidicCell::point at i / k), as k^3 linear VTK_HEXAHEDRON cells per cell, forming one
+/// conforming hexahedral mesh: a point on a shared corner, arc or face is written once and used by
+/// every cell through it (every interior quad is shared by exactly two hexahedra). Neighbouring
+/// cells share their faces as point sets but parametrize them differently (the rational weights
+/// of a side arc differ from patch to patch), so a shared sample is the exact point of the first
+/// cell (in cell order) that reaches it; it lies on the other cells' faces too, at nearby
+/// parameters. Interior samples are each cell's own. Cell data as writeCellsVtu (each
+/// sub-hexahedron carries its cell's values) plus `cell`, the index of the exact cell.
+/// k >= 1 (std::invalid_argument).
 std::string writeLinearCellsVtu(const std::string& path, const VolumeStructure& volume, int subdivisions);
 
 /// Writes PATH (.vtm) and its folder of pieces, and returns both paths ({PATH, FOLDER}). The

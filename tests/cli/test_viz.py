@@ -56,6 +56,43 @@ def bernstein(t):
 HEX_CORNERS = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)]
 
 
+def distance_to_cell(cell, x, nominal):
+    """Distance from x to the exact cell near the parameters `nominal`: the coordinates that are 0
+    or 1 (the point is on the cell's face, arc or corner there) stay fixed, the others are found by
+    Gauss-Newton with central-difference derivatives."""
+    free = [a for a in range(3) if 0.0 < nominal[a] < 1.0]
+    p = list(nominal)
+    h = 1e-6
+    for _ in range(30):
+        r = sub(cell.point(*p), x)
+        if not free:
+            break
+        cols = []
+        for a in free:
+            lo, hi = list(p), list(p)
+            lo[a] -= h
+            hi[a] += h
+            cols.append([(b - c) / (2 * h) for b, c in zip(cell.point(*hi), cell.point(*lo))])
+        # normal equations (len(free) <= 3 unknowns), solved by Cramer / elimination
+        n = len(cols)
+        A = [[dot(cols[i], cols[j]) for j in range(n)] for i in range(n)]
+        b = [-dot(cols[i], r) for i in range(n)]
+        for i in range(n):  # Gaussian elimination, no pivoting needed (A is SPD)
+            for j in range(i + 1, n):
+                f = A[j][i] / A[i][i]
+                for c in range(i, n):
+                    A[j][c] -= f * A[i][c]
+                b[j] -= f * b[i]
+        step = [0.0] * n
+        for i in reversed(range(n)):
+            step[i] = (b[i] - sum(A[i][c] * step[c] for c in range(i + 1, n))) / A[i][i]
+        for a, d in zip(free, step):
+            p[a] += d
+        if max(abs(d) for d in step) < 1e-13:
+            break
+    return norm(sub(cell.point(*p), x))
+
+
 class Exact:
     """dupin's exact cell from volume.json (control points and weights in VTK_BEZIER_HEXAHEDRON
     point order), evaluated here with the rational triquadratic Bernstein formula."""
@@ -221,28 +258,65 @@ class VizFiles(unittest.TestCase):
         self.assertLess(worst, 1e-9 * self.diag)
         self.assertLess(worst_cos, 1e-6)
 
-    def test_vtk_evaluation_matches_dupins_evaluator_on_the_linear_cells(self):
-        """cells_linear.vtu holds CyclidicCell::point at (i/2, j/2, l/2): dupin's own C++ evaluator."""
+    def test_linear_cells_form_a_conforming_mesh_of_exact_points(self):
+        """cells_linear.vtu is one conforming hexahedral mesh (issue 13): no duplicate points, every
+        quad shared by two hexahedra except those on the structure's boundary (k^2 per boundary face
+        of the exact cells, counted here from volume.json), and every point lies on every exact cell
+        that uses it (Gauss-Newton on the cell's rational Bernstein form, evaluated here from its
+        control points); the points a cell reaches first are its exact points at (i/2, j/2, l/2)."""
+        k = 2
         lin = read_vtu(os.path.join(self.s.out, "cells_linear.vtu"))
-        n = len(self.doc["cells"])
-        self.assertEqual(lin.GetNumberOfCells(), 8 * n)
-        self.assertEqual(lin.GetNumberOfPoints(), 27 * n)  # welded within each cell
+        cells = self.doc["cells"]
+        n = len(cells)
+        self.assertEqual(lin.GetNumberOfCells(), k ** 3 * n)
         for name in CELL_ARRAYS + ("cell",):
             self.assertIsNotNone(lin.GetCellData().GetArray(name), name)
-        parent = lin.GetCellData().GetArray("cell")
-        worst = 0.0
+        # No two points at the same place.
+        keys = {tuple(round(x / (1e-9 * self.diag)) for x in lin.GetPoint(p)) for p in range(lin.GetNumberOfPoints())}
+        self.assertEqual(len(keys), lin.GetNumberOfPoints())
+        # Quads of the linear mesh: used once on the boundary, twice inside.
+        quads = {}
+        hex_faces = ((0, 1, 2, 3), (4, 5, 6, 7), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6), (3, 0, 4, 7))
         for q in range(lin.GetNumberOfCells()):
-            self.assertEqual(lin.GetCellType(q), 12)  # VTK_HEXAHEDRON
+            ids = cell_of(lin, q).GetPointIds()
+            for fc in hex_faces:
+                key = tuple(sorted(ids.GetId(i) for i in fc))
+                quads[key] = quads.get(key, 0) + 1
+        self.assertLessEqual(max(quads.values()), 2)
+        exact_faces = {}
+        for c in cells:
+            vid = c["vertices"]
+            for fc in hex_faces:
+                key = tuple(sorted(vid[i] for i in fc))
+                exact_faces[key] = exact_faces.get(key, 0) + 1
+        boundary = sum(1 for x in exact_faces.values() if x == 1)
+        self.assertEqual(sum(1 for x in quads.values() if x == 1), k * k * boundary)
+        # Every point on the exact cells that use it.
+        parent = lin.GetCellData().GetArray("cell")
+        worst_on_cell, worst_own, owned = 0.0, 0.0, 0
+        seen = set()
+        for q in range(lin.GetNumberOfCells()):
             c = parent.GetValue(q)
-            self.assertEqual(c, q // 8)
-            self.assertEqual(lin.GetCellData().GetArray("layer").GetValue(q), self.doc["cells"][c]["layer"])
-            i, j, l = (q % 8) % 2, ((q % 8) // 2) % 2, (q % 8) // 4
+            self.assertEqual(c, q // k ** 3)
+            self.assertEqual(lin.GetCellType(q), 12)  # VTK_HEXAHEDRON
+            self.assertEqual(lin.GetCellData().GetArray("layer").GetValue(q), cells[c]["layer"])
             cell = cell_of(self.grid, c)
+            sub_index = q % k ** 3
+            i, j, l = sub_index % k, (sub_index // k) % k, sub_index // (k * k)
             ids = cell_of(lin, q).GetPointIds()
             for m, (dx, dy, dz) in enumerate(HEX_CORNERS):
-                uvs = ((i + dx) / 2, (j + dy) / 2, (l + dz) / 2)
-                worst = max(worst, norm(sub(lin.GetPoint(ids.GetId(m)), vtk_point(cell, *uvs))))
-        self.assertLess(worst, 1e-9 * self.diag)
+                pid = ids.GetId(m)
+                x = lin.GetPoint(pid)
+                if pid not in seen:  # first reached by this cell: its own exact point
+                    seen.add(pid)
+                    owned += 1
+                    uvs = ((i + dx) / k, (j + dy) / k, (l + dz) / k)
+                    worst_own = max(worst_own, norm(sub(x, vtk_point(cell, *uvs))))
+                nominal = [(i + dx) / k, (j + dy) / k, (l + dz) / k]
+                worst_on_cell = max(worst_on_cell, distance_to_cell(Exact(cells[c]), x, nominal))
+        self.assertEqual(owned, lin.GetNumberOfPoints())
+        self.assertLess(worst_own, 1e-9 * self.diag)
+        self.assertLess(worst_on_cell, 1e-8 * self.diag)
 
     def neighbours(self):
         """Pairs of cells sharing a face: (a, b, shared vertex ids)."""
