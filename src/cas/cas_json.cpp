@@ -36,7 +36,10 @@ json metricsJson(const CasMetrics& m) {
               {"label_seam_edges", m.labelSeamEdges},
               {"max_normal_deviation_deg", m.maxNormalDeviationDeg},
               {"mean_normal_deviation_deg", m.meanNormalDeviationDeg},
-              {"max_patch_purity_error", m.maxPatchPurity}};
+              {"max_patch_purity_error", m.maxPatchPurity},
+              {"max_patch_side_mismatch", m.maxPatchSideMismatch},
+              {"num_torn_edges", m.numTornEdges},
+              {"torn_edges", m.tornEdges}};
 }
 
 [[noreturn]] void bad(const std::string& name, const std::string& key, const std::string& what) {

@@ -89,7 +89,53 @@ CasMetrics computeCasMetrics(const CyclidicCas& cas, const MeshTopology& topo) {
     m.maxPatchPurity = std::max(m.maxPatchPurity, patch.purityError());
     if (patch.usedUmbilicFallback()) ++m.numUmbilicPatches;
   }
+  if (!cas.patches.empty()) {
+    const std::vector<double> mismatch = patchSideMismatch(cas, topo);
+    for (int e = 0; e < topo.numEdges(); ++e) {
+      if (mismatch[e] > m.maxPatchSideMismatch) {
+        m.maxPatchSideMismatch = mismatch[e];
+        m.worstTornEdge = mismatch[e] > kTornEdgeTolerance ? e : m.worstTornEdge;
+      }
+      if (mismatch[e] > kTornEdgeTolerance) m.tornEdges.push_back(e);
+    }
+    m.numTornEdges = static_cast<int>(m.tornEdges.size());
+  }
   return m;
+}
+
+std::vector<double> patchSideMismatch(const CyclidicCas& cas, const MeshTopology& topo) {
+  std::vector<double> out(topo.numEdges(), 0.0);
+  // The stored start tangent of halfedge v -> w.
+  auto stored = [&](int v, int w) -> Eigen::Vector3d {
+    const int h = topo.findHalfedge(v, w);
+    const CasEdge& e = cas.edges[topo.edge(h)];
+    return e.v == v ? e.avw : e.awv;
+  };
+  auto compare = [&](int v, int w, const Eigen::Vector3d& derivative) {
+    const double len = derivative.norm();
+    const int e = topo.edge(topo.findHalfedge(v, w));
+    // A vanishing derivative (a corner weight of zero) has no direction: compare nothing there.
+    if (!(len > 0.0) || !std::isfinite(len)) return;
+    out[e] = std::max(out[e], (derivative / len - stored(v, w)).norm());
+  };
+  for (int f = 0; f < cas.mesh.numFaces(); ++f) {
+    const auto& q = cas.mesh.faces[f];
+    const CyclidePatch& patch = cas.patches[f];
+    Eigen::Vector3d p, fu, fv;
+    patch.evaluate(0, 0, &p, &fu, &fv);
+    compare(q[0], q[1], fu);
+    compare(q[0], q[3], fv);
+    patch.evaluate(1, 0, &p, &fu, &fv);
+    compare(q[1], q[0], -fu);
+    compare(q[1], q[2], fv);
+    patch.evaluate(1, 1, &p, &fu, &fv);
+    compare(q[2], q[3], -fu);
+    compare(q[2], q[1], -fv);
+    patch.evaluate(0, 1, &p, &fu, &fv);
+    compare(q[3], q[2], fu);
+    compare(q[3], q[0], -fv);
+  }
+  return out;
 }
 
 CyclidicCas casFromFrames(const PolygonMesh& mesh, const std::vector<Frame>& frames,
@@ -170,6 +216,45 @@ CyclidicCas buildCyclidicCas(const PolygonMesh& input, const CasOptions& options
     logMessage(log, LogLevel::Warning,
                "frames do not close up around a loop through edge " + std::to_string(h.worstCycleEdge) + " (mismatch " +
                    formatDouble(h.maxCycle) + "): holonomy of a non-contractible loop");
+  const CasMetrics& m = cas.metrics;
+  if (m.numTornEdges > 0) {
+    std::ostringstream msg;
+    msg << m.numTornEdges << " edges are torn: the patches on either side of edge " << m.worstTornEdge << " (vertices "
+        << cas.edges[m.worstTornEdge].v << "-" << cas.edges[m.worstTornEdge].w << ") leave it "
+        << formatDouble(2.0 * std::asin(std::min(1.0, m.maxPatchSideMismatch / 2.0)) * kRadToDeg)
+        << " deg apart, so they meet in two different curves (edges";
+    for (size_t i = 0; i < m.tornEdges.size() && i < 8; ++i) msg << " " << m.tornEdges[i];
+    if (m.tornEdges.size() > 8) msg << " ...";
+    msg << ")";
+    std::vector<const HolonomyReport::SingularVertex*> interior;
+    for (const auto& sv : h.singular)
+      if (!sv.boundary) interior.push_back(&sv);
+    if (!interior.empty()) {
+      msg << "; a cyclidic CAS cannot close around the singular vertices";
+      for (size_t i = 0; i < interior.size() && i < 8; ++i)
+        msg << " " << interior[i]->vertex << " (valence " << interior[i]->valence << ")";
+      msg << " - its arcs there must meet at right angles";
+    }
+    if (h.maxFace > 1e-9)
+      msg << "; face " << h.worstFace << " is not exactly circular (its frames close up to " << formatDouble(h.maxFace)
+          << ")";
+    if (h.maxCycle > 1e-9)
+      msg << "; the frames do not close up around a loop (holonomy " << formatDouble(h.maxCycle) << " at edge "
+          << h.worstCycleEdge << ")";
+    if (interior.empty() && h.maxFace <= 1e-9 && h.maxCycle <= 1e-9)
+      msg << "; the patches there run along the other arc of the edge's circle (arcs that turn the long way; "
+          << m.numLongArcs << " arcs of 180 deg or more)";
+    if (!options.allowTornEdges) {
+      std::string advice;
+      if (!interior.empty()) advice += "use a net without interior vertices of valence 3 or 5 (or split it there), ";
+      if (h.maxFace > 1e-9) advice += "make the faces circular (dupin circularize, a smaller --tolerance), ";
+      if (h.maxCycle > 1e-9) advice += "cut the ring open along a row of edges, ";
+      if (advice.empty()) advice = "fit the net to its surface (dupin fit --type cyclidic), ";
+      throw ComputationError((file.empty() ? std::string() : file + ": ") + msg.str() + ". To fix it, " + advice +
+                             "or pass --allow-torn-edges to write it anyway with the torn edges listed in cas.json");
+    }
+    logMessage(log, LogLevel::Warning, msg.str() + "; written anyway (--allow-torn-edges), listed in cas.json");
+  }
   return cas;
 }
 

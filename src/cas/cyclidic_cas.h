@@ -39,7 +39,19 @@ struct CasMetrics {
   double maxNormalDeviationDeg = 0.0; ///< propagated normals vs. the mesh's vertex normals
   double meanNormalDeviationDeg = 0.0;
   double maxPatchPurity = 0.0; ///< max relative real part of the QB patches (exactness check)
+  /// Torn edges: the patches on either side of an edge must start along the edge's stored arc
+  /// (a_vw at v, a_wv at w). Per edge the largest |unit side tangent of an adjacent patch − stored
+  /// tangent| over its ends and faces; an edge above kTornEdgeTolerance is torn (its two patches
+  /// meet in different curves). Around an interior vertex of valence 3 or 5, or along a loop with
+  /// non-trivial holonomy, a cyclidic CAS cannot avoid them (issue 13). Zero without patches.
+  double maxPatchSideMismatch = 0.0;
+  int numTornEdges = 0;
+  int worstTornEdge = -1;
+  std::vector<int> tornEdges; ///< all of them, ascending
 };
+
+/// Side-tangent mismatch above which an edge counts as torn (exact constructions reach ~1e-13).
+constexpr double kTornEdgeTolerance = 1e-7;
 
 /// A cyclidic CAS.
 struct CyclidicCas {
@@ -57,13 +69,18 @@ struct CasOptions {
   double tolerance = 1e-9;
   /// Build the cyclide patches (the expensive part on huge meshes).
   bool buildPatches = true;
+  /// Accept torn edges (CasMetrics::tornEdges) instead of refusing the structure: they are then
+  /// listed in the result (cas.json "torn_edges"), and the patches on either side of them do not
+  /// share their side curve.
+  bool allowTornEdges = false;
 };
 
 /// Builds the cyclidic CAS interpolating a circular quad mesh: validates the mesh (quads,
 /// manifold, no NaN or zero-length edges; faces are reoriented consistently if needed), measures
 /// circularity and refuses a face above `options.tolerance` (InputError naming `file`, the face and
 /// its residual), chooses the start frames (bestStartFrames), propagates, checks holonomy, and
-/// builds one exact patch per face.
+/// builds one exact patch per face. Refuses torn edges (ComputationError naming the worst edges,
+/// the singular vertices and the option that accepts them) unless `options.allowTornEdges`.
 CyclidicCas buildCyclidicCas(const PolygonMesh& mesh, const CasOptions& options, const std::string& file = "",
                              const LogFn& log = {});
 
@@ -79,6 +96,11 @@ CyclidicCas offsetCas(const CyclidicCas& cas, double distance);
 
 /// Recomputes the metrics of a structure from its mesh, frames, edges and patches.
 CasMetrics computeCasMetrics(const CyclidicCas& cas, const MeshTopology& topo);
+
+/// Per edge (MeshTopology numbering): the largest |unit side tangent − stored arc tangent| of the
+/// patches on either side, at both ends (0 on a consistent structure; CasMetrics::tornEdges).
+/// Requires the patches.
+std::vector<double> patchSideMismatch(const CyclidicCas& cas, const MeshTopology& topo);
 
 /// The patch of face f built from the frame at its first vertex (face-local labels).
 CyclidePatch buildFacePatch(const PolygonMesh& mesh, const MeshTopology& topo, const std::vector<Frame>& frames,

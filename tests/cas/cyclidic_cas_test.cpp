@@ -1,11 +1,16 @@
 #include "cas/cyclidic_cas.h"
 #include "common/error.h"
+#include "geometry/mobius.h"
 #include "mesh/mesh_topology.h"
 #include "support/nets.h"
 #include "support/oracles.h"
 #include "support/random.h"
 
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <functional>
+#include <limits>
 
 using namespace dupin;
 using Eigen::Vector3d;
@@ -173,10 +178,23 @@ TEST(CyclidicCas, RefusesNonCircularAndNonQuadInput) {
     EXPECT_EQ(e.file(), "bumpy.obj");
     EXPECT_NE(e.reason().find("not circular"), std::string::npos) << e.what();
   }
-  // accepted with a tolerance above the bump
+  // A tolerance above the bump accepts the faces, but the patches around the bump do not meet in
+  // common arcs (the frames do not close up around a non-circular face): refused as torn, and
+  // written only when that is accepted too.
   CasOptions loose;
   loose.tolerance = 1e-2;
-  EXPECT_NO_THROW(buildCyclidicCas(mesh, loose, "bumpy.obj"));
+  try {
+    buildCyclidicCas(mesh, loose, "bumpy.obj");
+    FAIL() << "expected ComputationError (torn edges)";
+  } catch (const ComputationError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("torn"), std::string::npos) << what;
+    EXPECT_NE(what.find("not exactly circular"), std::string::npos) << what;
+    EXPECT_NE(what.find("--allow-torn-edges"), std::string::npos) << what;
+  }
+  loose.allowTornEdges = true;
+  const CyclidicCas torn = buildCyclidicCas(mesh, loose, "bumpy.obj");
+  EXPECT_GT(torn.metrics.numTornEdges, 0);
 
   PolygonMesh tri;
   tri.vertices = {Vector3d(0, 0, 0), Vector3d(1, 0, 0), Vector3d(0, 1, 0)};
@@ -195,4 +213,102 @@ TEST(CyclidicCas, InconsistentlyOrientedFacesAreFixed) {
   const CyclidicCas cas = buildCyclidicCas(mesh, CasOptions{});
   EXPECT_LE(cas.metrics.sCons, 1e-12);
   EXPECT_LE(cas.metrics.holonomyFace, 1e-12);
+}
+
+namespace {
+/// Largest distance from samples of curve a to curve b: the nearest of 400 samples of b, refined
+/// by golden-section search between its neighbours.
+double curveDistance(const std::function<Vector3d(double)>& a, const std::function<Vector3d(double)>& b) {
+  const int n = 400;
+  std::vector<Vector3d> dense;
+  for (int i = 0; i <= n; ++i) dense.push_back(b(double(i) / n));
+  double worst = 0.0;
+  for (int i = 0; i <= 20; ++i) {
+    const Vector3d x = a(i / 20.0);
+    int best = 0;
+    for (int j = 1; j <= n; ++j)
+      if ((x - dense[j]).norm() < (x - dense[best]).norm()) best = j;
+    double lo = std::max(0, best - 1) / double(n), hi = std::min(n, best + 1) / double(n);
+    const double g = (std::sqrt(5.0) - 1.0) / 2.0;
+    for (int it = 0; it < 80; ++it) {
+      const double c = hi - g * (hi - lo), d = lo + g * (hi - lo);
+      if ((b(c) - x).norm() < (b(d) - x).norm())
+        hi = d;
+      else
+        lo = c;
+    }
+    worst = std::max(worst, (b(0.5 * (lo + hi)) - x).norm());
+  }
+  return worst;
+}
+
+/// The side of face f's patch that runs along halfedge h of the face, as a curve from origin(h).
+std::function<Vector3d(double)> patchSide(const CyclidicCas& cas, const MeshTopology& topo, int f, int h) {
+  const CyclidePatch& p = cas.patches[f];
+  const int h0 = topo.faceHalfedge(f);
+  int k = 0;
+  for (int g = h0; g != h; g = topo.next(g)) ++k;
+  switch (k) {
+  case 0:
+    return [&p](double t) { return p.point(t, 0); };
+  case 1:
+    return [&p](double t) { return p.point(1, t); };
+  case 2:
+    return [&p](double t) { return p.point(1 - t, 1); };
+  default:
+    return [&p](double t) { return p.point(0, 1 - t); };
+  }
+}
+} // namespace
+
+TEST(CyclidicCas, TornEdgesAroundSingularVerticesAreFoundAndRefused) {
+  // Around an interior vertex of valence 3 or 5 the arcs of a cyclidic CAS cannot all meet at right
+  // angles: some edge gets two different arcs from its two faces. Found by sampling the two patches'
+  // side curves here (not by the code under test), on a flat fan and on its image under an inversion.
+  for (int k : {3, 5})
+    for (bool inverted : {false, true}) {
+      PolygonMesh mesh = test::kiteFan(k);
+      if (inverted)
+        for (auto& x : mesh.vertices) x = invertPoint(x, Vector3d(1.0, -2.0, 3.0), 4.0);
+      try {
+        buildCyclidicCas(mesh, CasOptions{}, "fan.obj");
+        FAIL() << "expected ComputationError, valence " << k;
+      } catch (const ComputationError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("fan.obj"), std::string::npos) << what;
+        EXPECT_NE(what.find("0 (valence " + std::to_string(k) + ")"), std::string::npos) << what;
+        EXPECT_NE(what.find("--allow-torn-edges"), std::string::npos) << what;
+      }
+      CasOptions allow;
+      allow.allowTornEdges = true;
+      const CyclidicCas cas = buildCyclidicCas(mesh, allow, "fan.obj");
+      const MeshTopology topo(cas.mesh);
+      const double diag = cas.metrics.diagonal;
+      ASSERT_GT(cas.metrics.numTornEdges, 0);
+      int seenTorn = 0;
+      for (int e = 0; e < topo.numEdges(); ++e) {
+        const int h = 2 * e, fa = topo.face(h), fb = topo.face(topo.twin(h));
+        if (fa < 0 || fb < 0) continue;
+        const auto a = patchSide(cas, topo, fa, h);
+        const auto bReversed = patchSide(cas, topo, fb, topo.twin(h));
+        const auto b = [&](double t) { return bReversed(1.0 - t); };
+        const double gap = std::max(curveDistance(a, b), curveDistance(b, a));
+        const bool torn = std::binary_search(cas.metrics.tornEdges.begin(), cas.metrics.tornEdges.end(), e);
+        if (torn) {
+          EXPECT_GT(gap, 1e-3 * diag) << "edge " << e;
+          ++seenTorn;
+        } else {
+          EXPECT_LT(gap, 1e-9 * diag) << "edge " << e;
+        }
+      }
+      EXPECT_GT(seenTorn, 0);
+    }
+}
+
+TEST(CyclidicCas, ExactNetsHaveNoTornEdges) {
+  for (const CircularNetSpec& spec : test::oracleSpecs()) {
+    const CyclidicCas cas = buildCyclidicCas(generateCircularNet(spec), CasOptions{});
+    EXPECT_EQ(cas.metrics.numTornEdges, 0) << toString(spec.kind) << (spec.closed ? " closed" : "");
+    EXPECT_LE(cas.metrics.maxPatchSideMismatch, 1e-9) << toString(spec.kind);
+  }
 }

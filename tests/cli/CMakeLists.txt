@@ -46,3 +46,7 @@ set_tests_properties(cli_output_folders PROPERTIES LABELS cli TIMEOUT 600)
 add_test(NAME pvpython_script COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_viz.py ${_dupin_viz_args}
                                       ParaViewScript)
 set_tests_properties(pvpython_script PROPERTIES LABELS "cli;viz;paraview" TIMEOUT 600 RESOURCE_LOCK xvfb)
+# Torn CAS around singular vertices and along rings with holonomy: refused with exit 3 (issue 13).
+add_test(NAME cli_torn_edges COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_torn_edges.py
+                                     $<TARGET_FILE:dupin>)
+set_tests_properties(cli_torn_edges PROPERTIES LABELS cli TIMEOUT 300)

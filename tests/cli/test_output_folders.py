@@ -194,14 +194,19 @@ class VolumeNamesTheRealCause(unittest.TestCase):
             for a in (0, 170, 50, 250):
                 f.write(f"v {math.cos(math.radians(a))} {math.sin(math.radians(a))} 0\n")
             f.write("f 1 2 3 4\n")
-        run("cas", mesh, "-o", os.path.join(self.tmp, "crossed"))
+        # dupin cas refuses it (its patch runs along the other arcs of its sides: torn, issue 13)
+        # and writes it only when asked to.
+        p = run("cas", mesh, "-o", os.path.join(self.tmp, "refused"), expect=3)
+        self.assertIn("torn", p.stderr)
+        self.assertFalse(os.path.exists(os.path.join(self.tmp, "refused")))
+        run("cas", mesh, "-o", os.path.join(self.tmp, "crossed"), "--allow-torn-edges")
         cas_json = os.path.join(self.tmp, "crossed", "cas.json")
         for t in (0.001, 0.1):
             with self.subTest(thickness=t):
                 out = os.path.join(self.tmp, f"v{t}")
                 p = run("volume", cas_json, "--thickness", t, "-o", out, expect=3)
                 self.assertIn(cas_json, p.stderr)
-                self.assertIn("thickness is not the cause", p.stderr)
+                self.assertIn("torn", p.stderr)
                 self.assertNotIn("thinner", p.stderr)
                 self.assertFalse(os.path.exists(out))
 

@@ -145,7 +145,9 @@ TEST(LayerSolver, SingularVerticesAreHandledByTheConstrainedSolve) {
   // A kite fan with a valence-5 vertex is no grid; the general solve keeps every face circular.
   const PolygonMesh base = test::kiteFan(5, 3.0);
   const MeshTopology topo(base);
-  const CyclidicCas cas = buildCyclidicCas(base, CasOptions{});
+  CasOptions torn; // around the valence-5 vertex the CAS is torn; the layer solve does not use its patches
+  torn.allowTornEdges = true;
+  const CyclidicCas cas = buildCyclidicCas(base, torn);
   ThicknessTarget wish;
   for (const auto& p : base.vertices) wish.target.push_back(0.3 + 0.05 * p.x());
   const LayerSolveResult r = solveLayer(base, topo, offsetCas(cas, 0.3).mesh.vertices, wish, {});

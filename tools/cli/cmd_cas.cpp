@@ -23,6 +23,7 @@ struct CasArgs {
   std::vector<double> offsets;
   bool noVtk = false;
   bool force = false;
+  bool allowTornEdges = false;
 };
 
 void printMetrics(const GlobalOptions& g, const CasMetrics& m, const HolonomyReport& h) {
@@ -49,6 +50,8 @@ void printMetrics(const GlobalOptions& g, const CasMetrics& m, const HolonomyRep
   row("normal deviation (deg)", sci(m.maxNormalDeviationDeg), "mean " + sci(m.meanNormalDeviationDeg));
   row("patches: purity", sci(m.maxPatchPurity), std::to_string(m.numUmbilicPatches) + " umbilic (sphere/plane)");
   row("arcs of 180 deg or more", std::to_string(m.numLongArcs));
+  row("torn edges", std::to_string(m.numTornEdges),
+      m.numTornEdges ? "patches meet in two curves (side mismatch " + sci(m.maxPatchSideMismatch) + ")" : "");
   std::cout << t.str();
 }
 
@@ -74,6 +77,9 @@ CommandRunner registerCas(CLI::App& app, const GlobalOptions& global) {
                   "Also write constant-distance offsets v + d n_v (mesh units), e.g. --offsets 0.1,0.2")
       ->delimiter(',');
   sub->add_flag("--no-vtk", args->noVtk, "Do not write the .vtu files");
+  sub->add_flag("--allow-torn-edges", args->allowTornEdges,
+                "Write the CAS even where patches on either side of an edge meet in different curves (around "
+                "interior vertices of valence 3 or 5); the torn edges are listed in cas.json");
   addForceOption(sub, args->force);
   return [args, &global]() {
     const auto t0 = std::chrono::steady_clock::now();
@@ -85,6 +91,7 @@ CommandRunner registerCas(CLI::App& app, const GlobalOptions& global) {
                     std::to_string(mesh.numFaces()) + " faces");
     CasOptions options;
     options.tolerance = args->tolerance;
+    options.allowTornEdges = args->allowTornEdges;
     const CyclidicCas cas = buildCyclidicCas(mesh, options, args->input, log);
     printMetrics(global, cas.metrics, cas.holonomy);
     std::vector<std::string> written;

@@ -69,6 +69,11 @@ CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global) {
     const LogFn log = terminalLogger(global);
     OutputFolder folder(args->outdir, "volume", args->force);
     const CyclidicCas cas = readCasJson(args->input);
+    if (cas.metrics.numTornEdges > 0)
+      throw ComputationError(args->input + ": " + std::to_string(cas.metrics.numTornEdges) +
+                             " edges of this CAS are torn (worst: edge " + std::to_string(cas.metrics.worstTornEdge) +
+                             ", written with --allow-torn-edges): the cells on either side would not meet; layers "
+                             "need a CAS whose patches share their sides");
     const int n = cas.mesh.numVertices();
     std::vector<LayerWish> wishes;
     std::string units = args->units;
