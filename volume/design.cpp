@@ -232,10 +232,13 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
   PolygonMesh below = cas.mesh;
   std::vector<Frame> frames = cas.frames;
   double maxErr = 0, sumSq = 0;
+  std::vector<ThicknessTarget> targets;
+  std::vector<std::vector<int>> offVertices(wishes.size()); // vertices off their wish, per layer
   for (size_t k = 0; k < wishes.size(); ++k) {
     const auto t0 = std::chrono::steady_clock::now();
     const LayerWish& w = wishes[k];
     const ThicknessTarget target = thicknessTargets(w, below.vertices, zmin, static_cast<int>(k));
+    targets.push_back(target);
     // Far beyond any fold; the coordinates would overflow in the cell geometry (squares of lengths).
     const double largest =
         std::max(target.target.empty() ? 0.0 : *std::max_element(target.target.begin(), target.target.end()),
@@ -287,6 +290,8 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
     double lsum = 0;
     for (int v = 0; v < n; ++v) {
       const double e = std::abs(target.residual(v, (layer[v] - below.vertices[v]).norm()));
+      const double scale = target.target.empty() ? target.upper[v] : target.target[v];
+      if (e > options.thicknessTolerance * scale) offVertices[k].push_back(v);
       if (e > rep.maxThicknessError) rep.worstVertex = v;
       rep.maxThicknessError = std::max(rep.maxThicknessError, e);
       lsum += e * e;
@@ -399,6 +404,53 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
                            " apart (less than " + formatShort(pinchRatio) + " of it); the layer reaches only " +
                            layerRange(layer) + " across its cells for the wish '" + wishes[layer].describe() +
                            "'; ask for a smoother thickness, or accept thinner cells with --min-thickness-ratio");
+  }
+  // Never a layer off its thickness: at the vertices, and across every cell (its vertical chords
+  // on the sampling grid) against the smallest and largest wish at its corners.
+  const double tol = options.thicknessTolerance;
+  for (int layer = 0; layer < static_cast<int>(wishes.size()); ++layer) {
+    const ThicknessTarget& t = targets[layer];
+    std::vector<int> off;
+    double worstRatio = 1.0, worstThickness = 0.0, worstLo = 0.0, worstHi = 0.0;
+    for (int f = 0; f < nf; ++f) {
+      const CellMetrics& cm = vol.cellMetrics[layer * nf + f];
+      double lo = INFINITY, hi = 0.0;
+      for (int v : cas.mesh.faces[f]) {
+        lo = std::min(lo, t.target.empty() ? t.lower[v] : t.target[v]);
+        hi = std::max(hi, t.target.empty() ? t.upper[v] : t.target[v]);
+      }
+      const double below = cm.minThickness / lo, above = cm.maxThickness / hi;
+      if (below < 1.0 - tol || above > 1.0 + tol) {
+        off.push_back(layer * nf + f);
+        const double ratio = std::max(1.0 / below, above); // how far off, > 1
+        if (ratio > worstRatio) {
+          worstRatio = ratio;
+          worstThickness = 1.0 / below > above ? cm.minThickness : cm.maxThickness;
+          worstLo = lo;
+          worstHi = hi;
+        }
+      }
+    }
+    const std::string what = "layer " + std::to_string(layer + 1) + " is off its thickness";
+    const std::string relax =
+        "; ask for a smoother thickness, or accept it with --thickness-tolerance (now " + formatShort(tol) + ")";
+    if (!offVertices[layer].empty()) {
+      const int v = offVertices[layer].front();
+      throw ComputationError(what + ": at " + std::to_string(offVertices[layer].size()) + " vertices (first: vertex " +
+                             std::to_string(v) + ") the layer misses the wish '" + wishes[layer].describe() +
+                             "' by more than " + formatShort(100 * tol) + " %; it reaches " + layerRange(layer) +
+                             relax);
+    }
+    if (!off.empty()) {
+      std::ostringstream range;
+      range << formatLength(worstLo, options.units);
+      if (worstHi != worstLo) range << " .. " << formatLength(worstHi, options.units);
+      throw ComputationError(what + ": the cells over face(s) " + cellList(off, layer) + " are " +
+                             formatLength(worstThickness, options.units) +
+                             " thick inside where their corners ask for " + range.str() + " (more than " +
+                             formatShort(100 * tol) + " % off); the layer reaches " + layerRange(layer) +
+                             " across its cells for the wish '" + wishes[layer].describe() + "'" + relax);
+    }
   }
   vol.metrics.maxThicknessError = maxErr;
   vol.metrics.rmsThicknessError =

@@ -62,6 +62,11 @@ struct StackOptions {
   double minRelativeThickness = 1e-4, maxRelativeThickness = 0.2;
   /// A cell thinner inside than this fraction of its corner thickness is refused (pinched).
   double minThicknessRatio = kPinchRatio;
+  /// A layer off its thickness is refused: a vertex whose chord misses its target (or leaves its
+  /// bounds) by more than this fraction of it, or a cell thinner or thicker anywhere inside (the
+  /// chords of its vertical lines) than this fraction below the smallest / above the largest wish
+  /// at its corners (their targets, or their bounds).
+  double thicknessTolerance = kThicknessTolerance;
   LogFn log;
 };
 

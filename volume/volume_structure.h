@@ -11,6 +11,8 @@ namespace dupin {
 
 /// A cell thinner somewhere than this fraction of its corner thickness is pinched.
 inline constexpr double kPinchRatio = 0.5;
+/// Default relative tolerance of a layer's thickness against its wish (StackOptions::thicknessTolerance).
+inline constexpr double kThicknessTolerance = 0.05;
 
 /// Measures of a 3D structure; lengths relative to the bounding-box diagonal of all vertices.
 struct VolumeMetrics {

@@ -73,7 +73,7 @@ class Determinism(unittest.TestCase):
         with open(cls.design, "w") as f:
             json.dump({"name": "determinism", "base": {"generate": {"kind": "hyperboloid", "rows": 2, "cols": 8,
                                                                     "closed": True}},
-                       "layers": [{"thickness": "0.4 + 0.02*h"}, {"min": 0.3, "max": 0.5}, {"thickness": 0.2}],
+                       "layers": [{"thickness": "0.4 + 0.002*h"}, {"min": 0.3, "max": 0.5}, {"thickness": 0.2}],
                        "outputs": {"cas": True, "vtk": {"subdivide": 2}, "vdb": {"voxel": 0.3}, "tets": True,
                                    "png": {"size": [320, 240]}}}, f)
         cls.outputs = {}

@@ -17,7 +17,7 @@ import tempfile
 import unittest
 
 from command import run_command
-from geometry_oracles import vtk_cell_jacobians
+from geometry_oracles import norm, sub, vtk_bezier_hex_grid, vtk_cell_jacobians
 
 DUPIN = None
 DATA = None
@@ -242,6 +242,71 @@ class VolumeNamesTheRealCause(unittest.TestCase):
         self.assertRegex(p.stderr, r"layer 1: the cells over face\(s\) [0-9, .()a-z]+ (pinch|fold inside)")
         self.assertIn("smoother", p.stderr)
         self.assertFalse(os.path.exists(out))
+
+    def test_a_layer_off_its_thickness_is_refused(self):
+        # A circular grid layer has 3 + m + n parameters: over a cyclide it cannot follow
+        # 0.3 + 0.01 sin(x), and the solve misses it at some vertex by over 5 %. Refused (exit 3)
+        # naming the option; accepted with it, the written cells show here, measured from the
+        # control points by VTK's own evaluation, that the refusal was right. A wish it can follow
+        # (a ring with 0.4 + 0.002 h) passes, and the same measurement finds every vertical chord
+        # within 5 % of the wish at its cell's corners.
+        import vtk
+
+        def worst_ratio(vol, layer, wish):
+            grid = vtk_bezier_hex_grid(vol["cells"])
+            V = vol["vertices"]
+            worst = 1.0
+            for cid, c in enumerate(vol["cells"]):
+                if c["layer"] != layer:
+                    continue
+                targets = [wish(V[v]) for v in c["vertices"][:4]]
+                lo, hi = min(targets), max(targets)
+                cell = grid.GetCell(cid)
+                for i in range(5):
+                    for j in range(5):
+                        ends = []
+                        for s in (0.0, 1.0):
+                            x = [0.0, 0.0, 0.0]
+                            cell.EvaluateLocation(vtk.reference(0), [i / 4, j / 4, s], x, [0.0] * 27)
+                            ends.append(x)
+                        t = norm(sub(ends[1], ends[0]))
+                        worst = max(worst, lo / t, t / hi)
+            return worst
+
+        def vertex_errors(vol, wish):
+            # |chord - wish| / wish at every vertex of layer 1 (vertices are stored layer by layer)
+            V = vol["vertices"]
+            n = len(V) // (vol["num_layers"] + 1)
+            return [abs(norm(sub(V[n + v], V[v])) - wish(V[v])) / wish(V[v]) for v in range(n)]
+
+        design = os.path.join(self.tmp, "off.json")
+        with open(design, "w") as f:
+            json.dump({"base": {"generate": {"kind": "cyclide"}},
+                       "layers": [{"thickness": "0.3 + 0.01*sin(x)"}],
+                       "outputs": {"vdb": False, "png": False}}, f)
+        out = os.path.join(self.tmp, "off_out")
+        p = run("shell", design, "-o", out, expect=3)
+        self.assertIn("layer 1 is off its thickness", p.stderr)
+        self.assertIn("--thickness-tolerance", p.stderr)
+        self.assertFalse(os.path.exists(out))
+        run("shell", design, "-o", out, "--thickness-tolerance", 1)
+        with open(os.path.join(out, "volume.json")) as f:
+            vol = json.load(f)
+        wish = lambda x: 0.3 + 0.01 * math.sin(x[0])
+        self.assertGreater(max(vertex_errors(vol, wish)), 0.05)
+
+        with open(design, "w") as f:
+            json.dump({"base": {"generate": {"kind": "hyperboloid", "rows": 2, "cols": 8, "closed": True}},
+                       "layers": [{"thickness": "0.4 + 0.002*h"}],
+                       "outputs": {"vdb": False, "png": False}}, f)
+        out = os.path.join(self.tmp, "ring_out")
+        run("shell", design, "-o", out)
+        with open(os.path.join(out, "volume.json")) as f:
+            vol = json.load(f)
+        zmin = min(x[2] for x in vol["vertices"])
+        wish = lambda x: 0.4 + 0.002 * (x[2] - zmin)
+        self.assertLessEqual(max(vertex_errors(vol, wish)), 0.05)
+        self.assertLessEqual(worst_ratio(vol, 1, wish), 1.05)
 
     def test_a_fold_of_the_thickness_names_the_option_not_arguments(self):
         net = os.path.join(self.tmp, "torus.obj")

@@ -40,6 +40,14 @@ void addMinThicknessRatioOption(CLI::App* sub, double& ratio) {
       ->check(CLI::Range(0.0, 1.0));
 }
 
+void addThicknessToleranceOption(CLI::App* sub, double& tolerance) {
+  sub->add_option("--thickness-tolerance", tolerance,
+                  "Refuse a layer that misses its thickness wish by more than this fraction, at a vertex or "
+                  "anywhere inside a cell (against the wish at the cell's corners)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 100.0));
+}
+
 std::string sci(double x) {
   return formatShort(x);
 }

@@ -40,6 +40,8 @@ void addUnitsOption(CLI::App* sub, std::string& units);
 
 /// Adds --min-thickness-ratio (StackOptions::minThicknessRatio) to a command that builds layers.
 void addMinThicknessRatioOption(CLI::App* sub, double& ratio);
+/// --thickness-tolerance F (StackOptions::thicknessTolerance).
+void addThicknessToleranceOption(CLI::App* sub, double& tolerance);
 
 /// A number in short scientific form for tables ("%.3g").
 std::string sci(double x);

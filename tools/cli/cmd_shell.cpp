@@ -30,6 +30,7 @@ struct ShellArgs {
   bool noVdb = false, noTets = false, noPng = false, force = false;
   bool isosurfaces = false;
   double minThicknessRatio = kPinchRatio;
+  double thicknessTolerance = kThicknessTolerance;
 };
 
 /// Stage timer printing "[k/n] what ... s".
@@ -86,6 +87,7 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
   addForceOption(sub, args->force);
   addUnitsOption(sub, args->units);
   addMinThicknessRatioOption(sub, args->minThicknessRatio);
+  addThicknessToleranceOption(sub, args->thicknessTolerance);
   return [args, &global]() {
     const auto start = std::chrono::steady_clock::now();
     const LogFn log = terminalLogger(global);
@@ -160,6 +162,7 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
     stack.threads = global.threads;
     stack.units = units;
     stack.minThicknessRatio = args->minThicknessRatio;
+    stack.thicknessTolerance = args->thicknessTolerance;
     stack.casSource = source;
     stack.log = log;
     std::vector<LayerReport> reports;

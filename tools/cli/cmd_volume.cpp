@@ -30,6 +30,7 @@ struct VolumeArgs {
   double tolerance = 1e-10;
   bool force = false;
   double minThicknessRatio = kPinchRatio;
+  double thicknessTolerance = kThicknessTolerance;
 };
 
 /// Per-vertex numbers from a text file: N values (every layer) or N lines of L values.
@@ -64,6 +65,7 @@ CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global) {
   addForceOption(sub, args->force);
   addUnitsOption(sub, args->units);
   addMinThicknessRatioOption(sub, args->minThicknessRatio);
+  addThicknessToleranceOption(sub, args->thicknessTolerance);
   return [args, &global]() {
     const auto t0 = std::chrono::steady_clock::now();
     const LogFn log = terminalLogger(global);
@@ -112,6 +114,7 @@ CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global) {
     stack.threads = global.threads;
     stack.units = units;
     stack.minThicknessRatio = args->minThicknessRatio;
+    stack.thicknessTolerance = args->thicknessTolerance;
     stack.casSource = args->input;
     stack.log = log;
     std::vector<LayerReport> reports;
