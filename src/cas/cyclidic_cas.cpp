@@ -140,7 +140,18 @@ CyclidicCas buildCyclidicCas(const PolygonMesh& input, const CasOptions& options
                                "); a cyclidic CAS needs a circular mesh (raise --tolerance or circularize it first)");
   }
   const std::vector<int> roots = chooseRoots(mesh, topo);
-  const std::vector<Frame> start = bestStartFrames(mesh, topo, roots);
+  std::vector<Frame> start = options.startFrames == StartFrameChoice::MeshNormals
+                                 ? meshNormalStartFrames(mesh, topo, roots)
+                                 : bestStartFrames(mesh, topo, roots);
+  if (options.reference) {
+    const ReferenceFrameResult fit = referenceStartFrames(mesh, topo, roots, start, *options.reference);
+    logMessage(log, LogLevel::Debug,
+               "start frames for the reference: rms residual " + formatDouble(fit.initialRms) + " -> " +
+                   formatDouble(fit.finalRms) + " in " + std::to_string(fit.iterations) + " iterations (" +
+                   std::to_string(fit.numVertexSamples) + " vertices, " + std::to_string(fit.numEdgeSamples) +
+                   " arcs, " + std::to_string(fit.numFaceSamples) + " patches sampled)");
+    start = fit.startFrames;
+  }
   const FrameField field = propagateFrames(mesh, topo, roots, start);
 
   CyclidicCas cas;

@@ -3,6 +3,7 @@
 /// its exact Dupin-cyclide patches (paper §4, Prop. 7).
 #include "cas/circularity.h"
 #include "cas/frame_field.h"
+#include "cas/reference_frames.h"
 #include "common/log.h"
 #include "geometry/cyclide_patch.h"
 #include "mesh/mesh_topology.h"
@@ -52,18 +53,29 @@ struct CyclidicCas {
   CasMetrics metrics;
 };
 
+/// How the 3 free parameters of the CAS (the start frame of each connected component) are chosen.
+enum class StartFrameChoice {
+  FlowCircles, ///< bestStartFrames(): arcs continue the net's flow lines as circles (Möbius invariant)
+  MeshNormals, ///< meshNormalStartFrames(): Euclidean fit to vertex normals and chords (the old choice)
+};
+
 struct CasOptions {
   /// Largest accepted face circularity, relative to the bounding-box diagonal.
   double tolerance = 1e-9;
   /// Build the cyclide patches (the expensive part on huge meshes).
   bool buildPatches = true;
+  /// The start frames without a reference surface, and the initial guess with one.
+  StartFrameChoice startFrames = StartFrameChoice::FlowCircles;
+  /// If given (not owned; must outlive the call), the start frames are then chosen for closeness
+  /// to it: referenceStartFrames(), starting from `startFrames`.
+  const ReferenceSurface* reference = nullptr;
 };
 
 /// Builds the cyclidic CAS interpolating a circular quad mesh: validates the mesh (quads,
 /// manifold, no NaN or zero-length edges; faces are reoriented consistently if needed), measures
 /// circularity and refuses a face above `options.tolerance` (InputError naming `file`, the face and
-/// its residual), chooses the start frames (bestStartFrames), propagates, checks holonomy, and
-/// builds one exact patch per face.
+/// its residual), chooses the start frames (options.startFrames, then options.reference),
+/// propagates, checks holonomy, and builds one exact patch per face.
 CyclidicCas buildCyclidicCas(const PolygonMesh& mesh, const CasOptions& options, const std::string& file = "",
                              const LogFn& log = {});
 

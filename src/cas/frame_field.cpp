@@ -2,6 +2,9 @@
 
 #include "mesh/vertex_normals.h"
 
+#include <Eigen/LU>
+#include <Eigen/SVD>
+
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -110,32 +113,139 @@ FrameField propagateFrames(const PolygonMesh& mesh, const MeshTopology& topo, co
   return propagate(mesh, topo, roots, startFrames, nullptr);
 }
 
-std::vector<Frame> bestStartFrames(const PolygonMesh& mesh, const MeshTopology& topo, const std::vector<int>& roots) {
-  std::vector<Eigen::Vector3d> q;
-  const FrameField g = propagate(mesh, topo, roots, std::vector<Frame>(roots.size(), Frame::Identity()), &q);
-  const std::vector<Eigen::Vector3d> normals = vertexNormals(mesh);
+StartFrameBasis startFrameBasis(const PolygonMesh& mesh, const MeshTopology& topo, const std::vector<int>& roots) {
+  StartFrameBasis b;
+  b.identity = propagate(mesh, topo, roots, std::vector<Frame>(roots.size(), Frame::Identity()), &b.signs);
   const std::vector<int> comp = topo.componentOfVertex();
   std::vector<int> rootOfComponent(topo.numComponents(), -1);
   for (size_t r = 0; r < roots.size(); ++r) rootOfComponent[comp[roots[r]]] = static_cast<int>(r);
-  std::vector<Eigen::Matrix3d> m(roots.size(), Eigen::Matrix3d::Zero());
+  b.rootIndex.assign(topo.numVertices(), -1);
+  for (int v = 0; v < topo.numVertices(); ++v)
+    if (topo.valence(v) > 0) b.rootIndex[v] = rootOfComponent[comp[v]];
+  return b;
+}
+
+Eigen::Vector3d circleTangent(const Eigen::Vector3d& u, const Eigen::Vector3d& v, const Eigen::Vector3d& w) {
+  const Eigen::Vector3d a = u - v, c = w - v;
+  const Eigen::Vector3d t = c / c.squaredNorm() - a / a.squaredNorm();
+  const double len = t.norm();
+  return len > 0.0 ? Eigen::Vector3d(t / len) : Eigen::Vector3d::Zero();
+}
+
+namespace {
+
+/// Adds the term <a_h, y> of halfedge h (a_h the labelled frame axis at its origin) to the
+/// Procrustes matrix of its component: <a_h, y> = trace(R^T m_h) with m_h below.
+void addTangentTerm(const StartFrameBasis& b, const MeshTopology& topo, int h, const Eigen::Vector3d& y, double weight,
+                    std::vector<Eigen::Matrix3d>& m) {
+  const int v = topo.origin(h);
+  const int l = b.identity.labels[h];
+  const int k = labelAxis(l);
+  m[b.rootIndex[v]] +=
+      (weight * labelSign(l) * b.signs[v][k]) * b.pullBack(v, y) * Eigen::Vector3d::Unit(k).transpose();
+}
+
+std::vector<Eigen::Matrix3d> meshNormalMatrices(const PolygonMesh& mesh, const MeshTopology& topo,
+                                                const StartFrameBasis& b, size_t numRoots) {
+  const std::vector<Eigen::Vector3d> normals = vertexNormals(mesh);
+  std::vector<Eigen::Matrix3d> m(numRoots, Eigen::Matrix3d::Zero());
   for (int v = 0; v < topo.numVertices(); ++v) {
     const int val = topo.valence(v);
     if (val == 0) continue;
-    const int r = rootOfComponent[comp[v]];
-    // P_v^T y = Q_v G_v^T y, with G_v the frame propagated from the identity.
-    auto pullBack = [&](const Eigen::Vector3d& y) -> Eigen::Vector3d {
-      return q[v].cwiseProduct(g.frames[v].transpose() * y);
-    };
-    m[r] += q[v][2] * pullBack(normals[v]) * Eigen::Vector3d::UnitZ().transpose();
-    for (int h : topo.fan(v)) {
-      const int l = g.labels[h];
-      const int k = labelAxis(l);
-      const Eigen::Vector3d chord = (mesh.vertices[topo.target(h)] - mesh.vertices[v]).normalized();
-      m[r] += (labelSign(l) * q[v][k] / val) * pullBack(chord) * Eigen::Vector3d::Unit(k).transpose();
+    m[b.rootIndex[v]] += b.signs[v][2] * b.pullBack(v, normals[v]) * Eigen::Vector3d::UnitZ().transpose();
+    for (int h : topo.fan(v))
+      addTangentTerm(b, topo, h, (mesh.vertices[topo.target(h)] - mesh.vertices[v]).normalized(), 1.0 / val, m);
+  }
+  return m;
+}
+
+/// Rotation about `axis` (unit) by `angle`.
+Eigen::Matrix3d axisRotation(const Eigen::Vector3d& axis, double angle) {
+  Eigen::Matrix3d k;
+  k << 0, -axis.z(), axis.y(), axis.z(), 0, -axis.x(), -axis.y(), axis.x(), 0;
+  return Eigen::Matrix3d::Identity() + std::sin(angle) * k + (1.0 - std::cos(angle)) * k * k;
+}
+
+/// The rotation maximizing trace(R^T m) and, among the maximizers when they are not unique,
+/// the one maximizing trace(R^T tieBreak). trace(R^T m) = s1 + s2 + d s3 at R = U diag(1, 1, d) V^T
+/// (d = det(U V^T)); it is unique iff s2 + d s3 > 0. Otherwise (m of rank one, or d = -1 with
+/// s2 = s3) the maximizers are R0 Rot(v1, phi), phi free, and phi is chosen for tieBreak.
+struct RotationFit {
+  Eigen::Matrix3d rotation; ///< a maximizer of trace(R^T m)
+  Eigen::Vector3d freeAxis; ///< the maximizers are rotation * Rot(freeAxis, phi) if !unique
+  bool unique = true;
+};
+
+/// The rotations maximizing trace(R^T m): trace = s1 + s2 + d s3 at R0 = U diag(1, 1, d) V^T
+/// (d = det(U V^T)). R0 is the only maximizer iff s2 + d s3 > 0; otherwise (m of rank one, or
+/// d = -1 with s2 = s3) the maximizers are R0 Rot(v1, phi), phi free.
+RotationFit fitRotation(const Eigen::Matrix3d& m) {
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::Vector3d s = svd.singularValues();
+  Eigen::Matrix3d u = svd.matrixU();
+  const Eigen::Matrix3d v = svd.matrixV();
+  const double d = (u * v.transpose()).determinant() < 0 ? -1.0 : 1.0;
+  if (d < 0) u.col(2) = -u.col(2);
+  RotationFit fit;
+  fit.rotation = u * v.transpose();
+  fit.freeAxis = v.col(0);
+  constexpr double kUnique = 1e-8;
+  fit.unique = s[0] > 0.0 && s[1] + d * s[2] > kUnique * s[0];
+  return fit;
+}
+
+/// Among the maximizers of `fit` (not unique, m not zero), the one maximizing trace(R^T t).
+Eigen::Matrix3d breakTie(const RotationFit& fit, const Eigen::Matrix3d& t) {
+  // trace((R0 Rot(k, phi))^T t) = const + a cos(phi) + b sin(phi), with N = R0^T t.
+  const Eigen::Vector3d& k = fit.freeAxis;
+  const Eigen::Matrix3d n = fit.rotation.transpose() * t;
+  Eigen::Matrix3d kx;
+  kx << 0, -k.z(), k.y(), k.z(), 0, -k.x(), -k.y(), k.x(), 0;
+  const double a = n.trace() - k.dot(n * k);
+  const double b = kx.cwiseProduct(n).sum();
+  return fit.rotation * axisRotation(k, std::atan2(b, a));
+}
+
+} // namespace
+
+std::vector<Frame> meshNormalStartFrames(const PolygonMesh& mesh, const MeshTopology& topo,
+                                         const std::vector<int>& roots) {
+  const StartFrameBasis b = startFrameBasis(mesh, topo, roots);
+  std::vector<Frame> frames;
+  for (const auto& mr : meshNormalMatrices(mesh, topo, b, roots.size())) frames.push_back(bestRotation(mr));
+  return frames;
+}
+
+std::vector<Frame> bestStartFrames(const PolygonMesh& mesh, const MeshTopology& topo, const std::vector<int>& roots) {
+  const StartFrameBasis b = startFrameBasis(mesh, topo, roots);
+  const auto& p = mesh.vertices;
+  std::vector<Eigen::Matrix3d> m(roots.size(), Eigen::Matrix3d::Zero());
+  for (int v = 0; v < topo.numVertices(); ++v) {
+    if (!isRegularQuadVertex(topo, v)) continue;
+    const auto& fan = topo.fan(v);
+    // Opposite halfedges of a regular fan: positions i and i + 2 (the boundary fan of a
+    // valence-3 vertex starts and ends with its two boundary edges).
+    const int pairs = fan.size() == 4 ? 2 : fan.size() == 3 ? 1 : 0;
+    for (int i = 0; i < pairs; ++i) {
+      const int h = fan[i], g = fan[i + 2];
+      const Eigen::Vector3d t = circleTangent(p[topo.target(g)], p[v], p[topo.target(h)]);
+      if (t.squaredNorm() == 0.0) continue;
+      // a_vu = -a_vw and t_vu = -t_vw: both halfedges give the same term; count it once each.
+      addTangentTerm(b, topo, h, t, 1.0, m);
+      addTangentTerm(b, topo, g, -t, 1.0, m);
     }
   }
+  std::vector<Eigen::Matrix3d> tieBreak; // computed only if some component needs it
   std::vector<Frame> frames;
-  for (const auto& mr : m) frames.push_back(bestRotation(mr));
+  for (size_t r = 0; r < roots.size(); ++r) {
+    const RotationFit fit = fitRotation(m[r]);
+    if (fit.unique) {
+      frames.push_back(fit.rotation);
+      continue;
+    }
+    if (tieBreak.empty()) tieBreak = meshNormalMatrices(mesh, topo, b, roots.size());
+    frames.push_back(m[r].isZero(0.0) ? bestRotation(tieBreak[r]) : breakTie(fit, tieBreak[r]));
+  }
   return frames;
 }
 

@@ -47,12 +47,57 @@ std::vector<int> chooseRoots(const PolygonMesh& mesh, const MeshTopology& topo);
 FrameField propagateFrames(const PolygonMesh& mesh, const MeshTopology& topo, const std::vector<int>& roots,
                            const std::vector<Frame>& startFrames);
 
-/// The start frame of each component (3 free parameters each, paper §6) chosen in closed form:
-/// propagation is linear in the start frame R (F_v = P_v R Q_v), so maximizing
-///   sum_v <n_v, N_v> + sum_{v->w} <a_vw, (w - v)/|w - v|> / valence(v)
-/// over R in SO(3) is an orthogonal Procrustes problem, solved by one SVD. N_v are the mesh's
-/// vertex normals; the chord term fixes the rotation about the normal (short, chord-like arcs).
+/// Frames as a function of the start frames. Propagation is linear in the start frame R of a
+/// component: F_v = G_v Q_v R Q_v, with G_v the frame propagated from the identity and Q_v the
+/// diagonal of accumulated column signs (each transport flips the column of its edge axis).
+struct StartFrameBasis {
+  FrameField identity;                ///< propagated from identity start frames
+  std::vector<Eigen::Vector3d> signs; ///< per vertex: the diagonal of Q_v
+  std::vector<int> rootIndex;         ///< per vertex: index into roots of its component; -1 if isolated
+
+  /// F_v for the given start frames (one per root).
+  Frame frame(int v, const std::vector<Frame>& start) const {
+    const Eigen::Vector3d& q = signs[v];
+    return identity.frames[v] * q.asDiagonal() * start[rootIndex[v]] * q.asDiagonal();
+  }
+  /// P_v^T y = Q_v G_v^T y: the vector y at v pulled back to the root (y = F_v x iff Q_v G_v^T y = R Q_v x).
+  Eigen::Vector3d pullBack(int v, const Eigen::Vector3d& y) const {
+    return signs[v].cwiseProduct(identity.frames[v].transpose() * y);
+  }
+};
+
+StartFrameBasis startFrameBasis(const PolygonMesh& mesh, const MeshTopology& topo, const std::vector<int>& roots);
+
+/// Unit tangent at v of the circle through u, v, w, pointing from v towards w along the arc that
+/// does not contain u (the direction of the line through u and w after an inversion centred at v:
+/// (w - v)/|w - v|^2 - (u - v)/|u - v|^2, normalized). For collinear points with v between u and w
+/// it is the direction of w - v. Zero if u == w. Requires u != v and w != v.
+Eigen::Vector3d circleTangent(const Eigen::Vector3d& u, const Eigen::Vector3d& v, const Eigen::Vector3d& w);
+
+/// The start frame of each component (3 free parameters each, paper §6), chosen so that the arcs
+/// continue the discrete flow lines as circles: for every regular vertex v and every pair of
+/// opposite halfedges v -> w, v -> u (the same frame axis with opposite signs, so the two arcs join
+/// smoothly at v), the start tangent a_vw should be the tangent t_vw at v of the circle through
+/// u, v, w. Maximizes
+///   sum_{(v -> w)} <a_vw, t_vw>  =  sum cos(angle(a_vw, t_vw))
+/// over R in SO(3): an orthogonal Procrustes problem (F_v is linear in R), one SVD per component.
+/// Properties: the angle between a_vw and t_vw is the jump of the flow line's curvature at v
+/// (zero iff the arcs v -> w and v -> u lie on one circle: the CAS is G2 along its flow lines and
+/// across patch sides at the vertices), so a net sampled from one Dupin cyclide (torus, sphere,
+/// cyclide) along its curvature lines gets the cyclide's own frames and every patch lies on the
+/// cyclide. Each term is an angle between two circles at a point, which Möbius maps preserve,
+/// so the choice commutes with Möbius maps on every circular net: the CAS of an inverted net is
+/// the inverted CAS. When these terms leave a rotation free (a strip one face wide constrains one
+/// axis only; a single face none), that rotation is chosen by meshNormalStartFrames' objective.
 std::vector<Frame> bestStartFrames(const PolygonMesh& mesh, const MeshTopology& topo, const std::vector<int>& roots);
+
+/// The earlier Euclidean choice, kept as a fallback and for comparison: maximizes
+///   sum_v <n_v, N_v> + sum_{v->w} <a_vw, (w - v)/|w - v|> / valence(v)
+/// over R in SO(3) (one SVD). N_v are the mesh's vertex normals; the chord term fixes the
+/// rotation about the normal. Neither term is zero on a cyclide net (14° off on a 3x3 torus net)
+/// nor preserved by Möbius maps.
+std::vector<Frame> meshNormalStartFrames(const PolygonMesh& mesh, const MeshTopology& topo,
+                                         const std::vector<int>& roots);
 
 /// Where propagation is not path independent.
 struct HolonomyReport {

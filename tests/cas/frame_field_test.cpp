@@ -78,7 +78,7 @@ TEST(FrameField, MovingOneVertexBreaksHolonomyAroundIt) {
 }
 
 namespace {
-/// The objective that bestStartFrames maximizes, evaluated on a propagated field.
+/// The objective that meshNormalStartFrames maximizes, evaluated on a propagated field.
 double startFrameObjective(const PolygonMesh& mesh, const MeshTopology& topo, const FrameField& field) {
   const auto normals = vertexNormals(mesh);
   double j = 0;
@@ -92,16 +92,19 @@ double startFrameObjective(const PolygonMesh& mesh, const MeshTopology& topo, co
 }
 } // namespace
 
-TEST(FrameField, StartFrameIsTheClosedFormOptimumAndAlignsNormals) {
+TEST(FrameField, MeshNormalStartFrameIsTheClosedFormOptimumAndAlignsNormals) {
   test::Rng rng(31);
   for (const CircularNetSpec& spec : test::oracleSpecs()) {
     const PolygonMesh mesh = generateCircularNet(spec);
     const MeshTopology topo(mesh);
     const auto roots = chooseRoots(mesh, topo);
-    const auto best = bestStartFrames(mesh, topo, roots);
-    const FrameField field = propagateFrames(mesh, topo, roots, best);
     const auto normals = vertexNormals(mesh);
-    // Coarse 6x9 nets: mesh normals are rough at the boundary, but no normal is flipped or far off.
+    // Coarse 6x9 nets: mesh normals are rough at the boundary, but no normal is flipped or far off,
+    // with either choice of start frame.
+    const FrameField chosen = propagateFrames(mesh, topo, roots, bestStartFrames(mesh, topo, roots));
+    for (int v = 0; v < mesh.numVertices(); ++v) EXPECT_GT(chosen.normal(v).dot(normals[v]), std::cos(0.4)) << v;
+    const auto best = meshNormalStartFrames(mesh, topo, roots);
+    const FrameField field = propagateFrames(mesh, topo, roots, best);
     for (int v = 0; v < mesh.numVertices(); ++v) EXPECT_GT(field.normal(v).dot(normals[v]), std::cos(0.4)) << v;
     const double jBest = startFrameObjective(mesh, topo, field);
     for (int k = 0; k < 10; ++k) {
