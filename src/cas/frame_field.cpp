@@ -216,10 +216,11 @@ std::vector<Frame> meshNormalStartFrames(const PolygonMesh& mesh, const MeshTopo
   return frames;
 }
 
-std::vector<Frame> bestStartFrames(const PolygonMesh& mesh, const MeshTopology& topo, const std::vector<int>& roots) {
-  const StartFrameBasis b = startFrameBasis(mesh, topo, roots);
+std::vector<Eigen::Matrix3d> flowCircleMatrices(const PolygonMesh& mesh, const MeshTopology& topo,
+                                                const StartFrameBasis& b, size_t numRoots, int* numTerms) {
   const auto& p = mesh.vertices;
-  std::vector<Eigen::Matrix3d> m(roots.size(), Eigen::Matrix3d::Zero());
+  std::vector<Eigen::Matrix3d> m(numRoots, Eigen::Matrix3d::Zero());
+  int terms = 0;
   for (int v = 0; v < topo.numVertices(); ++v) {
     if (!isRegularQuadVertex(topo, v)) continue;
     const auto& fan = topo.fan(v);
@@ -233,8 +234,16 @@ std::vector<Frame> bestStartFrames(const PolygonMesh& mesh, const MeshTopology& 
       // a_vu = -a_vw and t_vu = -t_vw: both halfedges give the same term; count it once each.
       addTangentTerm(b, topo, h, t, 1.0, m);
       addTangentTerm(b, topo, g, -t, 1.0, m);
+      terms += 2;
     }
   }
+  if (numTerms) *numTerms = terms;
+  return m;
+}
+
+std::vector<Frame> bestStartFrames(const PolygonMesh& mesh, const MeshTopology& topo, const std::vector<int>& roots) {
+  const StartFrameBasis b = startFrameBasis(mesh, topo, roots);
+  const std::vector<Eigen::Matrix3d> m = flowCircleMatrices(mesh, topo, b, roots.size());
   std::vector<Eigen::Matrix3d> tieBreak; // computed only if some component needs it
   std::vector<Frame> frames;
   for (size_t r = 0; r < roots.size(); ++r) {

@@ -91,6 +91,11 @@ Eigen::Vector3d circleTangent(const Eigen::Vector3d& u, const Eigen::Vector3d& v
 /// axis only; a single face none), that rotation is chosen by meshNormalStartFrames' objective.
 std::vector<Frame> bestStartFrames(const PolygonMesh& mesh, const MeshTopology& topo, const std::vector<int>& roots);
 
+/// The objective of bestStartFrames() as sum_r trace(R_r^T M_r): the matrices M_r, one per root,
+/// and (if numTerms) the number of halfedge terms.
+std::vector<Eigen::Matrix3d> flowCircleMatrices(const PolygonMesh& mesh, const MeshTopology& topo,
+                                                const StartFrameBasis& basis, size_t numRoots, int* numTerms = nullptr);
+
 /// The earlier Euclidean choice, kept as a fallback and for comparison: maximizes
 ///   sum_v <n_v, N_v> + sum_{v->w} <a_vw, (w - v)/|w - v|> / valence(v)
 /// over R in SO(3) (one SVD). N_v are the mesh's vertex normals; the chord term fixes the

@@ -145,46 +145,69 @@ ReferenceFrameResult referenceStartFrames(const PolygonMesh& mesh, const MeshTop
     result.numFaceSamples += static_cast<int>(c.faces.size());
   }
 
-  std::vector<std::array<double, 4>> quats(roots.size(), {1.0, 0.0, 0.0, 0.0});
-  ceres::Problem problem;
-  int numBlocks = 0;
-  for (ComponentSamples& c : comps) {
-    if (c.numResiduals() == 0) continue;
-    auto* functor = new ReferenceResiduals(mesh, topo, basis, c, initial[c.root], reference, roots.size(), meanEdge,
-                                           options.normalWeight);
-    ++numBlocks;
-    auto* cost = new ceres::DynamicNumericDiffCostFunction<ReferenceResiduals, ceres::CENTRAL>(functor);
-    cost->AddParameterBlock(4);
-    cost->SetNumResiduals(c.numResiduals());
-    problem.AddResidualBlock(cost, nullptr, quats[c.root].data());
-    problem.SetManifold(quats[c.root].data(), new ceres::QuaternionManifold);
+  // Two starts: the given frames, and the closed-form maximum of the flow-circle objective plus
+  // agreement of the sampled normals with the reference's (equal total weights). The landscape
+  // of the distances has local minima; the better of the two solves is kept.
+  int numTerms = 0;
+  std::vector<Eigen::Matrix3d> m = flowCircleMatrices(mesh, topo, basis, roots.size(), &numTerms);
+  std::vector<Frame> second;
+  for (const ComponentSamples& c : comps) {
+    const double w = c.vertices.empty() ? 0.0 : std::max(1.0, double(numTerms)) / double(result.numVertexSamples);
+    for (size_t i = 0; i < c.vertices.size(); ++i) {
+      const int v = c.vertices[i];
+      m[c.root] +=
+          (w * basis.signs[v][2]) * basis.pullBack(v, c.referenceNormals[i]) * Eigen::Vector3d::UnitZ().transpose();
+    }
+    second.push_back(bestRotation(m[c.root]));
   }
-  if (numBlocks == 0) return result;
 
-  ceres::Problem::EvaluateOptions eval;
-  std::vector<double> residuals;
-  double cost0 = 0;
-  problem.Evaluate(eval, &cost0, &residuals, nullptr, nullptr);
-  result.initialRms = rms(residuals);
+  bool first = true;
+  const std::vector<Frame>* starts[] = {&initial, &second};
+  for (const std::vector<Frame>* start : starts) {
+    std::vector<std::array<double, 4>> quats(roots.size(), {1.0, 0.0, 0.0, 0.0});
+    ceres::Problem problem;
+    int numBlocks = 0;
+    for (ComponentSamples& c : comps) {
+      if (c.numResiduals() == 0) continue;
+      auto* functor = new ReferenceResiduals(mesh, topo, basis, c, (*start)[c.root], reference, roots.size(), meanEdge,
+                                             options.normalWeight);
+      ++numBlocks;
+      auto* cost = new ceres::DynamicNumericDiffCostFunction<ReferenceResiduals, ceres::CENTRAL>(functor);
+      cost->AddParameterBlock(4);
+      cost->SetNumResiduals(c.numResiduals());
+      problem.AddResidualBlock(cost, nullptr, quats[c.root].data());
+      problem.SetManifold(quats[c.root].data(), new ceres::QuaternionManifold);
+    }
+    if (numBlocks == 0) return result;
 
-  ceres::Solver::Options so;
-  so.max_num_iterations = options.maxIterations;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.num_threads = 1;
-  so.logging_type = ceres::SILENT;
-  so.minimizer_progress_to_stdout = false;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-  result.iterations = static_cast<int>(summary.iterations.size()) - 1;
+    ceres::Problem::EvaluateOptions eval;
+    std::vector<double> residuals;
+    double cost0 = 0;
+    problem.Evaluate(eval, &cost0, &residuals, nullptr, nullptr);
+    if (first) result.initialRms = rms(residuals);
 
-  double cost1 = 0;
-  problem.Evaluate(eval, &cost1, &residuals, nullptr, nullptr);
-  if (!summary.IsSolutionUsable() || !(cost1 <= cost0)) {
-    result.finalRms = result.initialRms;
-    return result;
+    ceres::Solver::Options so;
+    so.max_num_iterations = options.maxIterations;
+    so.linear_solver_type = ceres::DENSE_QR;
+    so.num_threads = 1;
+    so.logging_type = ceres::SILENT;
+    so.minimizer_progress_to_stdout = false;
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    result.iterations += static_cast<int>(summary.iterations.size()) - 1;
+
+    double cost1 = 0;
+    problem.Evaluate(eval, &cost1, &residuals, nullptr, nullptr);
+    const double finalRms = rms(residuals);
+    if (summary.IsSolutionUsable() && cost1 <= cost0 && (first || finalRms < result.finalRms)) {
+      result.finalRms = finalRms;
+      for (size_t r = 0; r < roots.size(); ++r)
+        result.startFrames[r] = quaternionRotation(quats[r].data()) * (*start)[r];
+    } else if (first) {
+      result.finalRms = result.initialRms;
+    }
+    first = false;
   }
-  result.finalRms = rms(residuals);
-  for (size_t r = 0; r < roots.size(); ++r) result.startFrames[r] = quaternionRotation(quats[r].data()) * initial[r];
   return result;
 }
 

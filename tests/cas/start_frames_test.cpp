@@ -9,6 +9,7 @@
 #include "support/generated_surface.h"
 #include "support/nets.h"
 #include "support/random.h"
+#include "surface/reference_surface.h"
 
 #include <gtest/gtest.h>
 
@@ -297,4 +298,84 @@ TEST(StartFrames, StripsAndSingleFacesUseTheMeshNormalFitForTheFreeRotation) {
                 1e-9);
     }
   }
+}
+
+namespace {
+/// A fine triangle mesh of the generating surface (the same generator, 12x denser, triangulated by
+/// the reference-surface reader), covering the net with a margin.
+std::unique_ptr<ReferenceSurface> fineReference(CircularNetSpec spec) {
+  spec.m = 72;
+  spec.n = 96;
+  spec.azimuth = ParameterRange{spec.azimuth.begin - 0.2, spec.azimuth.end + 0.2};
+  spec.torus.tube = ParameterRange{spec.torus.tube.begin - 0.2, spec.torus.tube.end + 0.2};
+  return ReferenceSurface::fromMesh(generateCircularNet(spec));
+}
+} // namespace
+
+TEST(StartFrames, AReferenceSurfaceChoosesTheFramesClosestToIt) {
+  // From the mesh-normal fit (11° off on this 3x3 torus net) the reference term must find the
+  // torus's own frame, up to the reference's triangulation error.
+  for (auto kind : {CircularNetKind::Torus, CircularNetKind::Cyclide}) {
+    CircularNetSpec spec;
+    spec.kind = kind;
+    spec.m = 3;
+    spec.n = 3;
+    spec.torus.tube = ParameterRange::degrees(20, 160);
+    SCOPED_TRACE(describe(spec));
+    const test::GeneratedSurface surface(spec);
+    const PolygonMesh mesh = generateCircularNet(spec);
+    const auto reference = fineReference(spec);
+    CasOptions options;
+    options.startFrames = StartFrameChoice::MeshNormals;
+    const CyclidicCas before = buildCyclidicCas(mesh, options);
+    options.reference = reference.get();
+    const CyclidicCas after = buildCyclidicCas(mesh, options);
+    const double diag = after.metrics.diagonal;
+    std::printf("[ measure  ] %s with a reference: normals %.3g -> %.3g, patches %.3g -> %.3g of the diagonal\n",
+                describe(spec).c_str(), maxNormalError(before, surface), maxNormalError(after, surface),
+                maxPatchDistance(before, surface) / diag, maxPatchDistance(after, surface) / diag);
+    EXPECT_GT(maxNormalError(before, surface), 0.15); // 11°
+    EXPECT_LE(maxNormalError(after, surface), 1e-3);
+    EXPECT_LE(maxPatchDistance(after, surface), 1e-4 * diag);
+  }
+}
+
+TEST(StartFrames, OnAnEllipsoidAReferenceBringsThePatchesCloser) {
+  // An ellipsoidal dome lies on no cyclide: no frame reproduces it, the flow-circle choice is fair,
+  // and the reference term trades some of that for closeness. Measured against the ellipsoid
+  // (rho/a)^2 + (z/c)^2 = 1 itself: distance to first order |F| / |grad F|.
+  CircularNetSpec spec;
+  spec.kind = CircularNetKind::Dome;
+  spec.dome.height = 6.0;
+  spec.m = 4;
+  spec.n = 6;
+  const double a = spec.dome.radius, c = spec.dome.height;
+  auto distance = [&](const Vector3d& p) {
+    const double f = (p.x() * p.x() + p.y() * p.y()) / (a * a) + p.z() * p.z() / (c * c) - 1.0;
+    const Vector3d g(2 * p.x() / (a * a), 2 * p.y() / (a * a), 2 * p.z() / (c * c));
+    return std::abs(f) / g.norm();
+  };
+  auto maxDistance = [&](const CyclidicCas& cas) {
+    double worst = 0;
+    for (const CyclidePatch& patch : cas.patches)
+      for (int i = 0; i <= 4; ++i)
+        for (int j = 0; j <= 4; ++j) worst = std::max(worst, distance(patch.point(0.25 * i, 0.25 * j)));
+    return worst;
+  };
+  const PolygonMesh mesh = generateCircularNet(spec);
+  CircularNetSpec fine = spec;
+  fine.m = 64;
+  fine.n = 96;
+  fine.dome.polar = ParameterRange::degrees(10, 95);
+  fine.azimuth = ParameterRange::degrees(-10, 190);
+  const auto reference = ReferenceSurface::fromMesh(generateCircularNet(fine));
+  CasOptions options;
+  const CyclidicCas plain = buildCyclidicCas(mesh, options);
+  options.reference = reference.get();
+  const CyclidicCas fitted = buildCyclidicCas(mesh, options);
+  const double diag = plain.metrics.diagonal;
+  std::printf("[ measure  ] ellipsoidal dome 4x6: patches %.3g (flow circles) -> %.3g (reference) of the diagonal\n",
+              maxDistance(plain) / diag, maxDistance(fitted) / diag);
+  EXPECT_LT(maxDistance(fitted), maxDistance(plain));
+  EXPECT_LE(fitted.metrics.sSymm, 1e-12); // still an exact cyclidic CAS
 }
