@@ -1,7 +1,10 @@
 // Benchmark: frame propagation plus exact patch construction on a large circular grid.
-// Usage: dupin_bench_cas [N=1000] [repeats=5]. Prints the median of `repeats` runs.
+// Usage: dupin_bench_cas [N=1000] [repeats=5]. Prints the median of `repeats` runs. Also times the
+// other start-frame choices: the mesh-normal fit and the reference-surface fit (the reference is
+// the same surface generated at 2N x 2N and triangulated; building its tree is not timed).
 #include "cas/cyclidic_cas.h"
 #include "cas/frame_field.h"
+#include "cas/reference_frames.h"
 #include "mesh/circular_nets.h"
 #include "mesh/mesh_topology.h"
 
@@ -33,7 +36,11 @@ int main(int argc, char** argv) {
   const PolygonMesh mesh = generateCircularNet(spec);
   const MeshTopology topo(mesh);
   const int faces = mesh.numFaces();
-  std::vector<double> tStart, tProp, tPatch, tHol;
+  CircularNetSpec fine = spec;
+  fine.m = 2 * n;
+  fine.n = 2 * n;
+  const auto reference = ReferenceSurface::fromMesh(generateCircularNet(fine));
+  std::vector<double> tStart, tProp, tPatch, tHol, tMeshNormal, tReference;
   double sink = 0;
   for (int r = 0; r < repeats; ++r) {
     const auto t0 = Clock::now();
@@ -48,7 +55,13 @@ int main(int argc, char** argv) {
     const auto t3 = Clock::now();
     const HolonomyReport hol = checkHolonomy(mesh, topo, field);
     const auto t4 = Clock::now();
-    sink += patches.back().weight(1, 1) + hol.maxFace;
+    const std::vector<Frame> old = meshNormalStartFrames(mesh, topo, roots);
+    const auto t5 = Clock::now();
+    const ReferenceFrameResult fit = referenceStartFrames(mesh, topo, roots, start, *reference);
+    const auto t6 = Clock::now();
+    sink += patches.back().weight(1, 1) + hol.maxFace + old[0](0, 0) + fit.startFrames[0](0, 0);
+    tMeshNormal.push_back(seconds(t4, t5));
+    tReference.push_back(seconds(t5, t6));
     tStart.push_back(seconds(t0, t1));
     tProp.push_back(seconds(t1, t2));
     tPatch.push_back(seconds(t2, t3));
@@ -56,11 +69,13 @@ int main(int argc, char** argv) {
   }
   const double prop = median(tProp), patch = median(tPatch);
   std::printf("grid %dx%d faces=%d repeats=%d (median seconds, one thread)\n", n, n, faces, repeats);
-  std::printf("  start frame (closed form)   %8.3f s\n", median(tStart));
-  std::printf("  frame propagation           %8.3f s\n", prop);
-  std::printf("  patch construction          %8.3f s\n", patch);
-  std::printf("  holonomy check (all faces)  %8.3f s\n", median(tHol));
-  std::printf("  propagation + patches       %8.3f s  = %.2f million faces/s\n", prop + patch,
+  std::printf("  start frame (flow circles, closed form)   %8.3f s\n", median(tStart));
+  std::printf("  start frame (mesh normals, closed form)   %8.3f s\n", median(tMeshNormal));
+  std::printf("  start frame (reference surface, Ceres)    %8.3f s\n", median(tReference));
+  std::printf("  frame propagation                         %8.3f s\n", prop);
+  std::printf("  patch construction                        %8.3f s\n", patch);
+  std::printf("  holonomy check (all faces)                %8.3f s\n", median(tHol));
+  std::printf("  propagation + patches                     %8.3f s  = %.2f million faces/s\n", prop + patch,
               faces / (prop + patch) / 1e6);
   return sink == 12345.678 ? 1 : 0;
 }
