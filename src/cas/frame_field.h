@@ -66,6 +66,7 @@ struct StartFrameBasis {
   }
 };
 
+/// One propagation from identity start frames (the roots as in propagateFrames()).
 StartFrameBasis startFrameBasis(const PolygonMesh& mesh, const MeshTopology& topo, const std::vector<int>& roots);
 
 /// Unit tangent at v of the circle through u, v, w, pointing from v towards w along the arc that
@@ -87,8 +88,11 @@ Eigen::Vector3d circleTangent(const Eigen::Vector3d& u, const Eigen::Vector3d& v
 /// cyclide) along its curvature lines gets the cyclide's own frames and every patch lies on the
 /// cyclide. Each term is an angle between two circles at a point, which Möbius maps preserve,
 /// so the choice commutes with Möbius maps on every circular net: the CAS of an inverted net is
-/// the inverted CAS. When these terms leave a rotation free (a strip one face wide constrains one
-/// axis only; a single face none), that rotation is chosen by meshNormalStartFrames' objective.
+/// the inverted CAS. (The jump of normal curvature alone, kappa_n(v->w) - kappa_n(v->u) with
+/// kappa_n = 2 <w - v, n_v> / |w - v|^2, depends on the normals only, i.e. on 2 of the 3
+/// parameters; the curvature jump within the tangent plane fixes the rotation about the normal.)
+/// When these terms leave a rotation free (a strip one face wide constrains one axis only; a single
+/// face none), that rotation is chosen by meshNormalStartFrames' objective — not Möbius invariant.
 std::vector<Frame> bestStartFrames(const PolygonMesh& mesh, const MeshTopology& topo, const std::vector<int>& roots);
 
 /// The objective of bestStartFrames() as sum_r trace(R_r^T M_r): the matrices M_r, one per root,
