@@ -286,6 +286,9 @@ CyclidicCas baseCas(const PolygonMesh& mesh, const DofOptions& options, const st
   CasOptions cas;
   cas.tolerance = options.circularityTolerance;
   cas.buildPatches = false;
+  // A generic member of the 3-parameter family: on a net sampled from a cyclide the default start
+  // frame is the cyclide's own, a special point (the orthogonal-CAS count there is 7, not 3+m+n = 8, on a 3x2 grid).
+  cas.startFrames = StartFrameChoice::MeshNormals;
   return buildCyclidicCas(mesh, cas, file);
 }
 
