@@ -3,6 +3,7 @@
 /// its exact Dupin-cyclide patches (paper §4, Prop. 7).
 #include "cas/circularity.h"
 #include "cas/frame_field.h"
+#include "cas/reference_frames.h"
 #include "common/log.h"
 #include "geometry/cyclide_patch.h"
 #include "mesh/mesh_topology.h"
@@ -64,6 +65,12 @@ struct CyclidicCas {
   CasMetrics metrics;
 };
 
+/// How the 3 free parameters of the CAS (the start frame of each connected component) are chosen.
+enum class StartFrameChoice {
+  FlowCircles, ///< bestStartFrames(): arcs continue the net's flow lines as circles (Möbius invariant)
+  MeshNormals, ///< meshNormalStartFrames(): Euclidean fit to vertex normals and chords (the old choice)
+};
+
 struct CasOptions {
   /// Largest accepted face circularity, relative to the bounding-box diagonal.
   double tolerance = 1e-9;
@@ -73,13 +80,18 @@ struct CasOptions {
   /// listed in the result (cas.json "torn_edges"), and the patches on either side of them do not
   /// share their side curve.
   bool allowTornEdges = false;
+  /// The start frames without a reference surface, and the initial guess with one.
+  StartFrameChoice startFrames = StartFrameChoice::FlowCircles;
+  /// If given (not owned; must outlive the call), the start frames are then chosen for closeness
+  /// to it: referenceStartFrames(), starting from `startFrames`.
+  const ReferenceSurface* reference = nullptr;
 };
 
 /// Builds the cyclidic CAS interpolating a circular quad mesh: validates the mesh (quads,
 /// manifold, no NaN or zero-length edges; faces are reoriented consistently if needed), measures
 /// circularity and refuses a face above `options.tolerance` (InputError naming `file`, the face and
-/// its residual), chooses the start frames (bestStartFrames), propagates, checks holonomy, and
-/// builds one exact patch per face. Refuses torn edges (ComputationError naming the worst edges,
+/// its residual), chooses the start frames (options.startFrames, then options.reference),
+/// propagates, checks holonomy, and builds one exact patch per face. Refuses torn edges (ComputationError naming the worst edges,
 /// the singular vertices and the option that accepts them) unless `options.allowTornEdges`.
 CyclidicCas buildCyclidicCas(const PolygonMesh& mesh, const CasOptions& options, const std::string& file = "",
                              const LogFn& log = {});
