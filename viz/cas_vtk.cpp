@@ -1,5 +1,6 @@
 #include "viz/cas_vtk.h"
 
+#include "cas/cas_quality.h"
 #include "geometry/circular_arc.h"
 #include "viz/vtk_util.h"
 
@@ -28,7 +29,7 @@ vtkSmartPointer<vtkIntArray> intArray(const char* name) {
   return a;
 }
 
-vtkSmartPointer<vtkUnstructuredGrid> patchGrid(const CyclidicCas& cas) {
+vtkSmartPointer<vtkUnstructuredGrid> patchGrid(const CyclidicCas& cas, const CasQuality& quality) {
   auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
   auto points = vtkSmartPointer<vtkPoints>::New();
   points->SetDataTypeToDouble();
@@ -37,6 +38,9 @@ vtkSmartPointer<vtkUnstructuredGrid> patchGrid(const CyclidicCas& cas) {
   auto face = intArray("face");
   auto circ = doubleArray("circularity", 1);
   auto umbilic = intArray("umbilic");
+  auto crossed = intArray("crossed"), folded = intArray("folded");
+  auto jacobian = doubleArray("min_jacobian_ratio", 1), area = doubleArray("area", 1);
+  auto distance = doubleArray("distance_ref", 1), deviation = doubleArray("normal_deviation_ref_deg", 1);
   const CircularityReport report = measureCircularity(cas.mesh);
   const int order[2] = {2, 2};
   grid->Allocate(static_cast<vtkIdType>(cas.patches.size()));
@@ -61,6 +65,13 @@ vtkSmartPointer<vtkUnstructuredGrid> patchGrid(const CyclidicCas& cas) {
     face->InsertNextValue(static_cast<int>(f));
     circ->InsertNextValue(report.diagonal > 0 ? report.perFace[f] / report.diagonal : 0.0);
     umbilic->InsertNextValue(patch.usedUmbilicFallback() ? 1 : 0);
+    const PatchQuality& pq = quality.patches[f];
+    crossed->InsertNextValue(pq.crossed ? 1 : 0);
+    folded->InsertNextValue(pq.folded ? 1 : 0);
+    jacobian->InsertNextValue(pq.minJacobianRatio);
+    area->InsertNextValue(pq.area);
+    distance->InsertNextValue(pq.maxDistance);
+    deviation->InsertNextValue(pq.maxNormalDeviationDeg);
   }
   grid->SetPoints(points);
   grid->GetPointData()->SetRationalWeights(weights);
@@ -68,11 +79,20 @@ vtkSmartPointer<vtkUnstructuredGrid> patchGrid(const CyclidicCas& cas) {
   grid->GetCellData()->AddArray(face);
   grid->GetCellData()->AddArray(circ);
   grid->GetCellData()->AddArray(umbilic);
+  for (vtkDataArray* a : {static_cast<vtkDataArray*>(crossed), static_cast<vtkDataArray*>(folded),
+                          static_cast<vtkDataArray*>(jacobian), static_cast<vtkDataArray*>(area)})
+    grid->GetCellData()->AddArray(a);
+  if (quality.hasReference) {
+    grid->GetCellData()->AddArray(distance);
+    grid->GetCellData()->AddArray(deviation);
+  }
   return grid;
 }
 
-/// Every arc as VTK_BEZIER_CURVE cells with cell data `edge` and `radius`.
-vtkSmartPointer<vtkUnstructuredGrid> arcGridOf(const std::vector<CircularArc>& arcs) {
+/// Every arc as VTK_BEZIER_CURVE cells with cell data `edge` and `radius`, and `turning_deg`,
+/// `long_arc` if `turning` (per arc) is given.
+vtkSmartPointer<vtkUnstructuredGrid> arcGridOf(const std::vector<CircularArc>& arcs,
+                                               const std::vector<double>* turning = nullptr) {
   auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
   auto points = vtkSmartPointer<vtkPoints>::New();
   points->SetDataTypeToDouble();
@@ -80,6 +100,8 @@ vtkSmartPointer<vtkUnstructuredGrid> arcGridOf(const std::vector<CircularArc>& a
   auto degrees = doubleArray("HigherOrderDegrees", 3);
   auto edge = intArray("edge");
   auto radius = doubleArray("radius", 1);
+  auto turn = doubleArray("turning_deg", 1);
+  auto longArc = intArray("long_arc");
   for (size_t e = 0; e < arcs.size(); ++e) {
     const CircularArc& arc = arcs[e];
     for (const RationalQuadratic& q : arc.toRationalBezier()) {
@@ -95,6 +117,10 @@ vtkSmartPointer<vtkUnstructuredGrid> arcGridOf(const std::vector<CircularArc>& a
       degrees->InsertNextTuple3(2, 0, 0);
       edge->InsertNextValue(static_cast<int>(e));
       radius->InsertNextValue(arc.isStraight() ? 0.0 : arc.radius());
+      if (turning) {
+        turn->InsertNextValue((*turning)[e]);
+        longArc->InsertNextValue((*turning)[e] >= 90.0 ? 1 : 0);
+      }
     }
   }
   grid->SetPoints(points);
@@ -102,17 +128,21 @@ vtkSmartPointer<vtkUnstructuredGrid> arcGridOf(const std::vector<CircularArc>& a
   grid->GetCellData()->SetHigherOrderDegrees(degrees);
   grid->GetCellData()->AddArray(edge);
   grid->GetCellData()->AddArray(radius);
+  if (turning) {
+    grid->GetCellData()->AddArray(turn);
+    grid->GetCellData()->AddArray(longArc);
+  }
   return grid;
 }
 
-vtkSmartPointer<vtkUnstructuredGrid> arcGrid(const CyclidicCas& cas) {
+vtkSmartPointer<vtkUnstructuredGrid> arcGrid(const CyclidicCas& cas, const CasQuality& quality) {
   std::vector<CircularArc> arcs;
   arcs.reserve(cas.edges.size());
   for (const CasEdge& ed : cas.edges) arcs.emplace_back(cas.mesh.vertices[ed.v], cas.mesh.vertices[ed.w], ed.avw);
-  return arcGridOf(arcs);
+  return arcGridOf(arcs, &quality.turningDeg);
 }
 
-vtkSmartPointer<vtkUnstructuredGrid> nodeGrid(const CyclidicCas& cas) {
+vtkSmartPointer<vtkUnstructuredGrid> nodeGrid(const CyclidicCas& cas, const CasQuality& quality) {
   auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
   auto points = vtkSmartPointer<vtkPoints>::New();
   points->SetDataTypeToDouble();
@@ -130,20 +160,40 @@ vtkSmartPointer<vtkUnstructuredGrid> nodeGrid(const CyclidicCas& cas) {
   grid->GetPointData()->AddArray(e2);
   grid->GetPointData()->AddArray(n);
   grid->GetPointData()->SetActiveVectors("normal");
+  if (quality.hasReference) {
+    auto deviation = doubleArray("normal_deviation_ref_deg", 1), distance = doubleArray("distance_ref", 1);
+    for (size_t v = 0; v < cas.mesh.vertices.size(); ++v) {
+      deviation->InsertNextValue(quality.nodeNormalDeviationDeg[v]);
+      distance->InsertNextValue(quality.nodeDistance[v]);
+    }
+    grid->GetPointData()->AddArray(deviation);
+    grid->GetPointData()->AddArray(distance);
+  }
   return grid;
 }
 } // namespace
 
-std::vector<std::string> writeCasVtk(const std::string& prefix, const CyclidicCas& cas) {
+std::vector<std::string> writeCasVtk(const std::string& prefix, const CyclidicCas& cas, const CasQuality* quality) {
   std::vector<std::string> written;
+  CasQuality own;
+  if (!quality) {
+    if (cas.patches.size() == cas.mesh.faces.size()) {
+      own = measureCasQuality(cas);
+    } else { // no patches: the arcs' turning angles only
+      for (const CasEdge& ed : cas.edges)
+        own.turningDeg.push_back(CircularArc(cas.mesh.vertices[ed.v], cas.mesh.vertices[ed.w], ed.avw).chordAngle() *
+                                 180.0 / M_PI);
+    }
+    quality = &own;
+  }
   const std::string patches = prefix + "_patches.vtu", arcs = prefix + "_arcs.vtu", nodes = prefix + "_nodes.vtu";
   if (!cas.patches.empty()) {
-    writeVtuAtomically(patches, patchGrid(cas));
+    writeVtuAtomically(patches, patchGrid(cas, *quality));
     written.push_back(patches);
   }
-  writeVtuAtomically(arcs, arcGrid(cas));
+  writeVtuAtomically(arcs, arcGrid(cas, *quality));
   written.push_back(arcs);
-  writeVtuAtomically(nodes, nodeGrid(cas));
+  writeVtuAtomically(nodes, nodeGrid(cas, *quality));
   written.push_back(nodes);
   return written;
 }

@@ -1,2 +1,3 @@
 target_sources(dupin_core PRIVATE circularity.cpp circularize.cpp frame_field.cpp cyclidic_cas.cpp cas_json.cpp lattice.cpp
                                   general_cas.cpp)
+target_sources(dupin_core PRIVATE cas_quality.cpp)

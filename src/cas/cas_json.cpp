@@ -1,5 +1,7 @@
 #include "cas/cas_json.h"
 
+#include "cas/cas_quality.h"
+
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "common/json_file.h"
@@ -39,6 +41,34 @@ json metricsJson(const CasMetrics& m) {
               {"max_patch_purity_error", m.maxPatchPurity}};
 }
 
+json finiteOrNull(double x) {
+  return std::isfinite(x) ? json(x) : json(nullptr);
+}
+
+/// The quality measures (cas_quality.h) added to the metrics; the reference ones are null
+/// without a reference.
+void addQualityJson(json& m, const CasQuality& q) {
+  m["quality_samples_per_side"] = q.samplesPerSide;
+  m["max_turning_deg"] = q.maxTurningDeg;
+  m["median_turning_deg"] = q.medianTurningDeg;
+  m["worst_turning_edge"] = q.worstTurningEdge;
+  m["num_crossed_quads"] = q.numCrossedQuads;
+  m["num_folded_patches"] = q.numFoldedPatches;
+  m["min_patch_jacobian_ratio"] = finiteOrNull(q.minJacobianRatio);
+  m["worst_jacobian_face"] = q.worstJacobianFace;
+  m["patch_area"] = q.patchArea;
+  const bool r = q.hasReference;
+  m["max_node_normal_deviation_ref_deg"] = r ? json(q.maxNodeNormalDeviationDeg) : json(nullptr);
+  m["worst_node_normal_vertex"] = r ? json(q.worstNodeNormalVertex) : json(nullptr);
+  m["max_node_distance_ref"] = r ? json(q.maxNodeDistance) : json(nullptr);
+  m["max_patch_normal_deviation_ref_deg"] = r ? json(q.maxPatchNormalDeviationDeg) : json(nullptr);
+  m["worst_patch_normal_face"] = r ? json(q.worstPatchNormalFace) : json(nullptr);
+  m["max_patch_distance_ref"] = r ? json(q.maxPatchDistance) : json(nullptr);
+  m["worst_patch_distance_face"] = r ? json(q.worstPatchDistanceFace) : json(nullptr);
+  m["reference_area"] = r && q.referenceArea > 0 ? json(q.referenceArea) : json(nullptr);
+  m["area_ratio"] = r ? finiteOrNull(q.areaRatio) : json(nullptr);
+}
+
 [[noreturn]] void bad(const std::string& name, const std::string& key, const std::string& what) {
   throw InputError(name, "key '" + key + "': " + what);
 }
@@ -63,7 +93,8 @@ Eigen::Vector3d vector3(const json& j, const std::string& name, const std::strin
 }
 } // namespace
 
-json casToJson(const CyclidicCas& cas, const std::string& source) {
+json casToJson(const CyclidicCas& cas, const std::string& source, const CasQuality* quality,
+               const std::string& reference) {
   json doc;
   doc["format"] = "dupin.cas";
   doc["version"] = kCasJsonVersion;
@@ -97,11 +128,17 @@ json casToJson(const CyclidicCas& cas, const std::string& source) {
   }
   doc["patches"] = std::move(patches);
   doc["metrics"] = metricsJson(cas.metrics);
+  if (quality)
+    addQualityJson(doc["metrics"], *quality);
+  else if (cas.patches.size() == cas.mesh.faces.size())
+    addQualityJson(doc["metrics"], measureCasQuality(cas));
+  doc["metrics"]["reference_surface"] = quality && quality->hasReference ? json(reference) : json(nullptr);
   return doc;
 }
 
-void writeCasJson(const std::string& path, const CyclidicCas& cas, const std::string& source) {
-  const json doc = casToJson(cas, source);
+void writeCasJson(const std::string& path, const CyclidicCas& cas, const std::string& source, const CasQuality* quality,
+                  const std::string& reference) {
+  const json doc = casToJson(cas, source, quality, reference);
   writeFileAtomically(path, [&](std::ostream& out) { out << doc.dump() << '\n'; });
 }
 

@@ -12,11 +12,17 @@ namespace dupin {
 /// Current version of the cas.json format ("format": "dupin.cas").
 constexpr int kCasJsonVersion = 1;
 
-/// The JSON document of a structure. `source` names the input file (informational).
-nlohmann::json casToJson(const CyclidicCas& cas, const std::string& source = "");
+struct CasQuality;
+
+/// The JSON document of a structure. `source` names the input file (informational). The metrics
+/// include the quality measures: `quality` if given (e.g. measured against the reference surface
+/// named `reference`), else measureCasQuality(cas) without a reference.
+nlohmann::json casToJson(const CyclidicCas& cas, const std::string& source = "", const CasQuality* quality = nullptr,
+                         const std::string& reference = "");
 
 /// Writes cas.json atomically (temporary name, then rename). Throws OutputError.
-void writeCasJson(const std::string& path, const CyclidicCas& cas, const std::string& source = "");
+void writeCasJson(const std::string& path, const CyclidicCas& cas, const std::string& source = "",
+                  const CasQuality* quality = nullptr, const std::string& reference = "");
 
 /// Reads a cas.json written by dupin and rebuilds the structure from its vertices, faces and
 /// frames (patches and metrics recomputed; edge tangents checked against the frames). Throws

@@ -1,10 +1,13 @@
 // dupin cas IN.obj -o OUTDIR: the exact cyclidic CAS through a circular quad mesh.
 #include "cli/cli_common.h"
 
+#include "cli/cas_quality_cli.h"
+
 #include "cas/cas_json.h"
 #include "common/error.h"
 #include "common/output_folder.h"
 #include "mesh/polygon_mesh.h"
+#include "surface/reference_surface.h"
 #include "viz/cas_vtk.h"
 #include "viz/paraview_script.h"
 
@@ -23,9 +26,12 @@ struct CasArgs {
   std::vector<double> offsets;
   bool noVtk = false;
   bool force = false;
+  std::string reference;
+  CasQualityLimits limits;
 };
 
-void printMetrics(const GlobalOptions& g, const CasMetrics& m, const HolonomyReport& h) {
+void printMetrics(const GlobalOptions& g, const CasMetrics& m, const HolonomyReport& h, const CasQuality& q,
+                  const CasQualityLimits& limits) {
   if (g.quiet) return;
   std::ostringstream t;
   auto row = [&](const std::string& k, const std::string& v, const std::string& note = "") {
@@ -48,7 +54,7 @@ void printMetrics(const GlobalOptions& g, const CasMetrics& m, const HolonomyRep
       std::to_string(h.singular.size()) + " vertices, " + std::to_string(h.labelSeamEdges) + " seam edges");
   row("normal deviation (deg)", sci(m.maxNormalDeviationDeg), "mean " + sci(m.meanNormalDeviationDeg));
   row("patches: purity", sci(m.maxPatchPurity), std::to_string(m.numUmbilicPatches) + " umbilic (sphere/plane)");
-  row("arcs of 180 deg or more", std::to_string(m.numLongArcs));
+  for (const TableRow& r : casQualityRows(q, limits)) row(r.key, r.value, r.note);
   std::cout << t.str();
 }
 
@@ -63,6 +69,11 @@ CommandRunner registerCas(CLI::App& app, const GlobalOptions& global) {
   sub->footer("Writes OUTDIR/cas.json (docs/cas-json.md), OUTDIR/cas.obj and, unless --no-vtk,\n"
               "OUTDIR/cas_patches.vtu, cas_arcs.vtu, cas_nodes.vtu for ParaView and open_in_paraview.py\n"
               "(paraview --script=OUTDIR/open_in_paraview.py opens them in a ready view).\n"
+              "Quality gate (docs/cas-json.md, \"Quality\"): a CAS with an arc of 180 degrees or more or a\n"
+              "crossed or folded patch is refused (exit 3, nothing written), and with --reference also one\n"
+              "whose arcs turn by more than 15 degrees, whose normals deviate by more than 5 degrees or whose\n"
+              "patches stray more than 1% of the diagonal from the surface; the message names the worst\n"
+              "edges/faces and the option that relaxes the limit.\n"
               "Example: dupin generate dome -o dome.obj && dupin cas dome.obj -o out/");
   sub->add_option("input", args->input, "Circular quad mesh (OBJ, OFF or PLY)")->required();
   sub->add_option("-o,--output", args->outdir, "Output folder (created if missing)")->required();
@@ -74,6 +85,10 @@ CommandRunner registerCas(CLI::App& app, const GlobalOptions& global) {
                   "Also write constant-distance offsets v + d n_v (mesh units), e.g. --offsets 0.1,0.2")
       ->delimiter(',');
   sub->add_flag("--no-vtk", args->noVtk, "Do not write the .vtu files");
+  sub->add_option("--reference", args->reference,
+                  "Reference surface (triangle mesh: OBJ, OFF, PLY or STL) the CAS should follow: measures and "
+                  "gates its normals, patch distances and arc turning against it");
+  addCasQualityOptions(sub, args->limits, true, true);
   addForceOption(sub, args->force);
   return [args, &global]() {
     const auto t0 = std::chrono::steady_clock::now();
@@ -85,24 +100,39 @@ CommandRunner registerCas(CLI::App& app, const GlobalOptions& global) {
                     std::to_string(mesh.numFaces()) + " faces");
     CasOptions options;
     options.tolerance = args->tolerance;
+    std::unique_ptr<ReferenceSurface> reference;
+    CasQualityOptions qualityOptions;
+    if (!args->reference.empty()) {
+      const PolygonMesh surfaceMesh = readSurfaceMesh(args->reference);
+      reference = ReferenceSurface::fromMesh(surfaceMesh, args->reference);
+      qualityOptions.referenceArea = surfaceArea(surfaceMesh);
+    }
     const CyclidicCas cas = buildCyclidicCas(mesh, options, args->input, log);
-    printMetrics(global, cas.metrics, cas.holonomy);
+    const CasQuality quality = measureCasQuality(cas, reference.get(), qualityOptions);
+    printMetrics(global, cas.metrics, cas.holonomy, quality, args->limits);
+    enforceCasQuality(quality, args->limits, "the cyclidic CAS of " + args->input, QualityHintStyle::CommandLine, log);
     std::vector<std::string> written;
-    auto writeOne = [&](const CyclidicCas& c, const std::string& stem) {
-      writeCasJson(outdir + "/" + stem + ".json", c, args->input);
+    auto writeOne = [&](const CyclidicCas& c, const CasQuality& q, const std::string& stem) {
+      writeCasJson(outdir + "/" + stem + ".json", c, args->input, &q, args->reference);
       written.push_back(outdir + "/" + stem + ".json");
       PolygonMesh out = c.mesh;
       writeMesh(outdir + "/" + stem + ".obj", out);
       written.push_back(outdir + "/" + stem + ".obj");
       if (!args->noVtk)
-        for (const auto& f : writeCasVtk(outdir + "/" + stem, c)) written.push_back(f);
+        for (const auto& f : writeCasVtk(outdir + "/" + stem, c, &q)) written.push_back(f);
     };
-    writeOne(cas, "cas");
+    writeOne(cas, quality, "cas");
     for (size_t i = 0; i < args->offsets.size(); ++i) {
       const CyclidicCas off = offsetCas(cas, args->offsets[i]);
+      // An offset is no longer on the reference: only the intrinsic limits (arcs, folds) apply.
+      const CasQuality offQuality = measureCasQuality(off);
       say(global, "offset " + std::to_string(args->offsets[i]) + ": max face circularity " +
-                      sci(off.metrics.maxCircularity) + ", s_symm " + sci(off.metrics.sSymm));
-      writeOne(off, "cas_" + offsetTag(i));
+                      sci(off.metrics.maxCircularity) + ", s_symm " + sci(off.metrics.sSymm) +
+                      ", arcs turn <= " + sci(offQuality.maxTurningDeg) + " deg, " +
+                      std::to_string(offQuality.numFoldedPatches) + " folded patches");
+      enforceCasQuality(offQuality, args->limits, "the offset " + sci(args->offsets[i]) + " of the CAS",
+                        QualityHintStyle::CommandLine, log);
+      writeOne(off, offQuality, "cas_" + offsetTag(i));
     }
     if (!args->noVtk) written.push_back(writeParaViewScript(outdir + "/open_in_paraview.py", written));
     folder.commit();
