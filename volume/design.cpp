@@ -537,10 +537,29 @@ Design designFromJson(const json& doc, const std::string& path, bool requireBase
     d.surface = surface;
   }
   if (doc.contains("cas")) {
-    allowOnly(doc["cas"], {"tolerance"}, path, "cas");
-    if (doc["cas"].contains("tolerance")) {
-      d.casTolerance = number(doc["cas"]["tolerance"], path, "cas.tolerance");
+    const json& c = doc["cas"];
+    allowOnly(c,
+              {"tolerance", "allow_long_arcs", "allow_folds", "max_turning_deg", "max_normal_deviation_deg",
+               "max_patch_distance", "accept"},
+              path, "cas");
+    if (c.contains("tolerance")) {
+      d.casTolerance = number(c["tolerance"], path, "cas.tolerance");
       if (!(d.casTolerance > 0 && d.casTolerance < 1)) bad(path, "cas.tolerance", "must be in (0, 1)");
+    }
+    CasQualityLimits& q = d.casLimits;
+    if (c.contains("allow_long_arcs")) q.allowLongArcs = boolean(c["allow_long_arcs"], path, "cas.allow_long_arcs");
+    if (c.contains("allow_folds")) q.allowFolds = boolean(c["allow_folds"], path, "cas.allow_folds");
+    if (c.contains("accept")) q.accept = boolean(c["accept"], path, "cas.accept");
+    auto angle = [&](const char* key, double& out) {
+      if (!c.contains(key)) return;
+      out = number(c[key], path, std::string("cas.") + key);
+      if (!(out >= 0 && out <= 180)) bad(path, std::string("cas.") + key, "must be in 0 .. 180 (degrees)");
+    };
+    angle("max_turning_deg", q.maxTurningDeg);
+    angle("max_normal_deviation_deg", q.maxNormalDeviationDeg);
+    if (c.contains("max_patch_distance")) {
+      q.maxPatchDistance = number(c["max_patch_distance"], path, "cas.max_patch_distance");
+      if (!(q.maxPatchDistance >= 0)) bad(path, "cas.max_patch_distance", "must be >= 0 (fraction of the diagonal)");
     }
   }
   if (!doc.contains("layers")) bad(path, "layers", "missing");

@@ -1,6 +1,7 @@
 #pragma once
 /// Design files (docs/design-json.md): the base of a multilayer shell, its layers and thicknesses,
 /// and the outputs to write. Also the layer wishes shared by `dupin volume` and `dupin shell`.
+#include "cas/cas_quality.h"
 #include "common/log.h"
 #include "mesh/circular_nets.h"
 #include "surface/curvature_network.h"
@@ -97,6 +98,9 @@ struct Design {
   };
   std::optional<SurfaceBase> surface;
   double casTolerance = 1e-9;
+  /// "cas": the quality limits of the CAS (allow_long_arcs, allow_folds, max_turning_deg,
+  /// max_normal_deviation_deg, max_patch_distance, accept; cas/cas_quality.h).
+  CasQualityLimits casLimits;
   std::vector<LayerWish> layers;
   nlohmann::json layersJson; ///< kept for parsing once the vertex count is known
   double solveTolerance = 1e-10;

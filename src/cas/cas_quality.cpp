@@ -285,7 +285,8 @@ std::vector<QualityViolation> casQualityViolations(const CasQuality& q, const Ca
 }
 
 std::vector<QualityViolation> enforceCasQuality(const CasQuality& quality, const CasQualityLimits& limits,
-                                                const std::string& subject, QualityHintStyle style, const LogFn& log) {
+                                                const std::string& subject, QualityHintStyle style, const LogFn& log,
+                                                bool offerAccept) {
   std::vector<QualityViolation> v = casQualityViolations(quality, limits, style);
   if (v.empty()) return v;
   const std::string acceptHint = style == QualityHintStyle::CommandLine ? "--accept" : "\"cas\": {\"accept\": true}";
@@ -296,7 +297,7 @@ std::vector<QualityViolation> enforceCasQuality(const CasQuality& quality, const
   }
   std::string message = subject + " is not a fair CAS: ";
   for (size_t i = 0; i < v.size(); ++i) message += (i ? "; " : "") + v[i].what + " [relax: " + v[i].relax + "]";
-  message += "; refused (" + acceptHint + " keeps it anyway)";
+  message += offerAccept ? "; refused (" + acceptHint + " keeps it anyway)" : "; refused";
   throw ComputationError(message);
 }
 

@@ -122,13 +122,14 @@ struct QualityViolation {
 std::vector<QualityViolation> casQualityViolations(const CasQuality& quality, const CasQualityLimits& limits,
                                                    QualityHintStyle style = QualityHintStyle::CommandLine);
 
-/// The gate: throws ComputationError "SUBJECT is not a fair CAS: V1 (relax: FLAG1); V2 (...);
-/// nothing written" if `quality` breaks a limit, unless limits.accept — then each violation is
-/// logged as a warning and the function returns. `subject` names the CAS (e.g. "the cyclidic
-/// CAS of mesh.obj"). Returns the violations (empty when the CAS is fair).
+/// The gate: throws ComputationError "SUBJECT is not a fair CAS: V1 [relax: FLAG1]; V2 [...];
+/// refused (--accept keeps it anyway)" if `quality` breaks a limit, unless limits.accept — then
+/// each violation is logged as a warning and the function returns. `subject` names the CAS (e.g.
+/// "the cyclidic CAS of mesh.obj"); `offerAccept` false leaves the accept hint out (commands
+/// without --accept). Returns the violations (empty when the CAS is fair).
 std::vector<QualityViolation> enforceCasQuality(const CasQuality& quality, const CasQualityLimits& limits,
                                                 const std::string& subject,
                                                 QualityHintStyle style = QualityHintStyle::CommandLine,
-                                                const LogFn& log = {});
+                                                const LogFn& log = {}, bool offerAccept = true);
 
 } // namespace dupin

@@ -1,2 +1,3 @@
 dupin_add_test(dupin_test_cas SOURCES frame_field_test.cpp cyclidic_cas_test.cpp cas_json_test.cpp circularize_test.cpp general_cas_test.cpp LIBS
                dupin::core Ceres::ceres)
+dupin_add_test(dupin_test_cas_quality SOURCES cas_quality_test.cpp LIBS dupin::core)

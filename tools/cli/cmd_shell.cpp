@@ -1,5 +1,6 @@
 // dupin shell DESIGN.json -o OUTDIR: the main job. Design -> cyclidic CAS -> 3D cyclidic structure
 // -> exports, with a progress display and a closing summary.
+#include "cli/cas_quality_cli.h"
 #include "cli/cli_common.h"
 #include "cli/shell_outputs.h"
 
@@ -108,6 +109,8 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
 
     PolygonMesh mesh, network;
     std::string source;
+    std::unique_ptr<ReferenceSurface> reference; // the CAS is judged against it (cas_quality.h)
+    CasQualityOptions qualityOptions;
     if (design.surface) {
       // Reference surface -> curvature-line network -> circular mesh near the surface.
       const Design::SurfaceBase& base = *design.surface;
@@ -121,7 +124,8 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
                  " deg; " + std::to_string(net.umbilicVertices) + " umbilic vertices");
 
       stages.begin("circularize near the surface");
-      const auto reference = ReferenceSurface::fromMesh(surfaceMesh, base.path);
+      reference = ReferenceSurface::fromMesh(surfaceMesh, base.path);
+      qualityOptions.referenceArea = surfaceArea(surfaceMesh);
       CircularizeOptions circularOptions;
       circularOptions.tolerance = base.circularTolerance;
       circularOptions.threads = global.threads;
@@ -149,8 +153,18 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
     CasOptions casOptions;
     casOptions.tolerance = design.casTolerance;
     const CyclidicCas cas = buildCyclidicCas(mesh, casOptions, source, log);
+    const CasQuality quality = measureCasQuality(cas, reference.get(), qualityOptions);
     stages.end("max face circularity " + sci(cas.metrics.maxCircularity) + ", s_cons " + sci(cas.metrics.sCons) +
-               ", s_symm " + sci(cas.metrics.sSymm) + ", holonomy " + sci(cas.metrics.holonomyFace));
+               ", s_symm " + sci(cas.metrics.sSymm) + ", holonomy " + sci(cas.metrics.holonomyFace) +
+               "; arcs turn <= " + sci(quality.maxTurningDeg) + " deg (median " + sci(quality.medianTurningDeg) +
+               "), " + std::to_string(quality.numLongArcs) + " of 180 deg or more, " +
+               std::to_string(quality.numFoldedPatches) + " folded patches" +
+               (quality.hasReference
+                    ? ", normals within " + sci(quality.maxNormalDeviationDeg()) +
+                          " deg of the surface's, patches within " + sci(quality.maxPatchDistance) + " of its diagonal"
+                    : std::string()));
+    // Never a silent success: a wild CAS is refused here, naming itself, not later as a thickness.
+    enforceCasQuality(quality, design.casLimits, "the cyclidic CAS of " + source, QualityHintStyle::DesignJson, log);
 
     stages.begin("layers (3D cyclidic structure)");
     const std::vector<LayerWish> wishes =
@@ -178,12 +192,12 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
       written.push_back(outdir + "/circular.obj");
     }
     if (design.outputs.cas) {
-      writeCasJson(outdir + "/cas.json", cas, source);
+      writeCasJson(outdir + "/cas.json", cas, source, &quality, design.surface ? design.surface->path : "");
       written.push_back(outdir + "/cas.json");
     }
     writeVolumeJson(outdir + "/volume.json", vol, design.file, solveInfo);
     written.push_back(outdir + "/volume.json");
-    ShellOutputReport extra = writeShellOutputs(outdir, design, cas, vol, global, log);
+    ShellOutputReport extra = writeShellOutputs(outdir, design, cas, vol, global, log, &quality);
     for (const auto& f : extra.files) written.push_back(f);
     folder.commit();
     stages.end();
@@ -194,6 +208,8 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
       std::printf("\nsummary%s\n", design.name.empty() ? "" : (": " + design.name).c_str());
       std::printf("  %-34s %d vertices, %d faces, %d edges\n", "CAS", cas.metrics.numVertices, cas.metrics.numFaces,
                   cas.metrics.numEdges);
+      for (const TableRow& r : casQualityRows(quality, design.casLimits))
+        std::printf("  %-34s %s  %s\n", ("CAS " + r.key).c_str(), r.value.c_str(), r.note.c_str());
       std::printf("  %-34s %d layers, %d cells, %d vertices\n", "3D structure", m.numLayers, m.numCells, m.numVertices);
       std::printf("  %-34s %s\n", "max face circularity (all faces)", sci(m.maxFaceCircularity).c_str());
       std::printf("  %-34s %s\n", "max holonomy", sci(m.maxHolonomy).c_str());

@@ -1,6 +1,8 @@
 // dupin volume CAS.json --layers L (--thickness ... | --thickness-field FILE | --design FILE) -o OUTDIR
 #include "cli/cli_common.h"
 
+#include "cli/cas_quality_cli.h"
+
 #include "cas/cas_json.h"
 #include "common/error.h"
 #include "common/expression.h"
@@ -30,6 +32,7 @@ struct VolumeArgs {
   double tolerance = 1e-10;
   bool force = false;
   double minThicknessRatio = kPinchRatio;
+  CasQualityLimits limits;
 };
 
 /// Per-vertex numbers from a text file: N values (every layer) or N lines of L values.
@@ -48,7 +51,9 @@ CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global) {
               "  expressions may use x, y, z (vertex of the layer below), r = sqrt(x^2+y^2), h = z - min z,\n"
               "  k = layer - 1 (0 in layer 1; layers are numbered 1..L)\n"
               "Variable layers are solved so that every face stays circular (a constraint, checked to --tolerance);\n"
-              "the thickness error is reported. Writes OUTDIR/volume.json (docs/volume-json.md).");
+              "the thickness error is reported. Writes OUTDIR/volume.json (docs/volume-json.md).\n"
+              "A CAS with arcs of 180 degrees or more or crossed/folded patches is refused first (exit 3, naming\n"
+              "the CAS's edges and faces; --allow-long-arcs, --allow-folds relax it): no layer fixes it.");
   sub->add_option("input", args->input, "cas.json written by 'dupin cas'")->required();
   sub->add_option("-o,--output", args->outdir, "Output folder")->required();
   sub->add_option("--layers", args->layers, "Number of cell layers")->check(CLI::Range(1, 1000));
@@ -64,11 +69,15 @@ CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global) {
   addForceOption(sub, args->force);
   addUnitsOption(sub, args->units);
   addMinThicknessRatioOption(sub, args->minThicknessRatio);
+  addCasQualityOptions(sub, args->limits, false, false);
   return [args, &global]() {
     const auto t0 = std::chrono::steady_clock::now();
     const LogFn log = terminalLogger(global);
     OutputFolder folder(args->outdir, "volume", args->force);
     const CyclidicCas cas = readCasJson(args->input);
+    // The CAS is the base of every cell: a wild one is named as the cause, whatever the thickness.
+    enforceCasQuality(measureCasQuality(cas), args->limits, "the cyclidic CAS of " + args->input,
+                      QualityHintStyle::CommandLine, log, false);
     const int n = cas.mesh.numVertices();
     std::vector<LayerWish> wishes;
     std::string units = args->units;

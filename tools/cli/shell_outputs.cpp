@@ -21,7 +21,8 @@ void checkShellOutputsPossible(const Design& design) {
 }
 
 ShellOutputReport writeShellOutputs(const std::string& outdir, const Design& design, const CyclidicCas& cas,
-                                    const VolumeStructure& vol, const GlobalOptions& global, const LogFn& log) {
+                                    const VolumeStructure& vol, const GlobalOptions& global, const LogFn& log,
+                                    const CasQuality* quality) {
   ShellOutputReport rep;
   auto timed = [&](const std::string& what, auto&& fn) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -32,7 +33,7 @@ ShellOutputReport writeShellOutputs(const std::string& outdir, const Design& des
   };
   if (design.outputs.vtk) {
     timed("VTK", [&] {
-      for (const auto& f : writeCasVtk(outdir + "/cas", cas)) rep.files.push_back(f);
+      for (const auto& f : writeCasVtk(outdir + "/cas", cas, quality)) rep.files.push_back(f);
       rep.files.push_back(writeCellsVtu(outdir + "/cells.vtu", vol));
       if (design.outputs.subdivide > 0)
         rep.files.push_back(writeLinearCellsVtu(outdir + "/cells_linear.vtu", vol, design.outputs.subdivide));

@@ -20,8 +20,10 @@ struct ShellOutputReport {
 /// Throws InputError early (before any work) when an output cannot be made, e.g. no display for the PNG.
 void checkShellOutputsPossible(const Design& design);
 
-/// Writes the outputs the design asks for into `outdir` (each file atomically).
+/// Writes the outputs the design asks for into `outdir` (each file atomically); `quality` goes
+/// into the CAS VTK files (writeCasVtk).
 ShellOutputReport writeShellOutputs(const std::string& outdir, const Design& design, const CyclidicCas& cas,
-                                    const VolumeStructure& vol, const GlobalOptions& global, const LogFn& log);
+                                    const VolumeStructure& vol, const GlobalOptions& global, const LogFn& log,
+                                    const CasQuality* quality = nullptr);
 
 } // namespace dupin::cli
