@@ -200,7 +200,7 @@ std::vector<QualityViolation> casQualityViolations(const CasQuality& q, const Ca
                                                    QualityHintStyle style) {
   const bool cli = style == QualityHintStyle::CommandLine;
   auto hint = [&](const char* flag, const char* key) {
-    return cli ? std::string(flag) : std::string("\"cas\": {") + key + "}";
+    return cli ? std::string(flag) : std::string("\"cas\": {") + key + "} in the design";
   };
   std::vector<QualityViolation> out;
   auto range = [](size_t count) {
@@ -289,7 +289,8 @@ std::vector<QualityViolation> enforceCasQuality(const CasQuality& quality, const
                                                 bool offerAccept) {
   std::vector<QualityViolation> v = casQualityViolations(quality, limits, style);
   if (v.empty()) return v;
-  const std::string acceptHint = style == QualityHintStyle::CommandLine ? "--accept" : "\"cas\": {\"accept\": true}";
+  const std::string acceptHint =
+      style == QualityHintStyle::CommandLine ? "--accept" : "\"cas\": {\"accept\": true} in the design";
   if (limits.accept) {
     for (const auto& x : v)
       logMessage(log, LogLevel::Warning, subject + ": " + x.what + "; kept anyway (" + acceptHint + ")");

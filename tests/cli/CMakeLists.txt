@@ -46,3 +46,8 @@ set_tests_properties(cli_output_folders PROPERTIES LABELS cli TIMEOUT 600)
 add_test(NAME pvpython_script COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_viz.py ${_dupin_viz_args}
                                       ParaViewScript)
 set_tests_properties(pvpython_script PROPERTIES LABELS "cli;viz;paraview" TIMEOUT 600 RESOURCE_LOCK xvfb)
+# The quality gate of a cyclidic CAS (issue 14): a wild CAS refused by cas, volume and shell with
+# the elements and flags named; the VTK quality arrays against VTK's own evaluation of the cells.
+add_test(NAME cli_quality COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_quality.py $<TARGET_FILE:dupin>
+                                  ${PROJECT_SOURCE_DIR}/tests/data)
+set_tests_properties(cli_quality PROPERTIES LABELS cli TIMEOUT 300)
