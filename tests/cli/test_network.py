@@ -201,7 +201,22 @@ class ShellFromSurface(unittest.TestCase):
         tmp = tempfile.mkdtemp(prefix="dupin_shell_surface_")
         try:
             out = os.path.join(tmp, "out")
-            design = os.path.join(DATA, "designs", "hypar.json")
+            # The bundled hypar's route gives wavy arcs (78 deg turning) and patches 1.8% of the
+            # diagonal off the surface: the CAS quality gate refuses it (issue 14; the message is
+            # checked below); relaxed explicitly for the rest of this test.
+            bundled = os.path.join(DATA, "designs", "hypar.json")
+            p = run("shell", bundled, "-o", out, "--no-vdb", "--no-png", expect=3)
+            self.assertIn("is not a fair CAS: arcs turn by up to", p.stderr)
+            self.assertIn('[relax: "cas": {"max_turning_deg": DEG} in the design]', p.stderr)
+            self.assertIn('[relax: "cas": {"max_patch_distance": FRACTION} in the design]', p.stderr)
+            self.assertFalse(os.path.exists(out))
+            with open(bundled) as f:
+                relaxed = json.load(f)
+            relaxed["base"]["surface"] = os.path.abspath(os.path.join(DATA, "surfaces", "hypar.obj"))
+            relaxed["cas"].update({"max_turning_deg": 80, "max_patch_distance": 0.02})
+            design = os.path.join(tmp, "hypar_relaxed.json")
+            with open(design, "w") as f:
+                json.dump(relaxed, f)
             p = run("shell", design, "-o", out, "--no-vdb", "--no-png")
             self.assertIn("curvature-line network", p.stdout)
             self.assertIn("circularize near the surface", p.stdout)
@@ -223,13 +238,22 @@ class ShellFromSurface(unittest.TestCase):
             worst = min(min(d) / max(d) for d in dets)
             print(f"[ measure  ] hypar shell: {len(dets)} cells, min Jacobian / max Jacobian per cell {worst:.3f}")
             self.assertGreater(worst, 0.0)
-            # A finer network of the same surface gives a CAS whose patches fold: refused (exit 3) with
-            # the faces named and the thickness cleared, nothing written.
+            # A finer network of the same surface gives a CAS whose patches fold: refused (exit 3) by
+            # the CAS quality gate with the faces named (the thickness is not mentioned), nothing
+            # written; with the folds allowed, the cells fold and the layers name the CAS too.
             with open(design) as f:
                 fine = json.load(f)
             fine["base"]["spacing"] = 1.2
             fine["base"]["surface"] = os.path.join(DATA, "surfaces", "hypar.obj")
             fine_design = os.path.join(tmp, "fine.json")
+            with open(fine_design, "w") as f:
+                json.dump(fine, f)
+            p = run("shell", fine_design, "-o", os.path.join(tmp, "fine_out"), "--no-vdb", "--no-png", expect=3)
+            self.assertRegex(p.stderr, r"folded patch\(es\) \(faces, min Jacobian ratio: [0-9]+ \(-")
+            self.assertIn('[relax: "cas": {"allow_folds": true} in the design]', p.stderr)
+            self.assertNotIn("thick", p.stderr)
+            self.assertFalse(os.path.exists(os.path.join(tmp, "fine_out")))
+            fine["cas"].update({"allow_folds": True, "max_normal_deviation_deg": 180})  # folded patches flip normals
             with open(fine_design, "w") as f:
                 json.dump(fine, f)
             p = run("shell", fine_design, "-o", os.path.join(tmp, "fine_out"), "--no-vdb", "--no-png", expect=3)
