@@ -194,12 +194,24 @@ class VolumeNamesTheRealCause(unittest.TestCase):
             for a in (0, 170, 50, 250):
                 f.write(f"v {math.cos(math.radians(a))} {math.sin(math.radians(a))} 0\n")
             f.write("f 1 2 3 4\n")
-        run("cas", mesh, "-o", os.path.join(self.tmp, "crossed"))
+        # The CAS quality gate (issue 14) refuses it already in `dupin cas`, naming the face and the
+        # flag; kept here with --allow-folds to check that `dupin volume` blames the CAS too.
+        p = run("cas", mesh, "-o", os.path.join(self.tmp, "refused"), expect=3)
+        self.assertIn("1 self-crossing quad(s) (faces 0)", p.stderr)
+        self.assertIn("[relax: --allow-folds]", p.stderr)
+        self.assertFalse(os.path.exists(os.path.join(self.tmp, "refused")))
+        run("cas", mesh, "-o", os.path.join(self.tmp, "crossed"), "--allow-folds")
         cas_json = os.path.join(self.tmp, "crossed", "cas.json")
         for t in (0.001, 0.1):
             with self.subTest(thickness=t):
                 out = os.path.join(self.tmp, f"v{t}")
+                # Refused first by the gate of `dupin volume`, then (folds allowed) by the cells.
                 p = run("volume", cas_json, "--thickness", t, "-o", out, expect=3)
+                self.assertIn(f"the cyclidic CAS of {cas_json} is not a fair CAS", p.stderr)
+                self.assertIn("[relax: --allow-folds]", p.stderr)
+                self.assertNotIn("thinner", p.stderr)
+                self.assertFalse(os.path.exists(out))
+                p = run("volume", cas_json, "--thickness", t, "-o", out, "--allow-folds", expect=3)
                 self.assertIn(cas_json, p.stderr)
                 self.assertIn("thickness is not the cause", p.stderr)
                 self.assertNotIn("thinner", p.stderr)

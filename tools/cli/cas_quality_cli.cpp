@@ -52,11 +52,11 @@ std::vector<TableRow> casQualityRows(const CasQuality& q, const CasQualityLimits
                         " (face " + std::to_string(q.worstPatchNormalFace) + "); " +
                         judge(q.maxNormalDeviationDeg() <= limits.maxNormalDeviationDeg,
                               "max " + sci(limits.maxNormalDeviationDeg))});
-    rows.push_back({"patch distance to reference", sci(q.maxPatchDistance),
+    rows.push_back({"patch distance to ref.", sci(q.maxPatchDistance),
                     "face " + std::to_string(q.worstPatchDistanceFace) + ", nodes " + sci(q.maxNodeDistance) + "; " +
                         judge(q.maxPatchDistance <= limits.maxPatchDistance, "max " + sci(limits.maxPatchDistance))});
     if (std::isfinite(q.areaRatio))
-      rows.push_back({"patch area / reference area", sci(q.areaRatio), "reported, not gated"});
+      rows.push_back({"patch area / ref. area", sci(q.areaRatio), "reported, not gated"});
   }
   return rows;
 }
