@@ -99,25 +99,39 @@ CasQuality measureCasQuality(const CyclidicCas& cas, const ReferenceSurface* ref
     }
   }
 
-  // Reference at the nodes: distances, normal deviations, and the global orientation.
-  double orient = 1.0;
+  // Connected components (by faces): each is oriented on its own against the reference.
+  std::vector<int> component(X.size());
+  std::iota(component.begin(), component.end(), 0);
+  const auto findRoot = [&](int v) {
+    while (component[v] != v) v = component[v] = component[component[v]];
+    return v;
+  };
+  for (const auto& face : cas.mesh.faces)
+    for (size_t k = 1; k < face.size(); ++k) component[findRoot(face[k])] = findRoot(face[0]);
+  for (size_t v = 0; v < X.size(); ++v) component[v] = findRoot(static_cast<int>(v));
+
+  // Reference at the nodes: distances, normal deviations, and the orientation per component.
+  std::vector<double> orient(X.size(), 1.0); // per component root
   if (reference) {
     q.hasReference = true;
     q.referenceDiagonal = reference->diagonal();
     const double scale = q.referenceDiagonal > 0 ? 1.0 / q.referenceDiagonal : 1.0;
     std::vector<SurfacePoint> closest(X.size());
-    double agreement = 0.0;
+    std::vector<double> agreement(X.size(), 0.0);
     for (size_t v = 0; v < X.size(); ++v) {
       closest[v] = v > 0 ? reference->closestPoint(X[v], closest[v - 1]) : reference->closestPoint(X[v]);
-      agreement += cas.frames[v].col(2).dot(closest[v].normal);
+      agreement[component[v]] += cas.frames[v].col(2).dot(closest[v].normal);
     }
-    orient = agreement < 0 ? -1.0 : 1.0;
-    q.normalsFlipped = agreement < 0;
+    for (size_t v = 0; v < X.size(); ++v)
+      if (component[v] == static_cast<int>(v) && agreement[v] < 0) {
+        orient[v] = -1.0;
+        q.normalsFlipped = true;
+      }
     q.nodeNormalDeviationDeg.resize(X.size());
     q.nodeDistance.resize(X.size());
     for (size_t v = 0; v < X.size(); ++v) {
       q.nodeDistance[v] = (X[v] - closest[v].point).norm() * scale;
-      q.nodeNormalDeviationDeg[v] = angleDeg(orient * cas.frames[v].col(2), closest[v].normal);
+      q.nodeNormalDeviationDeg[v] = angleDeg(orient[component[v]] * cas.frames[v].col(2), closest[v].normal);
       q.maxNodeDistance = std::max(q.maxNodeDistance, q.nodeDistance[v]);
       if (q.worstNodeNormalVertex < 0 || q.nodeNormalDeviationDeg[v] > q.maxNodeNormalDeviationDeg) {
         q.maxNodeNormalDeviationDeg = q.nodeNormalDeviationDeg[v];
@@ -158,7 +172,7 @@ CasQuality measureCasQuality(const CyclidicCas& cas, const ReferenceSurface* ref
           haveHint = true;
           pq.maxDistance =
               std::max(pq.maxDistance, (p - sp.point).norm() / (q.referenceDiagonal > 0 ? q.referenceDiagonal : 1.0));
-          const double dev = jac.norm() > 0 ? angleDeg(orient * jac, sp.normal) : 180.0;
+          const double dev = jac.norm() > 0 ? angleDeg(orient[component[face[0]]] * jac, sp.normal) : 180.0;
           pq.maxNormalDeviationDeg = std::max(pq.maxNormalDeviationDeg, dev);
         }
       }

@@ -31,8 +31,8 @@ struct PatchQuality {
   double area = 0.0;
   /// With a reference: the largest distance of a sample from the reference, relative to the
   /// reference's bounding-box diagonal, and the largest angle (degrees) between the patch normal
-  /// and the reference normal at the closest point (after the one global orientation flip that
-  /// makes the node normals agree best with the reference). 0 without a reference.
+  /// and the reference normal at the closest point (after the orientation flip, per connected
+  /// component, that makes its node normals agree best with the reference). 0 without a reference.
   double maxDistance = 0.0;
   double maxNormalDeviationDeg = 0.0;
 };
@@ -58,7 +58,8 @@ struct CasQuality {
   // Against a reference surface (all 0 / -1 / empty when hasReference is false).
   bool hasReference = false;
   double referenceDiagonal = 0.0;
-  bool normalsFlipped = false; ///< the CAS normals point away from the reference's (one global flip applied)
+  /// The normals of a component point away from the reference's (that component is flipped).
+  bool normalsFlipped = false;
   /// Per vertex: the angle between the frame normal n_v and the reference normal at the closest
   /// point, and the distance of the vertex from the reference.
   std::vector<double> nodeNormalDeviationDeg, nodeDistance;

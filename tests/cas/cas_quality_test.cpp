@@ -200,6 +200,27 @@ TEST(CasQuality, DistancesNormalsAndAreaAgainstAPlane) {
   EXPECT_NEAR(down.maxNormalDeviationDeg(), 0.0, 1e-9);
   EXPECT_EQ(down.numFoldedPatches, 0);
 
+  // Two components, one up and one down: each is flipped on its own.
+  CyclidicCas both = lifted;
+  const CyclidicCas other = moved(pinwheel(0.5, 0.5, 0.0), flip, Vector3d(1.2, 0, h));
+  const int offset = both.mesh.numVertices();
+  for (const auto& x : other.mesh.vertices) both.mesh.vertices.push_back(x);
+  for (auto face : other.mesh.faces) {
+    for (int& v : face) v += offset;
+    both.mesh.faces.push_back(face);
+  }
+  for (const auto& f : other.frames) both.frames.push_back(f);
+  for (auto e : other.edges) {
+    e.v += offset;
+    e.w += offset;
+    both.edges.push_back(e);
+  }
+  for (const auto& patch : other.patches) both.patches.push_back(patch);
+  const CasQuality two = measureCasQuality(both, reference.get(), options);
+  EXPECT_TRUE(two.normalsFlipped);
+  EXPECT_NEAR(two.maxNormalDeviationDeg(), 0.0, 1e-9);
+  EXPECT_NEAR(two.areaRatio, 2.0 / 16.0, 1e-9);
+
   // Tilted by beta about the x axis: normals beta off, points up to b sin(beta) away.
   const double beta = 7.0 * kDeg, b = 0.5;
   const Eigen::Matrix3d tilt = Eigen::AngleAxisd(beta, Vector3d::UnitX()).toRotationMatrix();

@@ -55,8 +55,7 @@ std::vector<TableRow> casQualityRows(const CasQuality& q, const CasQualityLimits
     rows.push_back({"patch distance to ref.", sci(q.maxPatchDistance),
                     "face " + std::to_string(q.worstPatchDistanceFace) + ", nodes " + sci(q.maxNodeDistance) + "; " +
                         judge(q.maxPatchDistance <= limits.maxPatchDistance, "max " + sci(limits.maxPatchDistance))});
-    if (std::isfinite(q.areaRatio))
-      rows.push_back({"patch area / ref. area", sci(q.areaRatio), "reported, not gated"});
+    if (std::isfinite(q.areaRatio)) rows.push_back({"patch area / ref. area", sci(q.areaRatio), "reported, not gated"});
   }
   return rows;
 }
