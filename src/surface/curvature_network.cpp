@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <numeric>
 #include <queue>
 #include <sstream>
@@ -29,6 +30,8 @@ std::string NetworkOptions::validate() const {
   if (!(smoothingRings >= 0 && std::isfinite(smoothingRings))) return "smoothingRings must be >= 0";
   if (!(speedWeight > 0 && std::isfinite(speedWeight))) return "speedWeight must be > 0";
   if (maxGridPoints < 4) return "maxGridPoints must be >= 4";
+  if (!(boundarySnap >= 0 && boundarySnap < 1)) return "boundarySnap must be in [0, 1)";
+  if (!(minBoundaryCellAngle >= 0 && minBoundaryCellAngle < 90)) return "minBoundaryCellAngle must be in [0, 90)";
   return curvature.validate();
 }
 
@@ -133,6 +136,72 @@ std::vector<UmbilicRegion> umbilicRegions(const PolygonMesh& mesh, const std::ve
 /// Angle of an edge vector in a triangle's frame.
 double angleIn(const TriangleFrame& t, const Vector3d& v) {
   return std::atan2(v.dot(t.e2), v.dot(t.e1));
+}
+
+/// Area of Φ under the network: every domain triangle's (u, v) image clipped against the (u, v)
+/// quad of every network face (convex, counter-clockwise: Sutherland–Hodgman), the clipped
+/// (u, v) area scaled back to 3D by the triangle's affine map.
+double coveredArea(const PolygonMesh& tri, const std::vector<Vector2d>& uv, const std::vector<char>& usable,
+                   const std::vector<TriangleFrame>& frames, const NetworkResult& network) {
+  const int cols = network.gridCols, rows = network.gridRows;
+  auto cellRange = [&](Vector2d lo, Vector2d hi, int& i0, int& i1, int& j0, int& j1) {
+    i0 = std::clamp(static_cast<int>(std::floor((lo.x() - network.u0) / network.du)), 0, cols - 1);
+    i1 = std::clamp(static_cast<int>(std::floor((hi.x() - network.u0) / network.du)), 0, cols - 1);
+    j0 = std::clamp(static_cast<int>(std::floor((lo.y() - network.v0) / network.dv)), 0, rows - 1);
+    j1 = std::clamp(static_cast<int>(std::floor((hi.y() - network.v0) / network.dv)), 0, rows - 1);
+  };
+  std::vector<std::vector<int>> buckets(static_cast<size_t>(cols) * rows);
+  for (int f = 0; f < tri.numFaces(); ++f) {
+    if (!usable[f]) continue;
+    const auto& t = tri.faces[f];
+    const Vector2d lo = uv[t[0]].cwiseMin(uv[t[1]]).cwiseMin(uv[t[2]]);
+    const Vector2d hi = uv[t[0]].cwiseMax(uv[t[1]]).cwiseMax(uv[t[2]]);
+    int i0, i1, j0, j1;
+    cellRange(lo, hi, i0, i1, j0, j1);
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) buckets[static_cast<size_t>(j) * cols + i].push_back(f);
+  }
+  auto cross2 = [](const Vector2d& a, const Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); };
+  std::vector<int> stamp(tri.numFaces(), -1);
+  double area = 0;
+  std::vector<Vector2d> polygon, clipped;
+  for (int q = 0; q < network.quads.numFaces(); ++q) {
+    const auto& face = network.quads.faces[q];
+    Vector2d lo = network.parameters[face[0]], hi = lo;
+    for (int v : face) {
+      lo = lo.cwiseMin(network.parameters[v]);
+      hi = hi.cwiseMax(network.parameters[v]);
+    }
+    int i0, i1, j0, j1;
+    cellRange(lo, hi, i0, i1, j0, j1);
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i)
+        for (int f : buckets[static_cast<size_t>(j) * cols + i]) {
+          if (stamp[f] == q) continue;
+          stamp[f] = q;
+          const auto& t = tri.faces[f];
+          polygon = {uv[t[0]], uv[t[1]], uv[t[2]]};
+          const double uvArea = 0.5 * cross2(polygon[1] - polygon[0], polygon[2] - polygon[0]);
+          if (!(uvArea > 0)) continue;
+          for (int k = 0; k < 4 && !polygon.empty(); ++k) {
+            const Vector2d a = network.parameters[face[k]], b = network.parameters[face[(k + 1) % 4]];
+            clipped.clear();
+            for (size_t m = 0; m < polygon.size(); ++m) {
+              const Vector2d& p = polygon[m];
+              const Vector2d& r = polygon[(m + 1) % polygon.size()];
+              const double sp = cross2(b - a, p - a), sr = cross2(b - a, r - a);
+              if (sp >= 0) clipped.push_back(p);
+              if ((sp >= 0) != (sr >= 0)) clipped.push_back(p + (sp / (sp - sr)) * (r - p));
+            }
+            polygon.swap(clipped);
+          }
+          double clippedArea = 0;
+          for (size_t m = 2; m < polygon.size(); ++m)
+            clippedArea += 0.5 * cross2(polygon[m - 1] - polygon[0], polygon[m] - polygon[0]);
+          area += clippedArea / uvArea * frames[f].area;
+        }
+  }
+  return area;
 }
 
 } // namespace
@@ -469,10 +538,7 @@ NetworkResult curvatureNetwork(const PolygonMesh& surface, const NetworkOptions&
       }
   }
   auto isLocated = [&](int hi_, int hj) { return located[static_cast<size_t>(hj) * halfCols + hi_] >= 0; };
-  // Cells whose 3 × 3 half-step points all lie on Φ, with consistent 3D spacing: a half step may
-  // be at most 4 times the median half step (points of one cell located on separate sheets of an
-  // overlapping (u, v) image are far apart in space).
-  const int cols = result.gridCols, rows = result.gridRows;
+  // The median half step in 3D (the spacing check of the cells).
   auto pointAt = [&](int hi_, int hj) -> const Vector3d& { return position[static_cast<size_t>(hj) * halfCols + hi_]; };
   double medianStep = 0;
   {
@@ -490,23 +556,139 @@ NetworkResult curvatureNetwork(const PolygonMesh& surface, const NetworkOptions&
       medianStep = steps[steps.size() / 2];
     }
   }
+  // The boundary of the domain in (u, v): sides of domain triangles whose neighbour is missing
+  // (∂Φ) or outside the domain (a fold), bucketed by grid cell for closest-point queries.
+  struct BoundarySide {
+    int a, b;       // vertices of Φ
+    bool ofSurface; // on ∂Φ (not on the rim of a folded region)
+  };
+  std::vector<BoundarySide> sides;
+  for (int f = 0; f < numF; ++f) {
+    if (!usable[f]) continue;
+    const int h0 = topology.faceHalfedge(f);
+    int h = h0;
+    do {
+      const int g = topology.face(h ^ 1);
+      if (g < 0 || !usable[g]) sides.push_back({topology.origin(h), topology.target(h), g < 0});
+      h = topology.next(h);
+    } while (h != h0);
+  }
+  const int cols = result.gridCols, rows = result.gridRows;
+  const double cellDiagonal = std::hypot(result.du, result.dv);
+  const double step = std::min(result.du, result.dv);
+  std::vector<std::vector<int>> sideBuckets(static_cast<size_t>(cols) * rows);
+  if (options.boundaryCells)
+    for (int s = 0; s < static_cast<int>(sides.size()); ++s) {
+      const Vector2d a = result.surfaceUV[sides[s].a], b = result.surfaceUV[sides[s].b];
+      const Vector2d lo2 = a.cwiseMin(b).array() - cellDiagonal, hi2 = a.cwiseMax(b).array() + cellDiagonal;
+      const int i0 = std::max(0, static_cast<int>(std::floor((lo2.x() - result.u0) / result.du)));
+      const int i1 = std::min(cols - 1, static_cast<int>(std::floor((hi2.x() - result.u0) / result.du)));
+      const int j0 = std::max(0, static_cast<int>(std::floor((lo2.y() - result.v0) / result.dv)));
+      const int j1 = std::min(rows - 1, static_cast<int>(std::floor((hi2.y() - result.v0) / result.dv)));
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i) sideBuckets[static_cast<size_t>(j) * cols + i].push_back(s);
+    }
+  // Closest point of the domain boundary to grid vertex (i, j), among the sides within a cell
+  // diagonal of it (all of them are in the bucket of a cell that contains the vertex).
+  struct BoundaryPoint {
+    double distance = std::numeric_limits<double>::infinity();
+    Vector2d uv = Vector2d::Zero();
+    Vector3d point = Vector3d::Zero();
+    bool ofSurface = false;
+  };
+  auto closestBoundary = [&](int i, int j) {
+    BoundaryPoint best;
+    const Vector2d p(result.u0 + i * result.du, result.v0 + j * result.dv);
+    for (int s : sideBuckets[static_cast<size_t>(std::min(j, rows - 1)) * cols + std::min(i, cols - 1)]) {
+      const Vector2d a = result.surfaceUV[sides[s].a], b = result.surfaceUV[sides[s].b];
+      const Vector2d ab = b - a;
+      const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+      const Vector2d q = a + t * ab;
+      const double d = (p - q).norm();
+      if (d < best.distance) {
+        best.distance = d;
+        best.uv = q;
+        best.point = (1 - t) * tri.vertices[sides[s].a] + t * tri.vertices[sides[s].b];
+        best.ofSurface = sides[s].ofSurface;
+      }
+    }
+    return best;
+  };
+  // Grid vertices: interior (on the domain, farther than boundarySnap steps from its boundary) or
+  // moved to the closest point of the boundary (outside the domain, or inside but close to it).
+  const size_t numGridVertices = static_cast<size_t>(cols + 1) * (rows + 1);
+  std::vector<char> interior(numGridVertices, 0);
+  std::vector<BoundaryPoint> moved(numGridVertices);
+  auto gridVertex = [&](int i, int j) { return static_cast<size_t>(j) * (cols + 1) + i; };
+  for (int j = 0; j <= rows; ++j)
+    for (int i = 0; i <= cols; ++i) {
+      const size_t k = gridVertex(i, j);
+      const bool onDomain = isLocated(2 * i, 2 * j);
+      if (!options.boundaryCells) {
+        interior[k] = onDomain;
+        continue;
+      }
+      moved[k] = closestBoundary(i, j);
+      interior[k] = onDomain && moved[k].distance >= options.boundarySnap * step;
+    }
   std::vector<char> cell(static_cast<size_t>(cols) * rows, 0);
   auto cellAt = [&](int i, int j) -> char& { return cell[static_cast<size_t>(j) * cols + i]; };
   auto hasCell = [&](int i, int j) { return i >= 0 && j >= 0 && i < cols && j < rows && cellAt(i, j); };
-  int complete = 0;
+  auto cornerUV = [&](int i, int j) -> Vector2d {
+    const size_t k = gridVertex(i, j);
+    return interior[k] ? Vector2d(result.u0 + i * result.du, result.v0 + j * result.dv) : moved[k].uv;
+  };
+  auto cornerPoint = [&](int i, int j) -> Vector3d {
+    const size_t k = gridVertex(i, j);
+    return interior[k] ? pointAt(2 * i, 2 * j) : moved[k].point;
+  };
+  const double minAngle = options.minBoundaryCellAngle * M_PI / 180.0;
+  int complete = 0, boundaryCandidates = 0;
   for (int j = 0; j < rows; ++j)
     for (int i = 0; i < cols; ++i) {
+      const int ci[4] = {i, i + 1, i + 1, i}, cj[4] = {j, j, j + 1, j + 1};
+      int inside = 0;
+      for (int k = 0; k < 4; ++k) inside += interior[gridVertex(ci[k], cj[k])];
+      if (inside == 0 || (inside < 4 && !options.boundaryCells)) continue;
       bool all = true;
-      for (int dj = 0; dj <= 2 && all; ++dj)
-        for (int di = 0; di <= 2 && all; ++di) all = isLocated(2 * i + di, 2 * j + dj);
-      for (int dj = 0; dj <= 2 && all; ++dj)
-        for (int di = 0; di <= 2 && all; ++di) {
-          const Vector3d& p = pointAt(2 * i + di, 2 * j + dj);
-          if (di < 2 && (pointAt(2 * i + di + 1, 2 * j + dj) - p).norm() > 4 * medianStep) all = false;
-          if (dj < 2 && (pointAt(2 * i + di, 2 * j + dj + 1) - p).norm() > 4 * medianStep) all = false;
+      if (inside == 4) {
+        // A whole cell: its 3 × 3 half-step points all on Φ, with consistent 3D spacing (a half
+        // step at most 4 median half steps: points of one cell located on separate sheets of an
+        // overlapping (u, v) image are far apart in space).
+        for (int dj = 0; dj <= 2 && all; ++dj)
+          for (int di = 0; di <= 2 && all; ++di) all = isLocated(2 * i + di, 2 * j + dj);
+        for (int dj = 0; dj <= 2 && all; ++dj)
+          for (int di = 0; di <= 2 && all; ++di) {
+            const Vector3d& p = pointAt(2 * i + di, 2 * j + dj);
+            if (di < 2 && (pointAt(2 * i + di + 1, 2 * j + dj) - p).norm() > 4 * medianStep) all = false;
+            if (dj < 2 && (pointAt(2 * i + di, 2 * j + dj + 1) - p).norm() > 4 * medianStep) all = false;
+          }
+        complete += all;
+      } else {
+        // A cell cut by the boundary, its outer corners moved onto the boundary: kept if it stays
+        // a convex quad in (u, v) with corner angles in [minAngle, 180° − minAngle], sides at least
+        // a fifth of a step, and 3D sides like those of whole cells.
+        ++boundaryCandidates;
+        Vector2d q[4];
+        for (int k = 0; k < 4; ++k) {
+          const size_t g = gridVertex(ci[k], cj[k]);
+          if (!interior[g] && !std::isfinite(moved[g].distance)) all = false;
+          q[k] = cornerUV(ci[k], cj[k]);
         }
+        for (int k = 0; k < 4 && all; ++k) {
+          const Vector2d e0 = q[(k + 1) % 4] - q[k], e1 = q[(k + 3) % 4] - q[k];
+          if (e0.norm() < 0.2 * step) {
+            all = false;
+            break;
+          }
+          const double cross = e0.x() * e1.y() - e0.y() * e1.x();
+          const double angle = std::atan2(cross, e0.dot(e1));
+          if (!(angle >= minAngle && angle <= M_PI - minAngle)) all = false;
+          if ((cornerPoint(ci[(k + 1) % 4], cj[(k + 1) % 4]) - cornerPoint(ci[k], cj[k])).norm() > 8 * medianStep)
+            all = false;
+        }
+      }
       cellAt(i, j) = all;
-      complete += all;
     }
   // Pinched corners: a grid vertex whose present cells are two diagonal ones only.
   for (bool changed = true; changed;) {
@@ -552,49 +734,64 @@ NetworkResult curvatureNetwork(const PolygonMesh& surface, const NetworkOptions&
   if (bestSize == 0) {
     std::ostringstream why;
     why << "the curvature-line network is empty: a grid of " << cols << " × " << rows << " cells of "
-        << format(result.du) << " × " << format(result.dv) << " has no cell entirely on the surface (extent "
+        << format(result.du) << " × " << format(result.dv) << " has no usable cell on the surface (extent "
         << format(extent.x()) << " × " << format(extent.y()) << "); use a smaller spacing or more rows and cols";
     throw InputError(file, why.str());
   }
   // The mesh.
-  std::vector<int> vertexIndex(static_cast<size_t>(cols + 1) * (rows + 1), -1);
+  std::vector<int> vertexIndex(numGridVertices, -1);
   auto vertexAt = [&](int i, int j) {
-    int& index = vertexIndex[static_cast<size_t>(j) * (cols + 1) + i];
+    const size_t k = gridVertex(i, j);
+    int& index = vertexIndex[k];
     if (index < 0) {
       index = result.quads.numVertices();
-      result.quads.vertices.push_back(position[static_cast<size_t>(2 * j) * halfCols + 2 * i]);
-      result.parameters.emplace_back(result.u0 + i * result.du, result.v0 + j * result.dv);
+      result.quads.vertices.push_back(cornerPoint(i, j));
+      result.parameters.push_back(cornerUV(i, j));
       result.gridIndex.emplace_back(i, j);
+      result.onSurfaceBoundary.push_back(!interior[k] && moved[k].ofSurface);
+      result.onFoldBoundary.push_back(!interior[k] && !moved[k].ofSurface);
     }
     return index;
   };
+  int boundaryCells = 0;
   for (int j = 0; j < rows; ++j)
     for (int i = 0; i < cols; ++i)
-      if (cellAt(i, j) && component[static_cast<size_t>(j) * cols + i] == best)
+      if (cellAt(i, j) && component[static_cast<size_t>(j) * cols + i] == best) {
         result.quads.faces.push_back({vertexAt(i, j), vertexAt(i + 1, j), vertexAt(i + 1, j + 1), vertexAt(i, j + 1)});
-  result.droppedQuads = complete - result.quads.numFaces();
+        boundaryCells += !(interior[gridVertex(i, j)] && interior[gridVertex(i + 1, j)] &&
+                           interior[gridVertex(i + 1, j + 1)] && interior[gridVertex(i, j + 1)]);
+      }
+  result.boundaryQuads = boundaryCells;
+  result.droppedQuads = complete - (result.quads.numFaces() - boundaryCells);
+  result.droppedBoundaryQuads = boundaryCandidates - boundaryCells;
 
-  // Angle of each network edge against the field at its midpoint (u-edges follow d1, v-edges d2).
+  // Angle of each network edge against the field at its midpoint (u-edges follow d1, v-edges d2);
+  // edges with a corner moved onto the boundary follow the boundary and are not counted.
   double angleSum = 0;
-
+  int angleEdges = 0;
   std::vector<std::pair<int, int>> edges;
   for (const auto& quad : result.quads.faces)
     for (int k = 0; k < 4; ++k) edges.emplace_back(std::minmax(quad[k], quad[(k + 1) % 4]));
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
   for (const auto& [a, b] : edges) {
+    if (result.onSurfaceBoundary[a] || result.onFoldBoundary[a] || result.onSurfaceBoundary[b] ||
+        result.onFoldBoundary[b])
+      continue;
     const Eigen::Vector2i ga = result.gridIndex[a], gb = result.gridIndex[b];
     const bool alongU = ga.y() == gb.y();
     const int f = located[static_cast<size_t>(ga.y() + gb.y()) * halfCols + (ga.x() + gb.x())]; // the midpoint
+    if (f < 0) continue;
     const Vector3d d1 = result.fieldD1[f];
     const Vector3d expected = alongU ? d1 : Vector3d(frames[f].normal.cross(d1));
     Vector3d chord = result.quads.vertices[b] - result.quads.vertices[a];
     chord -= frames[f].normal.dot(chord) * frames[f].normal;
     const double angle = std::atan2(chord.cross(expected).norm(), std::abs(chord.dot(expected))) * 180.0 / M_PI;
     angleSum += angle;
+    ++angleEdges;
     result.maxAngleError = std::max(result.maxAngleError, angle);
   }
-  result.meanAngleError = edges.empty() ? 0.0 : angleSum / static_cast<double>(edges.size());
+  result.meanAngleError = angleEdges == 0 ? 0.0 : angleSum / angleEdges;
   {
     double surfaceArea = 0, quadArea = 0;
     for (int f = 0; f < numF; ++f) surfaceArea += frames[f].area;
@@ -603,15 +800,18 @@ NetworkResult curvatureNetwork(const PolygonMesh& surface, const NetworkOptions&
     for (const auto& face : result.quads.faces)
       quadArea += 0.5 * (triangle(face[0], face[1], face[2]) + triangle(face[0], face[2], face[3]) +
                          triangle(face[1], face[2], face[3]) + triangle(face[1], face[3], face[0]));
-    result.coveredAreaFraction = surfaceArea > 0 ? quadArea / surfaceArea : 0.0;
+    result.quadAreaFraction = surfaceArea > 0 ? quadArea / surfaceArea : 0.0;
+    result.coveredAreaFraction =
+        surfaceArea > 0 ? coveredArea(tri, result.surfaceUV, usable, frames, result) / surfaceArea : 0.0;
   }
   result.seconds = seconds(start);
 
   std::ostringstream summary;
   summary << "network: " << result.quads.numVertices() << " vertices, " << result.quads.numFaces() << " quads (grid "
           << cols << " × " << rows << ", step " << format(result.du) << " × " << format(result.dv) << "); "
-          << format(100 * result.coveredAreaFraction) << " % of the area covered; " << result.umbilicVertices
-          << " umbilic vertices in " << result.umbilicRegions.size() << " region(s); " << result.flippedTriangles
+          << format(100 * result.coveredAreaFraction) << " % of the area covered (" << result.boundaryQuads
+          << " quads cut by the boundary); " << result.umbilicVertices << " umbilic vertices in "
+          << result.umbilicRegions.size() << " region(s); " << result.flippedTriangles
           << " folded triangles; edges vs field: mean " << format(result.meanAngleError) << "°, max "
           << format(result.maxAngleError) << "°; " << format(result.seconds) << " s";
   logMessage(log, LogLevel::Info, summary.str());

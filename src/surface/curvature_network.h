@@ -17,8 +17,11 @@
 ///     are then curves along d1, those of u curves along d2: the two families of curvature lines;
 ///  5. the network: the points where (u, v) takes the values of a square grid (located triangle by
 ///     triangle in the (u, v) plane, positions on Φ by barycentric interpolation), joined into
-///     quads where a whole grid cell lies on Φ; cells pinched at a corner and components other than
-///     the largest are dropped, so the result is a manifold disk-like quad mesh.
+///     quads where a whole grid cell lies on Φ; cells cut by the boundary of the domain are kept
+///     with their outer corners moved onto that boundary (NetworkOptions::boundaryCells); cells
+///     that degenerate, are pinched at a corner, or lie outside the largest component are dropped,
+///     so the result is a manifold disk-like quad mesh whose boundary vertices lie on ∂Φ (or on
+///     the rim of a folded region of the map, flagged as such).
 /// Works on connected disk-like surfaces (one boundary loop, Euler characteristic 1). Umbilic
 /// regions are reported (the field is interpolated through them, so network edges there follow the
 /// surrounding curvature lines rather than principal directions, which are undefined there).
@@ -44,6 +47,17 @@ struct NetworkOptions {
   /// Weight of the unit-speed term |∇u · d1 − 1|² relative to the alignment term |∇u · d2|²:
   /// smaller follows the field more closely, larger keeps the spacing more uniform.
   double speedWeight = 0.02;
+  /// Keep the grid cells cut by the boundary of the domain (∂Φ, or the rim of a folded region of
+  /// the (u, v) map) instead of a staircase of whole cells: every cell with a corner on the
+  /// domain, its corners off the domain (or closer to the boundary than boundarySnap steps) moved
+  /// to the closest point of the boundary in (u, v); cells that degenerate (see below) are dropped.
+  bool boundaryCells = true;
+  /// Grid vertices on the domain closer to its boundary than this many grid steps are moved onto
+  /// it too (else the cell beyond would keep a sliver side).
+  double boundarySnap = 0.3;
+  /// A cut cell is kept if its (u, v) image stays convex with every corner angle in
+  /// [minBoundaryCellAngle, 180° − minBoundaryCellAngle] and every side at least 0.2 steps long.
+  double minBoundaryCellAngle = 30;
   /// At most this many grid points (guards against a spacing far below the size of Φ).
   long long maxGridPoints = 20'000'000;
   CurvatureOptions curvature;
@@ -62,10 +76,18 @@ struct UmbilicRegion {
 /// Outcome of curvatureNetwork().
 struct NetworkResult {
   PolygonMesh quads; ///< the network: quads (i, j), (i+1, j), (i+1, j+1), (i, j+1) counter-clockwise about Φ's normal
-  std::vector<Eigen::Vector2d> parameters; ///< (u, v) of each network vertex
-  std::vector<Eigen::Vector2i> gridIndex;  ///< (i, j) of each network vertex: u = u0 + i · du, v = v0 + j · dv
-  double u0 = 0, v0 = 0, du = 0, dv = 0;   ///< the grid
-  int gridCols = 0, gridRows = 0;          ///< grid cells over the (u, v) bounding box
+  /// (u, v) of each network vertex: the grid point, or for a vertex moved onto the boundary the
+  /// (u, v) of that boundary point.
+  std::vector<Eigen::Vector2d> parameters;
+  /// (i, j) of each network vertex: u = u0 + i · du, v = v0 + j · dv (before a move onto the boundary)
+  std::vector<Eigen::Vector2i> gridIndex;
+  /// Per network vertex: 1 if it was moved onto ∂Φ (it lies on a boundary edge of `triangles`).
+  std::vector<char> onSurfaceBoundary;
+  /// Per network vertex: 1 if it was moved onto the rim of a folded region of the (u, v) map (a
+  /// hole of the domain inside Φ: umbilic or singular directions), not onto ∂Φ.
+  std::vector<char> onFoldBoundary;
+  double u0 = 0, v0 = 0, du = 0, dv = 0; ///< the grid
+  int gridCols = 0, gridRows = 0;        ///< grid cells over the (u, v) bounding box
 
   PolygonMesh triangles;                  ///< Φ as triangles, consistently oriented (the domain of u, v)
   std::vector<Eigen::Vector2d> surfaceUV; ///< (u, v) per vertex of `triangles`
@@ -79,11 +101,16 @@ struct NetworkResult {
   int flippedTriangles = 0; ///< triangles with an inverted or degenerate (u, v) image; no grid point is taken from them
   /// Area fraction of Φ in the network's domain: the largest connected region of unfolded triangles.
   double domainAreaFraction = 0;
-  /// Area fraction of Φ covered by the quads: their area (each quad as the mean of its two
-  /// triangulations) over the area of Φ. This, not the domain, is what the network covers.
+  /// Area fraction of Φ covered by the network: the area of the part of Φ whose (u, v) lies in
+  /// the (u, v) quad of a network face, over the area of Φ. This, not the domain, is what the
+  /// network covers.
   double coveredAreaFraction = 0;
-  int droppedQuads = 0;      ///< complete grid cells dropped to keep the network manifold and connected
-  double meanAngleError = 0; ///< degrees: network edges against the field at their midpoints
+  /// The quads' own area (each quad as the mean of its two triangulations) over the area of Φ.
+  double quadAreaFraction = 0;
+  int droppedQuads = 0;         ///< complete grid cells dropped to keep the network manifold and connected
+  int boundaryQuads = 0;        ///< network faces from cells cut by the boundary (corners moved onto it)
+  int droppedBoundaryQuads = 0; ///< cut cells dropped: degenerate, pinched or disconnected
+  double meanAngleError = 0;    ///< degrees: network edges against the field at their midpoints
   double maxAngleError = 0;
   double seconds = 0;
 };

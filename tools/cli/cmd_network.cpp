@@ -29,6 +29,7 @@ struct NetworkArgs {
   int cols = 0;
   double smoothing = NetworkOptions{}.smoothingRings;
   double speedWeight = NetworkOptions{}.speedWeight;
+  bool wholeCells = false;
 };
 
 void printSummary(const GlobalOptions& g, const NetworkResult& r) {
@@ -53,11 +54,24 @@ void printSummary(const GlobalOptions& g, const NetworkResult& r) {
     row("  region " + std::to_string(k + 1), std::to_string(u.vertices) + " vertices", at.str());
   }
   row("vertices without estimate", std::to_string(r.unfittedVertices));
-  row("covered", sci(100 * r.coveredAreaFraction) + " %", "of the surface's area lies under the quads");
-  row("domain", sci(100 * r.domainAreaFraction) + " %", "of the area: the largest unfolded region (the quads' limit)");
+  row("covered", sci(100 * r.coveredAreaFraction) + " %",
+      "of the surface's area lies under the quads (area of the surface under them / its area)");
+  row("quad area", sci(100 * r.quadAreaFraction) + " %", "the quads' own area / the surface's area");
+  int onBoundary = 0, onFold = 0;
+  for (size_t v = 0; v < r.onSurfaceBoundary.size(); ++v) {
+    onBoundary += r.onSurfaceBoundary[v];
+    onFold += r.onFoldBoundary[v];
+  }
+  row("cells cut by the boundary", std::to_string(r.boundaryQuads),
+      "kept, corners moved onto it; " + std::to_string(r.droppedBoundaryQuads) + " degenerate ones dropped");
+  row("vertices on the boundary", std::to_string(onBoundary),
+      "of the surface (and " + std::to_string(onFold) + " on the rim of folded regions)");
+  if (r.flippedTriangles > 0)
+    row("uncovered (folds)", sci(100 * (1 - r.domainAreaFraction)) + " %",
+        "of the area: outside the largest unfolded region of the (u, v) map (a hole or an edge of the network)");
   row("folded triangles", std::to_string(r.flippedTriangles), "of the (u, v) map; no grid points taken from them");
   row("combing seams", std::to_string(r.combingSeams), "edges where the direction field flips");
-  row("dropped cells", std::to_string(r.droppedQuads), "to keep the network manifold and connected");
+  row("dropped cells", std::to_string(r.droppedQuads), "whole cells, to keep the network manifold and connected");
   row("time (s)", sci(r.seconds));
   std::cout << t.str();
 }
@@ -103,6 +117,8 @@ CommandRunner registerNetwork(CLI::App& app, const GlobalOptions& global) {
                   "Weight of unit speed against alignment in the level-set fits (larger: more even spacing)")
       ->capture_default_str()
       ->check(CLI::Range(1e-6, 1e6));
+  sub->add_flag("--whole-cells", args->wholeCells,
+                "Keep whole grid cells only (a staircase), not the cells cut by the boundary");
   return [args, &global]() {
     if (args->spacing <= 0 && (args->rows <= 0 || args->cols <= 0))
       throw InputError("<arguments>", "give --spacing, or --rows and --cols");
@@ -116,6 +132,7 @@ CommandRunner registerNetwork(CLI::App& app, const GlobalOptions& global) {
     options.cols = args->cols;
     options.smoothingRings = args->smoothing;
     options.speedWeight = args->speedWeight;
+    options.boundaryCells = !args->wholeCells;
     const NetworkResult result = curvatureNetwork(mesh, options, args->input, log);
     printSummary(global, result);
     writeMesh(args->output, result.quads);
