@@ -124,6 +124,38 @@ private:
   double scale_;
 };
 
+/// weight · (cos∠(prev − v, next − v) − cos θ₀): keeps the corner angle of a face at vertex v
+/// near its input value θ₀ (a principal net stays principal: its corners stay near 90°).
+class CornerAngleCost final : public ceres::SizedCostFunction<1, 3, 3, 3> {
+public:
+  CornerAngleCost(const double* weight, double targetCosine) : weight_(weight), target_(targetCosine) {}
+  bool Evaluate(double const* const* p, double* residuals, double** jacobians) const override {
+    const Eigen::Map<const Vec3> prev(p[0]), v(p[1]), next(p[2]);
+    const Vec3 a = prev - v, b = next - v;
+    const double la = a.norm(), lb = b.norm();
+    const double k = *weight_;
+    if (!(la > 0 && lb > 0)) { // a collapsed side has no angle (the edge safeguard prevents it)
+      residuals[0] = 0;
+      if (jacobians)
+        for (int i = 0; i < 3; ++i)
+          if (jacobians[i]) Eigen::Map<Vec3>{jacobians[i]}.setZero();
+      return true;
+    }
+    const double c = a.dot(b) / (la * lb);
+    residuals[0] = k * (c - target_);
+    if (!jacobians) return true;
+    const Vec3 ga = k * (b / (la * lb) - c * a / (la * la)), gb = k * (a / (la * lb) - c * b / (lb * lb));
+    if (jacobians[0]) Eigen::Map<Vec3>{jacobians[0]} = ga;
+    if (jacobians[1]) Eigen::Map<Vec3>{jacobians[1]} = -(ga + gb);
+    if (jacobians[2]) Eigen::Map<Vec3>{jacobians[2]} = gb;
+    return true;
+  }
+
+private:
+  const double* weight_;
+  double target_;
+};
+
 /// weight · max(0, 1 − ‖u − v‖ / activation): keeps an edge from collapsing.
 class EdgeSafeguardCost final : public ceres::SizedCostFunction<1, 3, 3> {
 public:
@@ -272,8 +304,21 @@ CircularityCheck measureFaces(const std::vector<Vec3>& p, const std::vector<std:
 
 /// Regularization weights of the current round, read by the cost functions through pointers.
 struct Weights {
-  double closeness = 0, proximity = 0, fairness = 0;
+  double closeness = 0, proximity = 0, fairness = 0, angle = 0;
 };
+
+/// The corner angles of the quads of `faces` at positions `p`, in degrees, face by face.
+std::vector<double> cornerAngles(const std::vector<Vec3>& p, const std::vector<std::vector<int>>& faces) {
+  std::vector<double> angles;
+  for (const auto& q : faces) {
+    const int n = static_cast<int>(q.size());
+    for (int i = 0; i < n; ++i) {
+      const Vec3 a = p[q[(i + n - 1) % n]] - p[q[i]], b = p[q[(i + 1) % n]] - p[q[i]];
+      angles.push_back(std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / M_PI);
+    }
+  }
+  return angles;
+}
 
 /// Everything the solver works on, in normalized coordinates (centroid at the origin, bounding-box
 /// diagonal 1), and the problem built from it.
@@ -285,8 +330,10 @@ struct State {
   std::vector<double> activation;              ///< per edge: where the safeguard starts (normalized)
   std::vector<std::array<int, 3>> fairTriples; ///< consecutive vertices of flow lines
   std::vector<int> boundaryVertices;
-  std::vector<double> x;            ///< 3 per vertex
-  std::vector<double> circle, axis; ///< per face: centre + radius (4), unit axis (3)
+  std::vector<std::array<int, 3>> corners; ///< (previous, vertex, next) of every face corner
+  std::vector<double> cornerCosines;       ///< their input cosines
+  std::vector<double> x;                   ///< 3 per vertex
+  std::vector<double> circle, axis;        ///< per face: centre + radius (4), unit axis (3)
   Vec3 origin = Vec3::Zero();
   double diagonal = 1.0;
   double scale = 1.0; ///< 1 / median input edge (normalized)
@@ -342,6 +389,10 @@ struct State {
       for (const auto& t : fairTriples)
         problem->AddResidualBlock(new FairnessCost(&weights.fairness, scale), nullptr, vertex(t[0]), vertex(t[1]),
                                   vertex(t[2]));
+    if (options.angleWeight > 0)
+      for (size_t c = 0; c < corners.size(); ++c)
+        problem->AddResidualBlock(new CornerAngleCost(&weights.angle, cornerCosines[c]), nullptr, vertex(corners[c][0]),
+                                  vertex(corners[c][1]), vertex(corners[c][2]));
     for (size_t e = 0; e < edges.size(); ++e)
       if (activation[e] > 0)
         problem->AddResidualBlock(new EdgeSafeguardCost(kSafeguardWeight, activation[e]), nullptr,
@@ -425,6 +476,7 @@ private:
     state_.weights.closeness = state_.options.closenessWeight * m;
     state_.weights.proximity = state_.options.proximityWeight * m;
     state_.weights.fairness = state_.options.fairnessWeight * m;
+    state_.weights.angle = state_.options.angleWeight * m;
   }
 
   State& state_;
@@ -449,6 +501,8 @@ std::string CircularizeOptions::validate() const {
   if (!nonNegative(closenessWeight)) return "closenessWeight must be >= 0";
   if (!nonNegative(proximityWeight)) return "proximityWeight must be >= 0";
   if (!nonNegative(fairnessWeight)) return "fairnessWeight must be >= 0";
+  if (!nonNegative(angleWeight)) return "angleWeight must be >= 0";
+  if (!(boundaryReach >= 0)) return "boundaryReach must be >= 0";
   if (!positive(decay) || decay > 1) return "decay must be in (0, 1]";
   if (!positive(proximalDecay) || proximalDecay > 1) return "proximalDecay must be in (0, 1]";
   if (maxRounds < 1) return "maxRounds must be >= 1";
@@ -476,6 +530,9 @@ std::unique_ptr<ceres::CostFunction> makeClosenessCost(const double* weight, dou
 }
 std::unique_ptr<ceres::CostFunction> makeFairnessCost(const double* weight, double scale) {
   return std::make_unique<FairnessCost>(weight, scale);
+}
+std::unique_ptr<ceres::CostFunction> makeCornerAngleCost(const double* weight, double targetCosine) {
+  return std::make_unique<CornerAngleCost>(weight, targetCosine);
 }
 std::unique_ptr<ceres::CostFunction> makeEdgeSafeguardCost(double weight, double activation) {
   return std::make_unique<EdgeSafeguardCost>(weight, activation);
@@ -517,9 +574,22 @@ CircularizeResult circularize(const PolygonMesh& quads, const ReferenceSurface* 
     for (int i = line.closed ? 0 : 1; i < (line.closed ? k : k - 1); ++i)
       state.fairTriples.push_back({line.vertices[(i + k - 1) % k], line.vertices[i], line.vertices[(i + 1) % k]});
   }
+  for (const auto& q : quads.faces)
+    for (int i = 0; i < 4; ++i) {
+      const int prev = q[(i + 3) % 4], v = q[i], next = q[(i + 1) % 4];
+      state.corners.push_back({prev, v, next});
+      const Vec3 a = p0[prev] - p0[v], b = p0[next] - p0[v];
+      state.cornerCosines.push_back(a.dot(b) / (a.norm() * b.norm()));
+    }
   if (reference && reference->hasBoundary())
     for (int v = 0; v < nv; ++v)
-      if (topo.isBoundaryVertex(v)) state.boundaryVertices.push_back(v);
+      // Only boundary vertices of the net that start on ∂Φ are held to it: a boundary vertex
+      // inside Φ (a staircase or notch of a network) pulled to the rim would shear every face
+      // between it and the rim (issue 14: 90° corners became 56–124°).
+      if (topo.isBoundaryVertex(v) &&
+          (reference->closestBoundaryPoint(quads.vertices[v]).point - quads.vertices[v]).norm() <=
+              options.boundaryReach * median * state.diagonal)
+        state.boundaryVertices.push_back(v);
 
   // Auxiliary circles, fitted to the input faces.
   state.circle.resize(4 * nf);
@@ -606,6 +676,16 @@ CircularizeResult circularize(const PolygonMesh& quads, const ReferenceSurface* 
   result.shortestEdge = kInf;
   for (const auto& [a, b] : state.edges)
     result.shortestEdge = std::min(result.shortestEdge, (p[a] - p[b]).norm() / median);
+  {
+    const std::vector<double> before = cornerAngles(quads.vertices, quads.faces);
+    const std::vector<double> after = cornerAngles(result.mesh.vertices, quads.faces);
+    result.inputCornerAngles = {*std::min_element(before.begin(), before.end()),
+                                *std::max_element(before.begin(), before.end())};
+    result.cornerAngles = {*std::min_element(after.begin(), after.end()),
+                           *std::max_element(after.begin(), after.end())};
+    for (size_t c = 0; c < before.size(); ++c)
+      result.maxCornerAngleChange = std::max(result.maxCornerAngleChange, std::abs(after[c] - before[c]));
+  }
   result.converged = result.failedFaces.empty();
   result.seconds = std::chrono::duration<double>(Clock::now() - state.start).count();
 

@@ -26,6 +26,7 @@
 #include "common/log.h"
 #include "mesh/polygon_mesh.h"
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -49,10 +50,20 @@ struct CircularizeOptions {
   /// Weight of f_prox in round 0: distance to the tangent plane T_π(v) of Φ, and for boundary
   /// vertices distance to the boundary tangent T_π∂(v). Used only with a reference surface.
   double proximityWeight = 1.0;
+  /// The boundary term of f_prox holds only boundary vertices of the net that start within this
+  /// many median edges of ∂Φ (a net whose boundary is a staircase inside Φ keeps its shape; one
+  /// built up to the boundary, as curvatureNetwork() does, stays on it). Infinity: every boundary
+  /// vertex of the net is pulled to ∂Φ (the behaviour before issue 14).
+  double boundaryReach = 0.25;
   /// Weight of f_Δ in round 0: second differences ‖u − 2v + w‖ along flow lines. Smooths noise
   /// (at 0.3 a net with 1% noise ends closer to the exact net than without) and keeps strongly
   /// perturbed inputs from converging to folded or collapsed faces.
   double fairnessWeight = 0.3;
+  /// Weight of keeping every corner angle of the quads near its input value (residual
+  /// cos θ − cos θ_input per corner, on the same schedule as the other terms): a principal net
+  /// (corners near 90°) stays principal instead of shearing into a circular mesh with skewed
+  /// corners. 0 = off (the behaviour before issue 14).
+  double angleWeight = 1.0;
   /// The schedule (paper §2.1: constraint weights ×10 "in each round of iteration"; here the
   /// regularization shrinks instead). A round ends with an accepted, hardly damped
   /// Levenberg–Marquardt step, and every regularization weight is then multiplied by `decay`.
@@ -100,6 +111,9 @@ struct CircularizeResult {
   double sProx = 0;                          ///< max distance of a vertex from Φ / diagonal; NaN without a reference
   double maxMove = 0;                        ///< max distance of a vertex from its input position / diagonal
   double shortestEdge = 0;                   ///< shortest edge / median input edge
+  std::array<double, 2> inputCornerAngles{}; ///< smallest and largest corner angle of the input, degrees
+  std::array<double, 2> cornerAngles{};      ///< smallest and largest corner angle of the result, degrees
+  double maxCornerAngleChange = 0;           ///< largest change of a corner angle, degrees
   int rounds = 0;                            ///< regularization rounds used
   int iterations = 0;                        ///< Levenberg–Marquardt iterations
   double seconds = 0;                        ///< wall time
@@ -140,6 +154,8 @@ std::unique_ptr<ceres::CostFunction> makeCircleIncidenceCost(double scale);
 std::unique_ptr<ceres::CostFunction> makeClosenessCost(const double* weight, double scale, const double target[3]);
 /// Fairness: parameters (u 3, v 3, w 3), residual weight · scale · (u − 2v + w).
 std::unique_ptr<ceres::CostFunction> makeFairnessCost(const double* weight, double scale);
+/// Corner angle: parameters (previous 3, vertex 3, next 3), residual weight · (cos θ − targetCosine).
+std::unique_ptr<ceres::CostFunction> makeCornerAngleCost(const double* weight, double targetCosine);
 /// Edge safeguard: parameters (u 3, v 3), residual weight · max(0, 1 − ‖u − v‖ / activation).
 std::unique_ptr<ceres::CostFunction> makeEdgeSafeguardCost(double weight, double activation);
 /// f_prox for a normalized vertex v (mesh point = origin + diagonal · v): weight · scale ·

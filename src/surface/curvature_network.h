@@ -54,10 +54,10 @@ struct NetworkOptions {
   bool boundaryCells = true;
   /// Grid vertices on the domain closer to its boundary than this many grid steps are moved onto
   /// it too (else the cell beyond would keep a sliver side).
-  double boundarySnap = 0.3;
+  double boundarySnap = 0.35;
   /// A cut cell is kept if its (u, v) image stays convex with every corner angle in
   /// [minBoundaryCellAngle, 180° − minBoundaryCellAngle] and every side at least 0.2 steps long.
-  double minBoundaryCellAngle = 30;
+  double minBoundaryCellAngle = 45;
   /// At most this many grid points (guards against a spacing far below the size of Φ).
   long long maxGridPoints = 20'000'000;
   CurvatureOptions curvature;

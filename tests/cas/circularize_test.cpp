@@ -157,6 +157,10 @@ TEST(Circularize, CostFunctionJacobiansAreExact) {
     auto fair = detail::makeFairnessCost(&weight, scale);
     expectJacobianMatches(*fair, nullptr, {{u.x(), u.y(), u.z()}, {v.x(), v.y(), v.z()}, {w.x(), w.y(), w.z()}});
 
+    // Corner angle (cosine) at v between u and w, against a target cosine.
+    auto corner = detail::makeCornerAngleCost(&weight, 0.1);
+    expectJacobianMatches(*corner, nullptr, {{u.x(), u.y(), u.z()}, {v.x(), v.y(), v.z()}, {w.x(), w.y(), w.z()}});
+
     // Edge safeguard inside its active range (the residual is C¹ at the activation length).
     const Vector3d d = rng.unitVector() * rng.uniform(0.1, 0.9);
     auto guard = detail::makeEdgeSafeguardCost(3.0, 1.0);

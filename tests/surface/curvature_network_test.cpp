@@ -15,8 +15,10 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
@@ -39,6 +41,10 @@ AngleErrors exactAngleErrors(const AnalyticSurface& surface, const NetworkResult
     for (int k = 0; k < 4; ++k) {
       const int a = quad[k], b = quad[(k + 1) % 4];
       if (a > b) continue; // each interior edge once (boundary edges in one direction only: fine)
+      // Edges to a corner moved onto the boundary follow the boundary, not a curvature line.
+      if (network.onSurfaceBoundary[a] || network.onSurfaceBoundary[b] || network.onFoldBoundary[a] ||
+          network.onFoldBoundary[b])
+        continue;
       const Eigen::Vector3d mid = 0.5 * (network.quads.vertices[a] + network.quads.vertices[b]);
       const PrincipalCurvatures exact = surface.curvatures(mid);
       Eigen::Vector3d chord = network.quads.vertices[b] - network.quads.vertices[a];
@@ -157,6 +163,143 @@ TEST(CurvatureNetwork, CyclidicCasFromTheNetworkStaysNearTheSurface) {
                 cas.metrics.sPl, cas.metrics.sCons);
     EXPECT_LT(worstVertex / diagonal, 0.01);
     EXPECT_LT(worstPatch / diagonal, 0.01);
+  }
+}
+
+/// Independent coverage of the saddle z = (x²/a² − y²/b²)/2 over the unit disk (a graph): the
+/// area element √(1 + f_x² + f_y²) integrated on a fine polar grid of the disk, counting the points
+/// whose (x, y) lies in the (x, y) shadow of a network quad (both triangulations of the quad
+/// tried: the quads are nearly planar). Over the exact surface, not the triangle mesh.
+double saddleCoverage(const NetworkResult& network, double a, double b) {
+  auto inTriangle = [](const Eigen::Vector2d& p, const Eigen::Vector2d& q0, const Eigen::Vector2d& q1,
+                       const Eigen::Vector2d& q2) {
+    auto side = [](const Eigen::Vector2d& u, const Eigen::Vector2d& v, const Eigen::Vector2d& w) {
+      return (v - u).x() * (w - u).y() - (v - u).y() * (w - u).x();
+    };
+    const double s0 = side(q0, q1, p), s1 = side(q1, q2, p), s2 = side(q2, q0, p);
+    return (s0 >= 0 && s1 >= 0 && s2 >= 0) || (s0 <= 0 && s1 <= 0 && s2 <= 0);
+  };
+  std::vector<std::array<Eigen::Vector2d, 4>> shadows;
+  for (const auto& quad : network.quads.faces) {
+    std::array<Eigen::Vector2d, 4> q;
+    for (int k = 0; k < 4; ++k) q[k] = network.quads.vertices[quad[k]].head<2>();
+    shadows.push_back(q);
+  }
+  double total = 0, covered = 0;
+  const int radial = 200, angular = 400;
+  for (int i = 0; i < radial; ++i)
+    for (int j = 0; j < angular; ++j) {
+      const double r = (i + 0.5) / radial, t = 2 * M_PI * (j + 0.5) / angular;
+      const Eigen::Vector2d p(r * std::cos(t), r * std::sin(t));
+      const double fx = p.x() / (a * a), fy = -p.y() / (b * b);
+      const double dA = r * std::sqrt(1 + fx * fx + fy * fy);
+      total += dA;
+      for (const auto& q : shadows)
+        if (inTriangle(p, q[0], q[1], q[2]) || inTriangle(p, q[0], q[2], q[3]) || inTriangle(p, q[0], q[1], q[3]) ||
+            inTriangle(p, q[1], q[2], q[3])) {
+          covered += dA;
+          break;
+        }
+    }
+  return covered / total;
+}
+
+// Issue 14: the network reaches the boundary (cut cells kept, corners moved onto ∂Φ), its
+// coverage is reported honestly, and the flagged boundary vertices lie on ∂Φ.
+TEST(CurvatureNetwork, CoversTheSurfaceUpToItsBoundary) {
+  const double a = 1.2, b = 1.6;
+  const HyperbolicParaboloid saddle(a, b, 1.0);
+  const PolygonMesh mesh = saddle.mesh(40);
+  NetworkOptions options;
+  options.spacing = 0.15;
+  const NetworkResult network = curvatureNetwork(mesh, options, "saddle");
+  options.boundaryCells = false;
+  const NetworkResult staircase = curvatureNetwork(mesh, options, "saddle");
+  expectManifoldDisk(network);
+  expectManifoldDisk(staircase);
+  const double exact = saddleCoverage(network, a, b), exactStaircase = saddleCoverage(staircase, a, b);
+  std::printf("[ measure  ] saddle, spacing 0.15: whole cells cover %.1f %% (reported %.1f %%), with the cut cells "
+              "%.1f %% (reported %.1f %%; %d cut cells)\n",
+              100 * exactStaircase, 100 * staircase.coveredAreaFraction, 100 * exact, 100 * network.coveredAreaFraction,
+              network.boundaryQuads);
+  EXPECT_NEAR(network.coveredAreaFraction, exact, 0.01);
+  EXPECT_NEAR(staircase.coveredAreaFraction, exactStaircase, 0.01);
+  EXPECT_GE(exact, 0.9);
+  EXPECT_GT(exact, exactStaircase + 0.05);
+  EXPECT_GT(network.boundaryQuads, 0);
+  // Flagged vertices lie on the rim x² + y² = 1 (up to the chords of the mesh's boundary polygon);
+  // most boundary vertices of the network are flagged (the others sit at notches where a
+  // degenerate cut cell was dropped).
+  const MeshTopology topology(network.quads);
+  int boundary = 0, flagged = 0;
+  for (int v = 0; v < network.quads.numVertices(); ++v) {
+    const Eigen::Vector3d& p = network.quads.vertices[v];
+    EXPECT_EQ(network.onFoldBoundary[v], 0);
+    if (network.onSurfaceBoundary[v]) {
+      EXPECT_TRUE(topology.isBoundaryVertex(v)) << v;
+      EXPECT_NEAR(p.head<2>().norm(), 1.0, 2e-3) << v;
+      ++flagged;
+    } else {
+      EXPECT_LT(p.head<2>().norm(), 1.0 - 0.2 * options.spacing) << v;
+    }
+    boundary += topology.isBoundaryVertex(v);
+  }
+  EXPECT_GE(flagged, 0.5 * boundary);
+  // The interior edges still follow the exact principal directions.
+  const AngleErrors errors = exactAngleErrors(saddle, network);
+  EXPECT_LT(errors.max, 3.0);
+}
+
+// Issue 14: circularize keeps a principal net principal. On the saddle's network, with the cut
+// cells at the boundary, the corners of the whole cells stay within a few degrees of 90°, the
+// faces become circular to 1e-10, and the vertices stay near the surface; without the corner
+// term and with every boundary vertex pulled to ∂Φ (the behaviour before) they skewed.
+TEST(CurvatureNetwork, CircularizeKeepsTheCornersOfAPrincipalNet) {
+  const HyperbolicParaboloid saddle(1.2, 1.6, 1.0);
+  const PolygonMesh mesh = saddle.mesh(40);
+  const auto reference = ReferenceSurface::fromMesh(mesh, "saddle");
+  for (const bool cutCells : {false, true}) {
+    SCOPED_TRACE(cutCells ? "with cut cells" : "whole cells");
+    NetworkOptions networkOptions;
+    networkOptions.spacing = 0.2;
+    networkOptions.boundaryCells = cutCells;
+    const NetworkResult network = curvatureNetwork(mesh, networkOptions, "saddle");
+    auto wholeCellAngles = [&](const PolygonMesh& m) {
+      double worst = 0;
+      for (const auto& q : m.faces) {
+        bool cut = false;
+        for (int v : q) cut |= network.onSurfaceBoundary[v] != 0;
+        if (cut) continue;
+        for (int k = 0; k < 4; ++k) {
+          const Eigen::Vector3d e0 = m.vertices[q[(k + 1) % 4]] - m.vertices[q[k]];
+          const Eigen::Vector3d e1 = m.vertices[q[(k + 3) % 4]] - m.vertices[q[k]];
+          const double angle = std::atan2(e0.cross(e1).norm(), e0.dot(e1)) * 180 / M_PI;
+          worst = std::max(worst, std::abs(angle - 90));
+        }
+      }
+      return worst;
+    };
+    const double before = wholeCellAngles(network.quads);
+    const CircularizeResult circular = circularize(network.quads, reference.get(), CircularizeOptions());
+    ASSERT_TRUE(circular.converged) << circular.message;
+    const double after = wholeCellAngles(circular.mesh);
+    const CircularityCheck check = checkCircularity(circular.mesh, 1e-10);
+    double worstDistance = 0;
+    for (const auto& p : circular.mesh.vertices) worstDistance = std::max(worstDistance, distanceToSurface(saddle, p));
+    CircularizeOptions old;
+    old.angleWeight = 0;
+    old.boundaryReach = std::numeric_limits<double>::infinity();
+    const CircularizeResult skewed = circularize(network.quads, reference.get(), old);
+    std::printf("[ measure  ] saddle network (%s): whole-cell corners off 90° by %.2f° before, %.2f° after "
+                "circularize (%.2f° without the corner term, all boundary vertices on ∂Φ); all corners %.1f-%.1f° -> "
+                "%.1f-%.1f°; circularity %.2g; vertices within %.2g of the diagonal\n",
+                cutCells ? "cut cells kept" : "whole cells", before, after, wholeCellAngles(skewed.mesh),
+                circular.inputCornerAngles[0], circular.inputCornerAngles[1], circular.cornerAngles[0],
+                circular.cornerAngles[1], check.maxCircularity, worstDistance / reference->diagonal());
+    EXPECT_LE(check.maxCircularity, 1e-10);
+    EXPECT_LT(after, before + 3.0);
+    EXPECT_LT(worstDistance / reference->diagonal(), 0.01);
+    EXPECT_LE(circular.cornerAngles[0], circular.cornerAngles[1]);
   }
 }
 

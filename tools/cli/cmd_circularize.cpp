@@ -22,6 +22,7 @@ struct CircularizeArgs {
   std::string reference;
   double tolerance = CircularizeOptions{}.tolerance;
   int maxRounds = CircularizeOptions{}.maxRounds;
+  double angleWeight = CircularizeOptions{}.angleWeight;
   bool keepPartial = false;
 };
 
@@ -39,6 +40,12 @@ void printSummary(const GlobalOptions& g, const CircularizeResult& r, bool withR
   row("s_prox", withReference ? sci(r.sProx) : "n/a", withReference ? "max distance from the reference" : "");
   row("max vertex move", sci(r.maxMove));
   row("shortest edge", sci(r.shortestEdge), "of the median input edge");
+  char angles[160];
+  std::snprintf(angles, sizeof angles, "%.1f-%.1f deg", r.cornerAngles[0], r.cornerAngles[1]);
+  char before[160];
+  std::snprintf(before, sizeof before, "input %.1f-%.1f deg; largest change %.2f deg", r.inputCornerAngles[0],
+                r.inputCornerAngles[1], r.maxCornerAngleChange);
+  row("corner angles", angles, before);
   row("iterations / rounds", std::to_string(r.iterations) + " / " + std::to_string(r.rounds));
   row("time (s)", sci(r.seconds));
   std::cout << t.str();
@@ -62,6 +69,10 @@ CommandRunner registerCircularize(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--max-rounds", args->maxRounds, "Rounds of decreasing regularization")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
+  sub->add_option("--angle-weight", args->angleWeight,
+                  "Weight of keeping each corner angle near the input's (0: off; a principal net stays principal)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
   sub->add_flag("--keep-partial", args->keepPartial, "Write the result even if some faces are not circular");
   return [args, &global]() {
     const LogFn log = terminalLogger(global);
@@ -76,6 +87,7 @@ CommandRunner registerCircularize(CLI::App& app, const GlobalOptions& global) {
     CircularizeOptions options;
     options.tolerance = args->tolerance;
     options.maxRounds = args->maxRounds;
+    options.angleWeight = args->angleWeight;
     options.threads = global.threads;
     CircularizeResult result;
     try {
