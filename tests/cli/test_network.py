@@ -100,6 +100,11 @@ class NetworkFromSurface(unittest.TestCase):
         self.assertGreater(len(faces), 60)
         self.assertTrue(all(len(f) == 4 for f in faces))
         worst, total, count = 0.0, 0.0, 0
+        # Vertices moved onto the rim x² + y² = 1 (the cells cut by the boundary, issue 14): their
+        # edges follow the rim, not a curvature line.
+        rim = [abs(math.hypot(p[0], p[1]) - 1) < 2e-3 for p in vertices]
+        self.assertGreater(sum(rim), 10)
+        faces = [f for f in faces if not any(rim[i] for i in f)]
         for face in faces:
             for k in range(4):
                 p, q = vertices[face[k]], vertices[face[(k + 1) % 4]]
@@ -122,30 +127,55 @@ class NetworkFromSurface(unittest.TestCase):
             self.assertLess(saddle_distance(p), 1e-3)
 
     def test_printed_coverage_is_the_area_fraction_under_the_quads(self):
-        # Issue 12: "% of the surface" must be the area the quads cover, not the (u, v) domain.
+        # Issues 12 and 14: "covered" is the area of the surface under the quads over its area, the
+        # grid cells cut by the rim included. Judged by integrating the area element of the exact
+        # saddle (a graph over the unit disk) on a polar grid, counting the points whose (x, y)
+        # lies in the (x, y) shadow of a network quad.
         import re
 
-        def tri_area(a, b, c):
-            u = [b[i] - a[i] for i in range(3)]
-            v = [c[i] - a[i] for i in range(3)]
-            w = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
-            return 0.5 * math.sqrt(sum(x * x for x in w))
-
-        sv, sf = read_obj(self.surface)
-        surface_area = sum(tri_area(*(sv[i] for i in f)) for f in sf)
         qv, qf = read_obj(self.network)
-        # Each quad by its two triangulations; the saddle's quads are nearly planar, so they agree.
-        quad_area = sum(0.5 * (tri_area(qv[a], qv[b], qv[c]) + tri_area(qv[a], qv[c], qv[d]) +
-                               tri_area(qv[b], qv[c], qv[d]) + tri_area(qv[b], qv[d], qv[a])) for a, b, c, d in qf)
+
+        def side(a, b, p):
+            return (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
+
+        def in_triangle(p, a, b, c):
+            s = (side(a, b, p), side(b, c, p), side(c, a, p))
+            return min(s) >= 0 or max(s) <= 0
+
+        cell = 0.1
+        buckets = {}
+        for q in qf:
+            xs = [qv[i][0] for i in q]
+            ys = [qv[i][1] for i in q]
+            for i in range(int(math.floor(min(xs) / cell)), int(math.floor(max(xs) / cell)) + 1):
+                for j in range(int(math.floor(min(ys) / cell)), int(math.floor(max(ys) / cell)) + 1):
+                    buckets.setdefault((i, j), []).append(q)
+        total = covered = 0.0
+        nr, nt = 100, 200
+        for i in range(nr):
+            r = (i + 0.5) / nr
+            for j in range(nt):
+                t = 2 * math.pi * (j + 0.5) / nt
+                p = (r * math.cos(t), r * math.sin(t))
+                fx, fy = p[0] / (A * A), -p[1] / (B * B)
+                da = r * math.sqrt(1 + fx * fx + fy * fy)
+                total += da
+                for a, b, c, d in buckets.get((int(math.floor(p[0] / cell)), int(math.floor(p[1] / cell))), []):
+                    pa, pb, pc, pd = qv[a], qv[b], qv[c], qv[d]
+                    if (in_triangle(p, pa, pb, pc) or in_triangle(p, pa, pc, pd) or in_triangle(p, pa, pb, pd)
+                            or in_triangle(p, pb, pc, pd)):
+                        covered += da
+                        break
         m = re.search(r"covered\s+([0-9.e+-]+) %", self.result.stdout)
         self.assertIsNotNone(m, self.result.stdout)
         printed = float(m.group(1))
-        expected = 100 * quad_area / surface_area
+        expected = 100 * covered / total
         print(f"[ measure  ] saddle network covers {expected:.1f} % of the area (printed {printed} %)")
-        self.assertAlmostEqual(printed, expected, delta=0.01 * expected)
-        # A 14 x 14 grid over a round saddle cannot reach its rim: the honest figure is below 100 %.
-        self.assertLess(printed, 95)
-        self.assertGreater(printed, 50)
+        self.assertAlmostEqual(printed, expected, delta=1.5)
+        # Up to the rim: the cut cells are kept (a staircase of whole cells covered about 80 %).
+        self.assertGreater(printed, 85)
+        self.assertLessEqual(printed, 100)
+        self.assertNotIn("domain", self.result.stdout)
 
     def test_summary_names_umbilics_and_angle(self):
         self.assertIn("edge angle to the field", self.result.stdout)
@@ -223,8 +253,8 @@ class ShellFromSurface(unittest.TestCase):
             worst = min(min(d) / max(d) for d in dets)
             print(f"[ measure  ] hypar shell: {len(dets)} cells, min Jacobian / max Jacobian per cell {worst:.3f}")
             self.assertGreater(worst, 0.0)
-            # A finer network of the same surface gives a CAS whose patches fold: refused (exit 3) with
-            # the faces named and the thickness cleared, nothing written.
+            # A finer network of the same surface: its CAS folded (exit 3) while circularize sheared
+            # the corners to 56-124 deg (issue 14); with the corners kept, no cell folds.
             with open(design) as f:
                 fine = json.load(f)
             fine["base"]["spacing"] = 1.2
@@ -232,10 +262,13 @@ class ShellFromSurface(unittest.TestCase):
             fine_design = os.path.join(tmp, "fine.json")
             with open(fine_design, "w") as f:
                 json.dump(fine, f)
-            p = run("shell", fine_design, "-o", os.path.join(tmp, "fine_out"), "--no-vdb", "--no-png", expect=3)
-            self.assertRegex(p.stderr, r"cells over face\(s\) [0-9, ]+.* fold at any thickness")
-            self.assertIn("the thickness is not the cause", p.stderr)
-            self.assertFalse(os.path.exists(os.path.join(tmp, "fine_out")))
+            run("shell", fine_design, "-o", os.path.join(tmp, "fine_out"), "--no-vdb", "--no-png")
+            with open(os.path.join(tmp, "fine_out", "volume.json")) as f:
+                fine_vol = json.load(f)
+            fine_dets = vtk_cell_jacobians(fine_vol["cells"], n=2)
+            fine_worst = min(min(d) / max(d) for d in fine_dets)
+            print(f"[ measure  ] fine hypar shell: {len(fine_dets)} cells, min Jacobian / max Jacobian {fine_worst:.3f}")
+            self.assertGreater(fine_worst, 0.0)
             # Bad surface bases name the key.
             bad = os.path.join(tmp, "bad.json")
             with open(design) as f:
