@@ -502,6 +502,7 @@ std::string CircularizeOptions::validate() const {
   if (!nonNegative(proximityWeight)) return "proximityWeight must be >= 0";
   if (!nonNegative(fairnessWeight)) return "fairnessWeight must be >= 0";
   if (!nonNegative(angleWeight)) return "angleWeight must be >= 0";
+  if (!(angleFaceCircularity >= 0)) return "angleFaceCircularity must be >= 0";
   if (!(boundaryReach >= 0)) return "boundaryReach must be >= 0";
   if (!positive(decay) || decay > 1) return "decay must be in (0, 1]";
   if (!positive(proximalDecay) || proximalDecay > 1) return "proximalDecay must be in (0, 1]";
@@ -574,13 +575,17 @@ CircularizeResult circularize(const PolygonMesh& quads, const ReferenceSurface* 
     for (int i = line.closed ? 0 : 1; i < (line.closed ? k : k - 1); ++i)
       state.fairTriples.push_back({line.vertices[(i + k - 1) % k], line.vertices[i], line.vertices[(i + 1) % k]});
   }
-  for (const auto& q : quads.faces)
+  for (const auto& q : quads.faces) {
+    // Faces far from circular (a cell cut by the boundary is a trapezoid, not cyclic) must change
+    // their corners: only the nearly circular ones (the principal net) keep theirs.
+    if (concyclicityResidual(p0[q[0]], p0[q[1]], p0[q[2]], p0[q[3]]) > options.angleFaceCircularity * median) continue;
     for (int i = 0; i < 4; ++i) {
       const int prev = q[(i + 3) % 4], v = q[i], next = q[(i + 1) % 4];
       state.corners.push_back({prev, v, next});
       const Vec3 a = p0[prev] - p0[v], b = p0[next] - p0[v];
       state.cornerCosines.push_back(a.dot(b) / (a.norm() * b.norm()));
     }
+  }
   if (reference && reference->hasBoundary())
     for (int v = 0; v < nv; ++v)
       // Only boundary vertices of the net that start on ∂Φ are held to it: a boundary vertex

@@ -64,6 +64,10 @@ struct CircularizeOptions {
   /// (corners near 90°) stays principal instead of shearing into a circular mesh with skewed
   /// corners. 0 = off (the behaviour before issue 14).
   double angleWeight = 1.0;
+  /// The corner term applies to the faces of the input whose circularity (GEOMETRY.md
+  /// "Measures") is at most this many median edges: nearly circular faces keep their corners,
+  /// far from circular ones (cells cut by a boundary: trapezoids) must change them. Infinity: all.
+  double angleFaceCircularity = 0.05;
   /// The schedule (paper §2.1: constraint weights ×10 "in each round of iteration"; here the
   /// regularization shrinks instead). A round ends with an accepted, hardly damped
   /// Levenberg–Marquardt step, and every regularization weight is then multiplied by `decay`.
