@@ -124,6 +124,7 @@ std::vector<UmbilicRegion> umbilicRegions(const PolygonMesh& mesh, const std::ve
   for (size_t r = 0; r < regions.size(); ++r) {
     UmbilicRegion& region = regions[r];
     region.vertices = static_cast<int>(members[r].size());
+    region.members = members[r];
     for (int v : members[r]) region.centroid += mesh.vertices[v];
     region.centroid /= region.vertices;
     for (int v : members[r]) region.radius = std::max(region.radius, (mesh.vertices[v] - region.centroid).norm());
@@ -803,6 +804,49 @@ NetworkResult curvatureNetwork(const PolygonMesh& surface, const NetworkOptions&
     result.quadAreaFraction = surfaceArea > 0 ? quadArea / surfaceArea : 0.0;
     result.coveredAreaFraction =
         surfaceArea > 0 ? coveredArea(tri, result.surfaceUV, usable, frames, result) / surfaceArea : 0.0;
+  }
+  result.uncoveredByFolds = std::max(0.0, 1.0 - result.domainAreaFraction);
+  result.uncoveredInDomain = std::max(0.0, result.domainAreaFraction - result.coveredAreaFraction);
+  // Which umbilic regions lie under the network (point in a quad's (u, v) image, on a domain triangle).
+  if (!result.umbilicRegions.empty()) {
+    std::vector<char> inDomain(numV, 0);
+    for (int f = 0; f < numF; ++f)
+      if (usable[f])
+        for (int v : tri.faces[f]) inDomain[v] = 1;
+    std::vector<std::vector<int>> quadBuckets(static_cast<size_t>(cols) * rows);
+    auto cellOf = [&](const Vector2d& p) {
+      return Eigen::Vector2i(std::clamp(static_cast<int>(std::floor((p.x() - result.u0) / result.du)), 0, cols - 1),
+                             std::clamp(static_cast<int>(std::floor((p.y() - result.v0) / result.dv)), 0, rows - 1));
+    };
+    for (int q = 0; q < result.quads.numFaces(); ++q) {
+      Eigen::Vector2i lo2 = cellOf(result.parameters[result.quads.faces[q][0]]), hi2 = lo2;
+      for (int v : result.quads.faces[q]) {
+        lo2 = lo2.cwiseMin(cellOf(result.parameters[v]));
+        hi2 = hi2.cwiseMax(cellOf(result.parameters[v]));
+      }
+      for (int j = lo2.y(); j <= hi2.y(); ++j)
+        for (int i = lo2.x(); i <= hi2.x(); ++i) quadBuckets[static_cast<size_t>(j) * cols + i].push_back(q);
+    }
+    auto underNetwork = [&](int v) {
+      if (!inDomain[v]) return false;
+      const Vector2d p = result.surfaceUV[v];
+      const Eigen::Vector2i c = cellOf(p);
+      for (int q : quadBuckets[static_cast<size_t>(c.y()) * cols + c.x()]) {
+        bool inside = true;
+        for (int k = 0; k < 4 && inside; ++k) {
+          const Vector2d a = result.parameters[result.quads.faces[q][k]];
+          const Vector2d b = result.parameters[result.quads.faces[q][(k + 1) % 4]];
+          inside = (b - a).x() * (p - a).y() - (b - a).y() * (p - a).x() >= 0;
+        }
+        if (inside) return true;
+      }
+      return false;
+    };
+    for (UmbilicRegion& region : result.umbilicRegions) {
+      int covered = 0;
+      for (int v : region.members) covered += underNetwork(v);
+      region.coveredFraction = region.members.empty() ? 0.0 : static_cast<double>(covered) / region.members.size();
+    }
   }
   result.seconds = seconds(start);
 

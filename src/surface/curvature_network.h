@@ -70,7 +70,11 @@ struct NetworkOptions {
 struct UmbilicRegion {
   int vertices = 0;
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  double radius = 0; ///< largest distance of its vertices from the centroid
+  double radius = 0;        ///< largest distance of its vertices from the centroid
+  std::vector<int> members; ///< its vertices (indices into NetworkResult::triangles)
+  /// Fraction of its vertices under the network (in the (u, v) quad of a network face, on an
+  /// unfolded triangle): 0 means the network has a hole or an edge there (the map folds around it).
+  double coveredFraction = 0;
 };
 
 /// Outcome of curvatureNetwork().
@@ -105,6 +109,12 @@ struct NetworkResult {
   /// the (u, v) quad of a network face, over the area of Φ. This, not the domain, is what the
   /// network covers.
   double coveredAreaFraction = 0;
+  /// The uncovered rest, by cause: area fraction of Φ outside the domain (folded or separated by
+  /// folds of the (u, v) map: umbilic regions, singular directions) ...
+  double uncoveredByFolds = 0;
+  /// ... and inside the domain but under no quad (between the network and ∂Φ or a fold's rim:
+  /// dropped degenerate cells, the chords of cut cells).
+  double uncoveredInDomain = 0;
   /// The quads' own area (each quad as the mean of its two triangulations) over the area of Φ.
   double quadAreaFraction = 0;
   int droppedQuads = 0;         ///< complete grid cells dropped to keep the network manifold and connected

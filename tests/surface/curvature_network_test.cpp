@@ -227,6 +227,9 @@ TEST(CurvatureNetwork, CoversTheSurfaceUpToItsBoundary) {
   EXPECT_GE(exact, 0.9);
   EXPECT_GT(exact, exactStaircase + 0.05);
   EXPECT_GT(network.boundaryQuads, 0);
+  // No folds on the saddle: all the uncovered area is at the rim.
+  EXPECT_EQ(network.uncoveredByFolds, 0.0);
+  EXPECT_NEAR(network.uncoveredInDomain, 1 - exact, 0.01);
   // Flagged vertices lie on the rim x² + y² = 1 (up to the chords of the mesh's boundary polygon);
   // most boundary vertices of the network are flagged (the others sit at notches where a
   // degenerate cut cell was dropped).

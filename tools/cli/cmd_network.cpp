@@ -50,7 +50,9 @@ void printSummary(const GlobalOptions& g, const NetworkResult& r) {
     const UmbilicRegion& u = r.umbilicRegions[k];
     std::ostringstream at;
     at << "at (" << sci(u.centroid.x()) << ", " << sci(u.centroid.y()) << ", " << sci(u.centroid.z()) << "), radius "
-       << sci(u.radius);
+       << sci(u.radius) << "; "
+       << (u.coveredFraction >= 0.5 ? "under the network (followed through)"
+                                    : "a hole or edge of the network: the (u, v) map folds there");
     row("  region " + std::to_string(k + 1), std::to_string(u.vertices) + " vertices", at.str());
   }
   row("vertices without estimate", std::to_string(r.unfittedVertices));
@@ -66,9 +68,10 @@ void printSummary(const GlobalOptions& g, const NetworkResult& r) {
       "kept, corners moved onto it; " + std::to_string(r.droppedBoundaryQuads) + " degenerate ones dropped");
   row("vertices on the boundary", std::to_string(onBoundary),
       "of the surface (and " + std::to_string(onFold) + " on the rim of folded regions)");
-  if (r.flippedTriangles > 0)
-    row("uncovered (folds)", sci(100 * (1 - r.domainAreaFraction)) + " %",
-        "of the area: outside the largest unfolded region of the (u, v) map (a hole or an edge of the network)");
+  row("uncovered: folds", sci(100 * r.uncoveredByFolds) + " %",
+      "of the area: the (u, v) map folds there (umbilics, singular directions; no singular vertices built)");
+  row("uncovered: rim", sci(100 * r.uncoveredInDomain) + " %",
+      "of the area: unfolded but under no quad (dropped degenerate cells, chords at the boundary)");
   row("folded triangles", std::to_string(r.flippedTriangles), "of the (u, v) map; no grid points taken from them");
   row("combing seams", std::to_string(r.combingSeams), "edges where the direction field flips");
   row("dropped cells", std::to_string(r.droppedQuads), "whole cells, to keep the network manifold and connected");
