@@ -1,2 +1,2 @@
 target_sources(dupin_core PRIVATE circularity.cpp circularize.cpp frame_field.cpp cyclidic_cas.cpp cas_json.cpp lattice.cpp
-                                  general_cas.cpp)
+                                  general_cas.cpp cyclidic_fit.cpp)

@@ -2,6 +2,8 @@
 // circular arc structure on a reference surface (paper §2.1).
 #include "cli/cli_common.h"
 
+#include "cas/cas_json.h"
+#include "cas/cyclidic_fit.h"
 #include "cas/general_cas.h"
 #include "cas/lattice.h"
 #include "common/atomic_file.h"
@@ -12,6 +14,7 @@
 #include "surface/parameterization.h"
 #include "surface/reference_surface.h"
 #include "viz/cas_vtk.h"
+#include "viz/paraview_script.h"
 #include "viz/render.h"
 
 #include <nlohmann/json.hpp>
@@ -42,10 +45,114 @@ struct FitArgs {
   bool force = false;
   bool accept = false;
   GeneralCasGoals goals; ///< 0: the type's default
+  // --type cyclidic
+  double maxFrameDrift = CyclidicFitOptions{}.maxFrameDriftDeg;
+  double circularTolerance = CyclidicFitOptions{}.circularTolerance;
+  double smoothing = NetworkOptions{}.smoothingRings;
 };
 
 std::string column(double x) {
   return std::isfinite(x) ? sci(x) : "—";
+}
+
+/// dupin fit --type cyclidic: network -> optimization of vertices and frames -> exact finish.
+int runCyclidicFit(const FitArgs& args, const GlobalOptions& global) {
+  const auto start = std::chrono::steady_clock::now();
+  if (!(args.size > 0) && args.count <= 0) throw InputError("<arguments>", "give --size or --count");
+  if (!args.init.empty() || args.dual)
+    throw InputError("<arguments>", "--init and --dual apply to --type quad, hex and tri only");
+  if (!args.noPng && !displayAvailable())
+    throw InputError("<arguments>", "the picture needs a display: run under xvfb-run -a, or pass --no-png");
+  const LogFn log = terminalLogger(global);
+  OutputFolder folder(args.outdir, "fit", args.force);
+  const std::string& outdir = folder.staging();
+  PolygonMesh surface = triangulateFaces(readSurfaceMesh(args.input));
+  MeshRequirements requirements;
+  requirements.faceSize = 3;
+  validateMesh(surface, requirements, args.input);
+  if (!orientFacesConsistently(surface)) throw InputError(args.input, "the surface is not orientable");
+  const auto reference = ReferenceSurface::fromMesh(surface, args.input);
+  say(global, "read " + args.input + ": " + std::to_string(surface.numVertices()) + " vertices, " +
+                  std::to_string(surface.numFaces()) + " triangles");
+  CyclidicFitOptions options;
+  options.network.spacing = args.size;
+  options.network.smoothingRings = args.smoothing;
+  options.count = args.size > 0 ? 0 : args.count;
+  options.maxRounds = args.maxRounds;
+  options.threads = global.threads;
+  options.maxFrameDriftDeg = args.maxFrameDrift;
+  options.circularTolerance = args.circularTolerance;
+  const CyclidicFit fit = fitCyclidicCas(surface, *reference, options, args.input, log);
+  const CyclidicFitMetrics& m = fit.metrics;
+  if (!fit.exact()) {
+    std::string message = "the exact finish of the cyclidic fit of " + args.input + " failed: ";
+    for (size_t i = 0; i < fit.problems.size(); ++i) message += (i ? "; " : "") + fit.problems[i];
+    if (!args.accept)
+      throw ComputationError(message + "; nothing written (--accept keeps the result; --circular-tolerance and "
+                                       "--max-frame-drift relax the limits; more --max-rounds bring the optimum "
+                                       "closer to a circular mesh)");
+    logMessage(log, LogLevel::Warning, message + "; written anyway (--accept)");
+  }
+  std::vector<std::string> written;
+  writeCasJson(outdir + "/cas.json", fit.cas, args.input + " (cyclidic fit)");
+  written.push_back(outdir + "/cas.json");
+  writeMesh(outdir + "/cas.obj", fit.cas.mesh);
+  written.push_back(outdir + "/cas.obj");
+  writeMesh(outdir + "/network.obj", fit.network);
+  written.push_back(outdir + "/network.obj");
+  for (const auto& f : writeCasVtk(outdir + "/cas", fit.cas)) written.push_back(f);
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  nlohmann::json row = {{"type", "cyclidic"},
+                        {"V", m.numVertices},
+                        {"s_prox", m.maxVertexDistance},
+                        {"s_patch", m.maxPatchDistance},
+                        {"s_pl_deg", fit.cas.metrics.sPl},
+                        {"s_cons", m.sCons},
+                        {"s_symm", m.sSymm},
+                        {"s_ang", m.sAng},
+                        {"s_symm_optimized", m.optimizedSymmetry},
+                        {"max_circularity", m.maxCircularity},
+                        {"finish_move", m.finishMove},
+                        {"frame_drift_deg", m.frameDriftDeg},
+                        {"max_turning_deg", m.maxTurningDeg},
+                        {"median_turning_deg", m.medianTurningDeg},
+                        {"long_arcs", m.longArcs},
+                        {"max_normal_deviation_deg", m.maxNormalDeviationDeg},
+                        {"network_coverage", m.networkCoverage},
+                        {"T_seconds", m.optimizationSeconds + m.finishSeconds},
+                        {"T_initialization_seconds", m.networkSeconds},
+                        {"T_total_seconds", total},
+                        {"iterations", m.iterations},
+                        {"rounds", m.rounds},
+                        {"exact", fit.exact()}};
+  writeFileAtomically(outdir + "/figure23.json", [&](std::ostream& out) { out << row.dump(2) << '\n'; });
+  written.push_back(outdir + "/figure23.json");
+  if (!args.noPng) {
+    RenderOptions render;
+    render.width = 1600;
+    render.height = 1000;
+    renderToPng(outdir + "/fit.png", fileScene(outdir + "/cas_patches.vtu"), render);
+    written.push_back(outdir + "/fit.png");
+  }
+  written.push_back(writeParaViewScript(outdir + "/open_in_paraview.py", written));
+  folder.commit();
+  if (!global.quiet) {
+    std::printf("\ncyclidic CAS on %s (lengths relative to the bounding-box diagonal)\n", args.input.c_str());
+    std::printf("  %-6s %-9s %-9s %-9s %-9s %-9s %-9s %s\n", "|V|", "s_prox", "s_patch", "s_cons", "s_symm", "circ.",
+                "T (s)", "iterations");
+    std::printf("  %-6d %-9s %-9s %-9s %-9s %-9s %-9s %d in %d rounds\n", m.numVertices,
+                sci(m.maxVertexDistance).c_str(), sci(m.maxPatchDistance).c_str(), sci(m.sCons).c_str(),
+                sci(m.sSymm).c_str(), sci(m.maxCircularity).c_str(), sci(total).c_str(), m.iterations, m.rounds);
+    std::printf("  arcs: turning (start tangent vs chord) max %s deg, median %s deg; %d arcs of 180 deg or more\n",
+                sci(m.maxTurningDeg).c_str(), sci(m.medianTurningDeg).c_str(), m.longArcs);
+    std::printf("  normals vs the surface's: max %s deg; network covers %s %% of the surface\n",
+                sci(m.maxNormalDeviationDeg).c_str(), sci(100 * m.networkCoverage).c_str());
+    std::printf("  exact finish: vertices moved %s, frames drifted %s deg from the optimum (optimized s_symm %s)\n",
+                sci(m.finishMove).c_str(), sci(m.frameDriftDeg).c_str(), sci(m.optimizedSymmetry).c_str());
+    std::printf("files:\n");
+    for (const auto& f : written) std::printf("  %s\n", folder.finalOf(f).c_str());
+  }
+  return static_cast<int>(kExitOk);
 }
 
 } // namespace
@@ -66,9 +173,11 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("surface", args->input, "Reference surface: disk-like triangle mesh (OBJ, OFF, PLY or STL)")
       ->required();
   sub->add_option("-o,--output", args->outdir, "Output folder")->required();
-  sub->add_option("--type", args->type, "quad, hex or tri")
+  sub->add_option("--type", args->type,
+                  "quad, hex or tri (general CAS), or cyclidic (Dupin-cyclide patches through a circular mesh, fitted "
+                  "from the principal-curvature network)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"quad", "hex", "tri"}));
+      ->check(CLI::IsMember({"quad", "hex", "tri", "cyclidic"}));
   sub->add_option("--angle", args->angle, "Quad CAS: angle between the two edge families, degrees")
       ->capture_default_str()
       ->check(CLI::Range(5.0, 175.0));
@@ -116,9 +225,22 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::PositiveNumber);
   sub->add_flag("--accept", args->accept,
                 "Write the result even if it misses a goal or is tangled (a warning instead of exit 3)");
+  sub->add_option("--max-frame-drift", args->maxFrameDrift,
+                  "Cyclidic: largest accepted rotation (deg) between the exact CAS's frames and the optimized ones")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--circular-tolerance", args->circularTolerance,
+                  "Cyclidic: face circularity of the exact finish, relative to the diagonal")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-16, 1e-3));
+  sub->add_option("--smoothing", args->smoothing,
+                  "Cyclidic: smoothing length of the curvature directions of the network, in mean edge lengths")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 100.0));
   sub->add_flag("--no-png", args->noPng, "Skip the picture");
   addForceOption(sub, args->force);
   return [args, &global]() {
+    if (args->type == "cyclidic") return runCyclidicFit(*args, global);
     const auto start = std::chrono::steady_clock::now();
     if (!(args->size > 0) && args->count <= 0 && args->init.empty())
       throw InputError("<arguments>", "give --size, --count or --init");
