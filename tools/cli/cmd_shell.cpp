@@ -5,6 +5,7 @@
 
 #include "cas/cas_json.h"
 #include "cas/circularize.h"
+#include "cas/cyclidic_fit.h"
 #include "common/error.h"
 #include "common/output_folder.h"
 #include "common/units.h"
@@ -19,6 +20,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 namespace dupin::cli {
 
@@ -64,8 +66,8 @@ private:
 CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
   auto args = std::make_shared<ShellArgs>();
   CLI::App* sub = app.add_subcommand("shell", "The main job: a multilayer cyclidic shell from a design file");
-  sub->footer("Pipeline: base circular mesh (a file, a generate recipe, or a reference surface -> curvature-\n"
-              "line network -> circularize) -> cyclidic CAS -> layers (3D cyclidic structure) -> outputs.\n"
+  sub->footer("Pipeline: base circular mesh (a file, a generate recipe, or a reference surface -> cyclidic\n"
+              "fit as dupin fit --type cyclidic) -> cyclidic CAS -> layers (3D cyclidic structure) -> outputs.\n"
               "The design file is documented in docs/design-json.md; examples: data/designs/default.json\n"
               "(make demo), data/designs/hypar.json (from a surface). Rendering needs a display: xvfb-run -a.\n"
               "paraview --script=OUTDIR/open_in_paraview.py opens the results in a ready view (README).");
@@ -103,35 +105,40 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
     checkShellOutputsPossible(design);
     OutputFolder folder(args->outdir, "shell", args->force);
     const std::string& outdir = folder.staging(); // files appear in args->outdir at commit()
-    Stages stages(global, design.surface ? 6 : 4);
+    Stages stages(global, design.surface ? 5 : 4);
     std::vector<std::string> written;
 
     PolygonMesh mesh, network;
     std::string source;
+    std::optional<CyclidicFit> fitted;
     if (design.surface) {
-      // Reference surface -> curvature-line network -> circular mesh near the surface.
+      // Reference surface -> cyclidic fit (principal-curvature network, vertices and frames
+      // optimized, exact finish): the CAS of the fit, not one interpolating the network.
       const Design::SurfaceBase& base = *design.surface;
-      stages.begin("curvature-line network on " + base.path);
-      const PolygonMesh surfaceMesh = readSurfaceMesh(base.path);
-      const NetworkResult net = curvatureNetwork(surfaceMesh, base.network, base.path, log);
-      network = net.quads;
-      stages.end(std::to_string(network.numVertices()) + " vertices, " + std::to_string(network.numFaces()) +
-                 " quads covering " + sci(100 * net.coveredAreaFraction) +
-                 " % of the surface's area; edges vs principal " + "directions mean " + sci(net.meanAngleError) +
-                 " deg; " + std::to_string(net.umbilicVertices) + " umbilic vertices");
-
-      stages.begin("circularize near the surface");
+      stages.begin("cyclidic fit to " + base.path);
+      PolygonMesh surfaceMesh = triangulateFaces(readSurfaceMesh(base.path));
+      if (!orientFacesConsistently(surfaceMesh)) throw InputError(base.path, "the surface is not orientable");
       const auto reference = ReferenceSurface::fromMesh(surfaceMesh, base.path);
-      CircularizeOptions circularOptions;
-      circularOptions.tolerance = base.circularTolerance;
-      circularOptions.threads = global.threads;
-      const CircularizeResult circular = circularize(network, reference.get(), circularOptions, log);
-      if (!circular.converged)
-        throw ComputationError("circularizing the network of " + base.path + " failed: " + circular.message);
-      mesh = circular.mesh;
-      source = base.path + " (network, circularized)";
-      stages.end("max face circularity " + sci(circular.maxCircularity) + ", s_prox " + sci(circular.sProx) +
-                 " of the diagonal, " + std::to_string(circular.iterations) + " iterations");
+      CyclidicFitOptions fitOptions;
+      fitOptions.network = base.network;
+      fitOptions.circularTolerance = base.circularTolerance;
+      fitOptions.threads = global.threads;
+      fitted = fitCyclidicCas(surfaceMesh, *reference, fitOptions, base.path, log);
+      const CyclidicFitMetrics& fm = fitted->metrics;
+      if (!fitted->exact()) {
+        std::string message = "the cyclidic fit of " + base.path + " did not finish exactly: ";
+        for (size_t i = 0; i < fitted->problems.size(); ++i) message += (i ? "; " : "") + fitted->problems[i];
+        throw ComputationError(message + "; nothing written (base.circularize_tolerance relaxes the circularity; "
+                                         "dupin fit --type cyclidic --accept shows the result)");
+      }
+      network = fitted->network;
+      mesh = fitted->cas.mesh;
+      source = base.path + " (cyclidic fit)";
+      stages.end(std::to_string(mesh.numVertices()) + " vertices; network covers " + sci(100 * fm.networkCoverage) +
+                 " % of the surface; circularity " + sci(fm.maxCircularity) + ", s_symm " + sci(fm.sSymm) +
+                 "; arcs turn max " + sci(fm.maxTurningDeg) + " deg, median " + sci(fm.medianTurningDeg) +
+                 " deg; vertices " + sci(fm.maxVertexDistance) + ", patches " + sci(fm.maxPatchDistance) +
+                 " of the diagonal from the surface; normals within " + sci(fm.maxNormalDeviationDeg) + " deg");
     } else {
       stages.begin("base mesh");
       if (design.meshPath) {
@@ -148,7 +155,7 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
     stages.begin("cyclidic CAS");
     CasOptions casOptions;
     casOptions.tolerance = design.casTolerance;
-    const CyclidicCas cas = buildCyclidicCas(mesh, casOptions, source, log);
+    const CyclidicCas cas = fitted ? fitted->cas : buildCyclidicCas(mesh, casOptions, source, log);
     stages.end("max face circularity " + sci(cas.metrics.maxCircularity) + ", s_cons " + sci(cas.metrics.sCons) +
                ", s_symm " + sci(cas.metrics.sSymm) + ", holonomy " + sci(cas.metrics.holonomyFace));
 
@@ -173,7 +180,7 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
     for (const auto& r : reports) solveInfo.push_back(r.toJson());
     if (design.surface) {
       writeMesh(outdir + "/network.obj", network);
-      writeMesh(outdir + "/circular.obj", mesh);
+      writeMesh(outdir + "/circular.obj", mesh); // the exact CAS's vertices
       written.push_back(outdir + "/network.obj");
       written.push_back(outdir + "/circular.obj");
     }
