@@ -431,6 +431,7 @@ CyclidicFit fitCyclidicCas(const PolygonMesh& surface, const ReferenceSurface& r
     if (summary.termination_type == ceres::FAILURE)
       throw ComputationError("cyclidic fit of " + file + ": the optimization failed: " + summary.message);
     m.iterations += static_cast<int>(summary.iterations.size()) - 1;
+    logMessage(log, LogLevel::Debug, summary.FullReport());
     ++m.rounds;
     symmetry = symmetryResidual();
     logMessage(log, LogLevel::Info,
@@ -450,7 +451,7 @@ CyclidicFit fitCyclidicCas(const PolygonMesh& surface, const ReferenceSurface& r
   // 3. The exact finish.
   const auto finishStart = std::chrono::steady_clock::now();
   CircularizeOptions circular;
-  circular.tolerance = 0.01 * options.circularTolerance;
+  circular.tolerance = 1e-3 * options.circularTolerance;
   circular.fairnessSteps = 0;
   circular.fairnessWeight = 0;
   circular.threads = options.threads;
@@ -500,9 +501,9 @@ CyclidicFit fitCyclidicCas(const PolygonMesh& surface, const ReferenceSurface& r
     }
   }
   for (const CyclidePatch& patch : cas.patches)
-    for (int i = 0; i <= 4; ++i)
-      for (int j = 0; j <= 4; ++j) {
-        const Vec3 p = patch.point(0.1 + 0.2 * i, 0.1 + 0.2 * j);
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) {
+        const Vec3 p = patch.point(0.125 + 0.25 * i, 0.125 + 0.25 * j);
         const double d = p.allFinite() ? (reference.closestPoint(p).point - p).norm() / diagonal
                                        : std::numeric_limits<double>::infinity();
         m.maxPatchDistance = std::max(m.maxPatchDistance, d);

@@ -56,10 +56,10 @@ struct CyclidicFitOptions {
   double fairnessWeight = 0.3;      ///< f_Δ on the vertices
   double chordWeight = 0.3;         ///< start tangent against the chord
   double anchorWeight = 0.1;        ///< closeness to the initial net (stops the net sliding along Φ)
-  double constraintWeight = 1;      ///< symmetry (f_cons, f_symm) in the first round
-  double growth = 10;               ///< symmetry weight factor per round
+  double constraintWeight = 100;    ///< symmetry (f_cons, f_symm) in the first round
+  double growth = 100;              ///< symmetry weight factor per round
   int maxRounds = 10;               ///< rounds at most
-  int iterationsPerRound = 8;       ///< Levenberg–Marquardt iterations per round at most
+  int iterationsPerRound = 4;       ///< Levenberg–Marquardt iterations per round at most
   double symmetryGoal = 1e-8;       ///< largest symmetry residual |F_w − ρ F_v D| that ends the optimization
   double circularTolerance = 1e-10; ///< the exact finish: face circularity / diagonal
   double maxFrameDriftDeg = 1.0;    ///< largest accepted rotation between exact and optimized frames

@@ -1,2 +1,2 @@
-dupin_add_test(dupin_test_cas SOURCES frame_field_test.cpp cyclidic_cas_test.cpp cas_json_test.cpp circularize_test.cpp general_cas_test.cpp LIBS
+dupin_add_test(dupin_test_cas SOURCES frame_field_test.cpp cyclidic_cas_test.cpp cas_json_test.cpp circularize_test.cpp general_cas_test.cpp cyclidic_fit_test.cpp LIBS
                dupin::core Ceres::ceres)

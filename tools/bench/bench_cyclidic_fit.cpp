@@ -4,7 +4,7 @@
 //   dupin_bench_cyclidic_fit [--surface saddle|cap|FILE] [--resolution 60] [--count 2000 | --size H]
 //                            [--repeats 3] [--threads 2] [--write-surface FILE]
 //                            [--proximity W] [--normal W] [--fairness W] [--chord W] [--anchor W]
-//                            [--rounds R] [--iterations I]
+//                            [--constraint W] [--growth G] [--rounds R] [--iterations I]
 // saddle: z = (x² − y²)/2 over the disk of radius 1.2 (HyperbolicParaboloid(1, 1, 1.2)); cap: the
 // ellipsoid cap (1.2, 1, 0.8) of polar angle 60°. Prints one line per run (network, optimization,
 // finish and total seconds, and the quality figures) and the median total.
@@ -55,6 +55,10 @@ int main(int argc, char** argv) {
       options.chordWeight = std::atof(value);
     else if (key == "--anchor")
       options.anchorWeight = std::atof(value);
+    else if (key == "--constraint")
+      options.constraintWeight = std::atof(value);
+    else if (key == "--growth")
+      options.growth = std::atof(value);
     else if (key == "--rounds")
       options.maxRounds = std::atoi(value);
     else if (key == "--iterations")
@@ -90,6 +94,7 @@ int main(int argc, char** argv) {
                 fit.exact() ? "" : " NOT EXACT");
     std::fflush(stdout);
   }
+  if (totals.empty()) return 0;
   std::sort(totals.begin(), totals.end());
   std::printf("median total of %d runs: %.3f s\n", repeats, totals[totals.size() / 2]);
   return 0;
