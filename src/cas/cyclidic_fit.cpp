@@ -1,7 +1,7 @@
 #include "cas/cyclidic_fit.h"
 
 #include "cas/circularity.h"
-#include "cas/circularize.h"
+#include "cas/circularize.h" // detail::makeProximityCost
 #include "common/error.h"
 #include "common/format.h"
 #include "mesh/mesh_topology.h"
@@ -10,6 +10,8 @@
 #include <ceres/ceres.h>
 
 #include <Eigen/Geometry>
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
 
 #include <algorithm>
 #include <chrono>
@@ -227,6 +229,70 @@ public:
 private:
   double k_;
 };
+
+/// Distance of the fourth corner of a quad from the circle through the other three: (off the
+/// circle's plane, off its radius). Computed relative to the first corner for precision.
+Eigen::Vector2d circleResidual(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3) {
+  const Vec3 b = p1 - p0, c = p2 - p0, d = p3 - p0;
+  const Vec3 n = b.cross(c);
+  const double n2 = n.squaredNorm();
+  const Vec3 centre = (c.squaredNorm() * n.cross(b) + b.squaredNorm() * c.cross(n)) / (2 * n2);
+  const Vec3 u = n / std::sqrt(n2);
+  const double off = u.dot(d);
+  const Vec3 inPlane = d - off * u;
+  return {off, (inPlane - centre).norm() - centre.norm()};
+}
+
+/// The exact finish: the smallest move (Gauss–Newton on the minimal-norm correction,
+///   δ = Jᵀ (J Jᵀ)⁻¹ (−r),
+/// with the two circle residuals of every face, central-difference Jacobian) that makes every face
+/// circular to `goal` (absolute). Returns the largest residual reached.
+double makeCircular(PolygonMesh& mesh, double goal, double edge, int maxIterations) {
+  const int nf = mesh.numFaces(), nv = mesh.numVertices();
+  auto residuals = [&](int f) {
+    const auto& q = mesh.faces[f];
+    return circleResidual(mesh.vertices[q[0]], mesh.vertices[q[1]], mesh.vertices[q[2]], mesh.vertices[q[3]]);
+  };
+  auto worst = [&]() {
+    double w = 0;
+    for (int f = 0; f < nf; ++f) w = std::max(w, residuals(f).cwiseAbs().maxCoeff());
+    return w;
+  };
+  double current = worst();
+  const double step = 1e-6 * edge;
+  for (int it = 0; it < maxIterations && current > goal; ++it) {
+    std::vector<Eigen::Triplet<double>> triplets;
+    Eigen::VectorXd r(2 * nf);
+    for (int f = 0; f < nf; ++f) {
+      r.segment<2>(2 * f) = residuals(f) / edge;
+      for (int corner : mesh.faces[f])
+        for (int k = 0; k < 3; ++k) {
+          double& coordinate = mesh.vertices[corner][k];
+          const double saved = coordinate;
+          coordinate = saved + step;
+          const Eigen::Vector2d plus = residuals(f);
+          coordinate = saved - step;
+          const Eigen::Vector2d minus = residuals(f);
+          coordinate = saved;
+          const Eigen::Vector2d derivative = (plus - minus) / (2 * step); // per unit length, times edge / edge
+          triplets.emplace_back(2 * f, 3 * corner + k, derivative[0]);
+          triplets.emplace_back(2 * f + 1, 3 * corner + k, derivative[1]);
+        }
+    }
+    Eigen::SparseMatrix<double> j(2 * nf, 3 * nv);
+    j.setFromTriplets(triplets.begin(), triplets.end()); // duplicates (none here) would be summed
+    Eigen::SparseMatrix<double> normal = j * j.transpose();
+    for (int i = 0; i < 2 * nf; ++i) normal.coeffRef(i, i) += 1e-14;
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(normal);
+    if (solver.info() != Eigen::Success) break;
+    const Eigen::VectorXd lambda = solver.solve(-r);
+    const Eigen::VectorXd delta = edge * (j.transpose() * lambda);
+    if (!delta.allFinite()) break;
+    for (int v = 0; v < nv; ++v) mesh.vertices[v] += delta.segment<3>(3 * v);
+    current = worst();
+  }
+  return current;
+}
 
 double median(std::vector<double> x) {
   if (x.empty()) return 0;
@@ -450,15 +516,17 @@ CyclidicFit fitCyclidicCas(const PolygonMesh& surface, const ReferenceSurface& r
 
   // 3. The exact finish.
   const auto finishStart = std::chrono::steady_clock::now();
-  CircularizeOptions circular;
-  circular.tolerance = 1e-3 * options.circularTolerance;
-  circular.fairnessSteps = 0;
-  circular.fairnessWeight = 0;
-  circular.threads = options.threads;
-  const CircularizeResult exact = circularize(fit.optimizedMesh, nullptr, circular, log);
-  m.finishMove = exact.maxMove * boundingBoxDiagonal(fit.optimizedMesh.vertices) / diagonal;
-  const FrameField field = propagateFrames(exact.mesh, topo, roots, {fit.optimizedFrames[roots[0]]});
-  fit.cas = casFromFrames(exact.mesh, field.frames, field.labels, true);
+  PolygonMesh circular = fit.optimizedMesh;
+  const double optimumCircularity = measureCircularity(circular).maxRelative;
+  const double reached =
+      makeCircular(circular, 1e-3 * options.circularTolerance * diagonal, median(edgeLengths) * diagonal, 8);
+  logMessage(log, LogLevel::Debug,
+             "cyclidic fit: the optimum's faces are circular to " + formatShort(optimumCircularity) +
+                 " of the diagonal, after the finish to " + formatShort(reached / diagonal));
+  for (int v = 0; v < nv; ++v)
+    m.finishMove = std::max(m.finishMove, (circular.vertices[v] - fit.optimizedMesh.vertices[v]).norm() / diagonal);
+  const FrameField field = propagateFrames(circular, topo, roots, {fit.optimizedFrames[roots[0]]});
+  fit.cas = casFromFrames(circular, field.frames, field.labels, true);
   const CyclidicCas& cas = fit.cas;
   m.numVertices = nv;
   m.numEdges = topo.numEdges();
@@ -512,7 +580,7 @@ CyclidicFit fitCyclidicCas(const PolygonMesh& surface, const ReferenceSurface& r
   if (!(m.maxCircularity <= options.circularTolerance))
     fit.problems.push_back("face circularity " + formatShort(m.maxCircularity) + " of the diagonal (goal " +
                            formatShort(options.circularTolerance) + "), worst face " +
-                           std::to_string(m.worstCircularFace) + (exact.converged ? "" : ": " + exact.message));
+                           std::to_string(m.worstCircularFace));
   if (!(m.frameDriftDeg <= options.maxFrameDriftDeg))
     fit.problems.push_back("the exact frames drifted " + formatShort(m.frameDriftDeg) +
                            " deg from the optimized ones at vertex " + std::to_string(m.worstDriftVertex) + " (limit " +

@@ -15,6 +15,10 @@ set_tests_properties(cli_network PROPERTIES LABELS cli TIMEOUT 600)
 # dupin fit: general quad/hex/tri CAS on a saddle, arcs rebuilt from cas.json with own geometry.
 add_test(NAME cli_fit COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_fit.py $<TARGET_FILE:dupin>)
 set_tests_properties(cli_fit PROPERTIES LABELS cli TIMEOUT 600)
+# dupin fit --type cyclidic: a cyclidic CAS on a saddle, judged from cas.json and cas_nodes.vtu.
+add_test(NAME cli_fit_cyclidic COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_fit_cyclidic.py
+                                       $<TARGET_FILE:dupin>)
+set_tests_properties(cli_fit_cyclidic PROPERTIES LABELS cli TIMEOUT 600)
 
 # VTK files (cells.vtu, cells_linear.vtu, layers.vtm via tests/viz/write_viz) and `dupin render`,
 # read back with python3-vtk9; the renders run under xvfb-run (started by the script).

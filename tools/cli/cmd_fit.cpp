@@ -58,9 +58,9 @@ std::string column(double x) {
 /// dupin fit --type cyclidic: network -> optimization of vertices and frames -> exact finish.
 int runCyclidicFit(const FitArgs& args, const GlobalOptions& global) {
   const auto start = std::chrono::steady_clock::now();
-  if (!(args.size > 0) && args.count <= 0) throw InputError("<arguments>", "give --size or --count");
   if (!args.init.empty() || args.dual)
     throw InputError("<arguments>", "--init and --dual apply to --type quad, hex and tri only");
+  if (!(args.size > 0) && args.count <= 0) throw InputError("<arguments>", "give --size or --count");
   if (!args.noPng && !displayAvailable())
     throw InputError("<arguments>", "the picture needs a display: run under xvfb-run -a, or pass --no-png");
   const LogFn log = terminalLogger(global);

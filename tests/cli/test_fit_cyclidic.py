@@ -1,0 +1,169 @@
+#!/usr/bin/python3
+"""dupin fit --type cyclidic end to end (issue 14, item 1): a cyclidic CAS fitted to an analytic saddle
+written by `dupin surface`, read back from cas.json (vertices, frames, arcs, rational Bezier patches
+evaluated here) and cas_nodes.vtu (python3-vtk9), and judged with this file's own geometry against
+the issue's targets: faces circular to 1e-10 of the diagonal, s_cons and s_symm <= 1e-9, arcs turning
+<= 15 deg (median <= 5 deg) and none of 180 deg or more, vertices within 0.5% and patch samples within
+1% of the diagonal from the saddle, normals within 5 deg of its exact normals. A finish that misses its
+limits exits 3 naming the flag and writes nothing, unless --accept.
+Usage: test_fit_cyclidic.py DUPIN_EXECUTABLE"""
+import json
+import math
+import os
+import shutil
+import statistics
+import sys
+import tempfile
+import unittest
+
+from command import run_command
+from geometry_oracles import circle_distance, cross, dot, norm, sub
+
+DUPIN = None
+A, B = 1.2, 1.6  # the saddle z = (x^2/A^2 - y^2/B^2) / 2 over the unit disk
+
+
+def run(*args, expect=0):
+    return run_command(DUPIN, *args, expect=expect, timeout=600)
+
+
+def saddle_distance(p):
+    """Distance from the saddle by Newton steps along the exact normal onto F = z - h(x, y) = 0."""
+    q = list(p)
+    for _ in range(6):
+        f = q[2] - (q[0] ** 2 / A ** 2 - q[1] ** 2 / B ** 2) / 2
+        g = [-q[0] / A ** 2, q[1] / B ** 2, 1.0]
+        gg = dot(g, g)
+        q = [q[k] - f * g[k] / gg for k in range(3)]
+    return norm(sub(p, q))
+
+
+def saddle_normal(p):
+    g = [-p[0] / A ** 2, p[1] / B ** 2, 1.0]
+    n = norm(g)
+    return [x / n for x in g]
+
+
+def angle_deg(a, b):
+    return math.degrees(math.atan2(norm(cross(a, b)), dot(a, b)))
+
+
+def reflect(v, w, x):
+    d = sub(v, w)
+    s = 2 * dot(d, x) / dot(d, d)
+    return [x[k] - s * d[k] for k in range(3)]
+
+
+def bernstein(t):
+    return [(1 - t) ** 2, 2 * t * (1 - t), t * t]
+
+
+def patch_point(patch, u, v):
+    """The rational biquadratic Bezier patch of cas.json at (u, v)."""
+    bu, bv = bernstein(u), bernstein(v)
+    num, den = [0.0, 0.0, 0.0], 0.0
+    for i in range(3):
+        for j in range(3):
+            w = patch["weights"][i][j] * bu[i] * bv[j]
+            den += w
+            for k in range(3):
+                num[k] += w * patch["control_points"][i][j][k]
+    return [x / den for x in num]
+
+
+def read_nodes_normals(path):
+    import vtk
+    from vtk.util.numpy_support import vtk_to_numpy
+
+    reader = vtk.vtkXMLUnstructuredGridReader()
+    reader.SetFileName(path)
+    reader.Update()
+    grid = reader.GetOutput()
+    points = vtk_to_numpy(grid.GetPoints().GetData()).tolist()
+    normals = vtk_to_numpy(grid.GetPointData().GetArray("normal")).tolist()
+    return points, normals
+
+
+class CyclidicFit(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="dupin_fit_cyclidic_")
+        cls.surface = os.path.join(cls.tmp, "saddle.obj")
+        run("surface", "saddle", "--axes", f"{A},{B}", "--radius", 1, "--resolution", 24, "-o", cls.surface)
+        xs = []
+        with open(cls.surface) as f:
+            for line in f:
+                if line.startswith("v "):
+                    xs.append([float(t) for t in line.split()[1:4]])
+        cls.diagonal = norm([max(p[k] for p in xs) - min(p[k] for p in xs) for k in range(3)])
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def test_fit_meets_the_targets(self):
+        out = os.path.join(self.tmp, "fit")
+        p = run("fit", self.surface, "--type", "cyclidic", "--count", 200, "--no-png", "-o", out)
+        self.assertIn("s_symm", p.stdout)
+        with open(os.path.join(out, "cas.json")) as f:
+            doc = json.load(f)
+        with open(os.path.join(out, "figure23.json")) as f:
+            row = json.load(f)
+        x, faces, frames = doc["vertices"], doc["faces"], doc["frames"]
+        self.assertGreaterEqual(len(x), 100)
+        self.assertEqual(len(doc["patches"]), len(faces))
+        cas_diagonal = norm([max(p[k] for p in x) - min(p[k] for p in x) for k in range(3)])
+        circularity = max(circle_distance(x[f[0]], x[f[1]], x[f[2]], x[f[3]]) for f in faces) / cas_diagonal
+        self.assertLessEqual(circularity, 1e-10)
+        symm = cons = 0.0
+        turning, long_arcs = [], 0
+        for e in doc["edges"]:
+            v, w = e["v"], e["w"]
+            symm = max(symm, norm(sub(reflect(x[v], x[w], frames[v][2]), frames[w][2])))
+            cons = max(cons, norm(sub(reflect(x[v], x[w], e["a_vw"]), e["a_wv"])))
+            chord = sub(x[w], x[v])
+            long_arcs += dot(e["a_vw"], chord) <= 0
+            turning.append(angle_deg(e["a_vw"], chord))
+        self.assertLessEqual(symm, 1e-9)
+        self.assertLessEqual(cons, 1e-9)
+        self.assertLessEqual(max(turning), 15.0)
+        self.assertLessEqual(statistics.median(turning), 5.0)
+        self.assertEqual(long_arcs, 0)
+        # figure23.json has the s_symm column (the fit's own figure; ours above is the judge).
+        self.assertLessEqual(row["s_symm"], 1e-9)
+        self.assertEqual(row["type"], "cyclidic")
+        # Close to the saddle: vertices and patch samples.
+        self.assertLessEqual(max(saddle_distance(p) for p in x) / self.diagonal, 0.005)
+        worst = 0.0
+        for patch in doc["patches"]:
+            for u in (0.2, 0.5, 0.8):
+                for v in (0.2, 0.5, 0.8):
+                    worst = max(worst, saddle_distance(patch_point(patch, u, v)))
+        self.assertLessEqual(worst / self.diagonal, 0.01)
+        # Normals written to the VTK nodes file, against the exact ones.
+        points, normals = read_nodes_normals(os.path.join(out, "cas_nodes.vtu"))
+        self.assertEqual(len(points), len(x))
+        self.assertLessEqual(max(angle_deg(n, saddle_normal(q)) for q, n in zip(points, normals)), 5.0)
+        for name in ("cas_patches.vtu", "cas_arcs.vtu", "network.obj"):
+            self.assertTrue(os.path.isfile(os.path.join(out, name)), name)
+
+    def test_a_failed_finish_is_refused_unless_accepted(self):
+        out = os.path.join(self.tmp, "refused")
+        args = ("fit", self.surface, "--type", "cyclidic", "--count", 60, "--max-rounds", 1, "--max-frame-drift",
+                1e-6, "--no-png", "-o", out)
+        p = run(*args, expect=3)
+        self.assertIn("--max-frame-drift", p.stderr)
+        self.assertIn("drifted", p.stderr)
+        self.assertFalse(os.path.exists(os.path.join(out, "cas.json")))
+        run(*args, "--accept")
+        self.assertTrue(os.path.isfile(os.path.join(out, "cas.json")))
+
+    def test_general_options_are_refused(self):
+        out = os.path.join(self.tmp, "bad")
+        p = run("fit", self.surface, "--type", "cyclidic", "--init", self.surface, "--no-png", "-o", out, expect=2)
+        self.assertIn("--init", p.stderr)
+
+
+if __name__ == "__main__":
+    DUPIN = sys.argv.pop(1)
+    unittest.main()
