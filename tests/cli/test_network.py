@@ -197,14 +197,13 @@ class NetworkFromSurface(unittest.TestCase):
 
 
 class ShellFromSurface(unittest.TestCase):
-    def test_design_with_a_surface_base_runs_network_circularize_cas_volume(self):
+    def test_design_with_a_surface_base_runs_the_cyclidic_fit_and_volume(self):
         tmp = tempfile.mkdtemp(prefix="dupin_shell_surface_")
         try:
             out = os.path.join(tmp, "out")
             design = os.path.join(DATA, "designs", "hypar.json")
             p = run("shell", design, "-o", out, "--no-vdb", "--no-png")
-            self.assertIn("curvature-line network", p.stdout)
-            self.assertIn("circularize near the surface", p.stdout)
+            self.assertIn("cyclidic fit to", p.stdout)
             for name in ("network.obj", "circular.obj", "cas.json", "volume.json", "cells.vtu"):
                 self.assertTrue(os.path.exists(os.path.join(out, name)), name)
             with open(os.path.join(out, "volume.json")) as f:
@@ -223,19 +222,35 @@ class ShellFromSurface(unittest.TestCase):
             worst = min(min(d) / max(d) for d in dets)
             print(f"[ measure  ] hypar shell: {len(dets)} cells, min Jacobian / max Jacobian per cell {worst:.3f}")
             self.assertGreater(worst, 0.0)
-            # A finer network of the same surface gives a CAS whose patches fold: refused (exit 3) with
-            # the faces named and the thickness cleared, nothing written.
+            # A finer network of the same surface: network -> circularize -> cas interpolates a
+            # skewed circular mesh whose patches fold, and `volume` blames the CAS (exit 3, faces
+            # named, thickness cleared, nothing written) ...
+            steps = os.path.join(tmp, "steps")
+            os.makedirs(steps)
+            hypar = os.path.join(DATA, "surfaces", "hypar.obj")
+            run("network", hypar, "--spacing", 1.2, "-o", os.path.join(steps, "net.obj"))
+            run("circularize", os.path.join(steps, "net.obj"), "--reference", hypar, "-o",
+                os.path.join(steps, "circ.obj"))
+            run("cas", os.path.join(steps, "circ.obj"), "--no-vtk", "-o", os.path.join(steps, "cas"))
+            p = run("volume", os.path.join(steps, "cas", "cas.json"), "--layers", 1, "--thickness", 0.25, "-o",
+                    os.path.join(tmp, "fold_out"), expect=3)
+            self.assertRegex(p.stderr, r"cells over face\(s\) [0-9, ]+.* fold at any thickness")
+            self.assertIn("the thickness is not the cause", p.stderr)
+            self.assertFalse(os.path.exists(os.path.join(tmp, "fold_out")))
+            # ... while the shell's cyclidic fit at that spacing gives cells that do not fold (VTK's
+            # own evaluation).
             with open(design) as f:
                 fine = json.load(f)
             fine["base"]["spacing"] = 1.2
-            fine["base"]["surface"] = os.path.join(DATA, "surfaces", "hypar.obj")
+            fine["base"]["surface"] = hypar
             fine_design = os.path.join(tmp, "fine.json")
             with open(fine_design, "w") as f:
                 json.dump(fine, f)
-            p = run("shell", fine_design, "-o", os.path.join(tmp, "fine_out"), "--no-vdb", "--no-png", expect=3)
-            self.assertRegex(p.stderr, r"cells over face\(s\) [0-9, ]+.* fold at any thickness")
-            self.assertIn("the thickness is not the cause", p.stderr)
-            self.assertFalse(os.path.exists(os.path.join(tmp, "fine_out")))
+            run("shell", fine_design, "-o", os.path.join(tmp, "fine_out"), "--no-vdb", "--no-png")
+            with open(os.path.join(tmp, "fine_out", "volume.json")) as f:
+                fine_vol = json.load(f)
+            dets = vtk_cell_jacobians(fine_vol["cells"], n=2)
+            self.assertGreater(min(min(d) / max(d) for d in dets), 0.0)
             # Bad surface bases name the key.
             bad = os.path.join(tmp, "bad.json")
             with open(design) as f:
