@@ -258,9 +258,11 @@ double makeCircular(PolygonMesh& mesh, double goal, double edge, int maxIteratio
     for (int f = 0; f < nf; ++f) w = std::max(w, residuals(f).cwiseAbs().maxCoeff());
     return w;
   };
-  double current = worst();
+  double current = worst(), previous = std::numeric_limits<double>::infinity();
   const double step = 1e-6 * edge;
-  for (int it = 0; it < maxIterations && current > goal; ++it) {
+  // Until the goal, or the rounding level (no halving of the residual any more).
+  for (int it = 0; it < maxIterations && current > goal && current < 0.5 * previous; ++it) {
+    previous = current;
     std::vector<Eigen::Triplet<double>> triplets;
     Eigen::VectorXd r(2 * nf);
     for (int f = 0; f < nf; ++f) {
@@ -324,7 +326,6 @@ std::string CyclidicFitOptions::validate() const {
   if (!(constraintWeight > 0 && growth >= 1)) return "the constraint weight must be > 0 and the growth >= 1";
   if (maxRounds < 1 || iterationsPerRound < 1) return "maxRounds and iterationsPerRound must be >= 1";
   if (!(symmetryGoal > 0 && circularTolerance > 0 && maxFrameDriftDeg > 0)) return "goals must be > 0";
-  if (threads < 0) return "threads must be >= 0";
   return "";
 }
 
@@ -479,8 +480,11 @@ CyclidicFit fitCyclidicCas(const PolygonMesh& surface, const ReferenceSurface& r
   so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-  so.num_threads =
-      options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  // One evaluation thread: Ceres adds the per-thread sums of the cost and the gradient in an
+  // order that depends on the thread count, and the rounds at growing weights amplify those
+  // rounding differences (1 and 2 threads gave vertices 4e-13 apart), so the files would depend on
+  // --threads (docs/determinism.md). The linear solver (CHOLMOD) dominates and is single-threaded.
+  so.num_threads = 1;
   so.max_num_iterations = options.iterationsPerRound;
   so.function_tolerance = 1e-14;
   so.gradient_tolerance = 1e-16;
@@ -519,7 +523,7 @@ CyclidicFit fitCyclidicCas(const PolygonMesh& surface, const ReferenceSurface& r
   PolygonMesh circular = fit.optimizedMesh;
   const double optimumCircularity = measureCircularity(circular).maxRelative;
   const double reached =
-      makeCircular(circular, 1e-3 * options.circularTolerance * diagonal, median(edgeLengths) * diagonal, 8);
+      makeCircular(circular, 1e-6 * options.circularTolerance * diagonal, median(edgeLengths) * diagonal, 8);
   logMessage(log, LogLevel::Debug,
              "cyclidic fit: the optimum's faces are circular to " + formatShort(optimumCircularity) +
                  " of the diagonal, after the finish to " + formatShort(reached / diagonal));

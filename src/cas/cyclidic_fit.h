@@ -46,8 +46,9 @@ namespace dupin {
 
 class ReferenceSurface;
 
-/// Options of fitCyclidicCas(). Weights are dimensionless (residuals are lengths over the median
-/// edge length, or differences of unit vectors); the symmetry term starts at constraintWeight.
+/// Options of fitCyclidicCas() (single-threaded: the same files for any --threads, docs/determinism.md). Weights are
+/// dimensionless (residuals are lengths over the median edge length, or differences of unit vectors); the symmetry term
+/// starts at constraintWeight.
 struct CyclidicFitOptions {
   NetworkOptions network;           ///< the initial net: spacing (or rows and cols), smoothing
   int count = 0;                    ///< > 0: about this many vertices (sets the spacing from Φ's area)
@@ -60,10 +61,9 @@ struct CyclidicFitOptions {
   double growth = 100;              ///< symmetry weight factor per round
   int maxRounds = 10;               ///< rounds at most
   int iterationsPerRound = 4;       ///< Levenberg–Marquardt iterations per round at most
-  double symmetryGoal = 1e-8;       ///< largest symmetry residual |F_w − ρ F_v D| that ends the optimization
+  double symmetryGoal = 1e-5;       ///< largest symmetry residual |F_w − ρ F_v D| that ends the optimization
   double circularTolerance = 1e-10; ///< the exact finish: face circularity / diagonal
   double maxFrameDriftDeg = 1.0;    ///< largest accepted rotation between exact and optimized frames
-  int threads = 0;                  ///< 0 = all hardware threads
   /// Empty if usable, otherwise a message naming the first bad option.
   std::string validate() const;
 };

@@ -111,7 +111,6 @@ TEST(CyclidicFit, SaddleMeetsTheTargets) {
   const auto reference = ReferenceSurface::fromMesh(surface);
   CyclidicFitOptions options;
   options.count = 150;
-  options.threads = 2;
   const CyclidicFit fit = fitCyclidicCas(surface, *reference, options, "saddle");
   EXPECT_GE(fit.cas.mesh.numVertices(), 60);
   expectTargets(fit, saddle, reference->diagonal());
@@ -123,7 +122,6 @@ TEST(CyclidicFit, EllipsoidCapMeetsTheTargets) {
   const auto reference = ReferenceSurface::fromMesh(surface);
   CyclidicFitOptions options;
   options.count = 150;
-  options.threads = 2;
   const CyclidicFit fit = fitCyclidicCas(surface, *reference, options, "cap");
   EXPECT_GE(fit.cas.mesh.numVertices(), 60);
   expectTargets(fit, cap, reference->diagonal());
@@ -135,7 +133,6 @@ TEST(CyclidicFit, AnUnreachableCircularityIsReportedNotHidden) {
   const auto reference = ReferenceSurface::fromMesh(surface);
   CyclidicFitOptions options;
   options.count = 60;
-  options.threads = 1;
   options.maxRounds = 1;           // the optimum stays far from a circular mesh ...
   options.maxFrameDriftDeg = 1e-6; // ... so the exact frames drift from it
   const CyclidicFit fit = fitCyclidicCas(surface, *reference, options, "saddle");

@@ -2,9 +2,9 @@
 // file (docs/benchmarks.md, "Cyclidic fit").
 // Usage:
 //   dupin_bench_cyclidic_fit [--surface saddle|cap|FILE] [--resolution 60] [--count 2000 | --size H]
-//                            [--repeats 3] [--threads 2] [--write-surface FILE]
+//                            [--repeats 3] [--write-surface FILE]
 //                            [--proximity W] [--normal W] [--fairness W] [--chord W] [--anchor W]
-//                            [--constraint W] [--growth G] [--rounds R] [--iterations I]
+//                            [--constraint W] [--growth G] [--symmetry-goal S] [--rounds R] [--iterations I]
 // saddle: z = (x² − y²)/2 over the disk of radius 1.2 (HyperbolicParaboloid(1, 1, 1.2)); cap: the
 // ellipsoid cap (1.2, 1, 0.8) of polar angle 60°. Prints one line per run (network, optimization,
 // finish and total seconds, and the quality figures) and the median total.
@@ -25,7 +25,7 @@ using namespace dupin;
 
 int main(int argc, char** argv) {
   std::string surfaceName = "saddle", writeSurface;
-  int resolution = 60, count = 2000, repeats = 3, threads = 2;
+  int resolution = 60, count = 2000, repeats = 3;
   double size = 0;
   CyclidicFitOptions options;
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -41,8 +41,6 @@ int main(int argc, char** argv) {
       size = std::atof(value), count = 0;
     else if (key == "--repeats")
       repeats = std::atoi(value);
-    else if (key == "--threads")
-      threads = std::atoi(value);
     else if (key == "--write-surface")
       writeSurface = value;
     else if (key == "--proximity")
@@ -59,6 +57,8 @@ int main(int argc, char** argv) {
       options.constraintWeight = std::atof(value);
     else if (key == "--growth")
       options.growth = std::atof(value);
+    else if (key == "--symmetry-goal")
+      options.symmetryGoal = std::atof(value);
     else if (key == "--rounds")
       options.maxRounds = std::atoi(value);
     else if (key == "--iterations")
@@ -79,7 +79,6 @@ int main(int argc, char** argv) {
   const auto reference = ReferenceSurface::fromMesh(surface, surfaceName);
   options.network.spacing = size;
   options.count = count;
-  options.threads = threads;
   std::vector<double> totals;
   for (int r = 0; r < repeats; ++r) {
     const CyclidicFit fit = fitCyclidicCas(surface, *reference, options, surfaceName);

@@ -79,7 +79,6 @@ int runCyclidicFit(const FitArgs& args, const GlobalOptions& global) {
   options.network.smoothingRings = args.smoothing;
   options.count = args.size > 0 ? 0 : args.count;
   options.maxRounds = args.maxRounds;
-  options.threads = global.threads;
   options.maxFrameDriftDeg = args.maxFrameDrift;
   options.circularTolerance = args.circularTolerance;
   const CyclidicFit fit = fitCyclidicCas(surface, *reference, options, args.input, log);

@@ -122,7 +122,6 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
       CyclidicFitOptions fitOptions;
       fitOptions.network = base.network;
       fitOptions.circularTolerance = base.circularTolerance;
-      fitOptions.threads = global.threads;
       fitted = fitCyclidicCas(surfaceMesh, *reference, fitOptions, base.path, log);
       const CyclidicFitMetrics& fm = fitted->metrics;
       if (!fitted->exact()) {
