@@ -167,7 +167,12 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
               "A fit that misses a goal (s_pl, s_cons, s_ang; defaults per type: quad 1e-5 deg, 1e-6, 7e-5;\n"
               "hex 7e-6 deg, 2e-7, 1e-4; tri 2e-3 deg, 2e-4, 1e-3) or ends with folded faces (a tangle) is\n"
               "refused: exit 3, the missed goals named, nothing written (--accept keeps it).\n"
+              "--type cyclidic: the principal-curvature network, then vertices and one frame per node optimized\n"
+              "(symmetric edges, f_prox, normals, f_delta, short-turning arcs), then the exact finish (faces\n"
+              "circular to --circular-tolerance, frames propagated from the optimum); writes cas.json as dupin cas,\n"
+              "cas_patches/arcs/nodes.vtu, network.obj, figure23.json, fit.png; a failed finish exits 3.\n"
               "Examples: dupin fit roof.stl --type hex --count 2300 -o out/hex\n"
+              "          dupin fit roof.stl --type cyclidic --count 2000 -o out/cyclidic\n"
               "          dupin fit roof.stl --type hex --init roof_coarse.obj --dual -o out/hex");
   sub->add_option("surface", args->input, "Reference surface: disk-like triangle mesh (OBJ, OFF, PLY or STL)")
       ->required();
