@@ -127,13 +127,13 @@ TEST(CyclidicFit, EllipsoidCapMeetsTheTargets) {
   expectTargets(fit, cap, reference->diagonal());
 }
 
-TEST(CyclidicFit, AnUnreachableCircularityIsReportedNotHidden) {
+TEST(CyclidicFit, AFrameDriftAboveTheLimitIsReportedNotHidden) {
   const HyperbolicParaboloid saddle(1, 1, 1.2);
   const PolygonMesh surface = saddle.mesh(16);
   const auto reference = ReferenceSurface::fromMesh(surface);
   CyclidicFitOptions options;
   options.count = 60;
-  options.maxRounds = 1;           // the optimum stays far from a circular mesh ...
+  options.maxRounds = 1; // the optimum stays far from a circular mesh ...
   options.maxFrameDriftDeg = 1e-6; // ... so the exact frames drift from it
   const CyclidicFit fit = fitCyclidicCas(surface, *reference, options, "saddle");
   ASSERT_FALSE(fit.exact());
