@@ -15,9 +15,10 @@ set_tests_properties(cli_network PROPERTIES LABELS cli TIMEOUT 600)
 # dupin fit: general quad/hex/tri CAS on a saddle, arcs rebuilt from cas.json with own geometry.
 add_test(NAME cli_fit COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_fit.py $<TARGET_FILE:dupin>)
 set_tests_properties(cli_fit PROPERTIES LABELS cli TIMEOUT 600)
-# dupin fit --type cyclidic: a cyclidic CAS on a saddle, judged from cas.json and cas_nodes.vtu.
+# dupin fit --type cyclidic: a cyclidic CAS on a saddle, judged from cas.json and cas_nodes.vtu; the bundled
+# designs with a surface base through dupin shell, judged against their meshes by VTK.
 add_test(NAME cli_fit_cyclidic COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_fit_cyclidic.py
-                                       $<TARGET_FILE:dupin>)
+                                       $<TARGET_FILE:dupin> ${PROJECT_SOURCE_DIR}/data)
 set_tests_properties(cli_fit_cyclidic PROPERTIES LABELS cli TIMEOUT 600)
 
 # VTK files (cells.vtu, cells_linear.vtu, layers.vtm via tests/viz/write_viz) and `dupin render`,

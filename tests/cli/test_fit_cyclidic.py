@@ -6,7 +6,10 @@ the issue's targets: faces circular to 1e-10 of the diagonal, s_cons and s_symm 
 <= 15 deg (median <= 5 deg) and none of 180 deg or more, vertices within 0.5% and patch samples within
 1% of the diagonal from the saddle, normals within 5 deg of its exact normals. A finish that misses its
 limits exits 3 naming the flag and writes nothing, unless --accept.
-Usage: test_fit_cyclidic.py DUPIN_EXECUTABLE"""
+The bundled designs with a surface base (data/designs/hypar.json, sheet.json: a real mesh) meet the
+same targets through `dupin shell`, distances and normals measured against the triangle mesh by VTK
+(closest point, normals interpolated from VTK's own point normals).
+Usage: test_fit_cyclidic.py DUPIN_EXECUTABLE DATA_DIR"""
 import json
 import math
 import os
@@ -20,6 +23,7 @@ from command import run_command
 from geometry_oracles import circle_distance, cross, dot, norm, sub
 
 DUPIN = None
+DATA = None
 A, B = 1.2, 1.6  # the saddle z = (x^2/A^2 - y^2/B^2) / 2 over the unit disk
 
 
@@ -69,6 +73,83 @@ def patch_point(patch, u, v):
             for k in range(3):
                 num[k] += w * patch["control_points"][i][j][k]
     return [x / den for x in num]
+
+
+def cas_targets(doc):
+    """(circularity / diagonal, s_symm, s_cons, max turning, median turning, arcs >= 180 deg) of a cas.json."""
+    x, frames = doc["vertices"], doc["frames"]
+    diagonal = norm([max(p[k] for p in x) - min(p[k] for p in x) for k in range(3)])
+    circularity = max(circle_distance(x[f[0]], x[f[1]], x[f[2]], x[f[3]]) for f in doc["faces"]) / diagonal
+    symm = cons = 0.0
+    turning, long_arcs = [], 0
+    for e in doc["edges"]:
+        v, w = e["v"], e["w"]
+        symm = max(symm, norm(sub(reflect(x[v], x[w], frames[v][2]), frames[w][2])))
+        cons = max(cons, norm(sub(reflect(x[v], x[w], e["a_vw"]), e["a_wv"])))
+        chord = sub(x[w], x[v])
+        long_arcs += dot(e["a_vw"], chord) <= 0
+        turning.append(angle_deg(e["a_vw"], chord))
+    return circularity, symm, cons, max(turning), statistics.median(turning), long_arcs
+
+
+class MeshSurface:
+    """A triangle mesh read by VTK: closest points and interpolated point normals."""
+
+    def __init__(self, path):
+        import vtk
+
+        reader = vtk.vtkOBJReader() if path.endswith(".obj") else None
+        if reader is None:  # OFF: read by hand into vtkPolyData
+            tokens = open(path).read().split()
+            nv, nf = int(tokens[1]), int(tokens[2])
+            points = vtk.vtkPoints()
+            for i in range(nv):
+                points.InsertNextPoint(*[float(t) for t in tokens[4 + 3 * i:7 + 3 * i]])
+            cells = vtk.vtkCellArray()
+            i = 4 + 3 * nv
+            for _ in range(nf):
+                k = int(tokens[i])
+                cells.InsertNextCell(k)
+                for j in range(k):
+                    cells.InsertCellPoint(int(tokens[i + 1 + j]))
+                i += 1 + k
+            poly = vtk.vtkPolyData()
+            poly.SetPoints(points)
+            poly.SetPolys(cells)
+        else:
+            reader.SetFileName(path)
+            reader.Update()
+            poly = reader.GetOutput()
+        normals = vtk.vtkPolyDataNormals()
+        normals.SetInputData(poly)
+        normals.SplittingOff()
+        normals.ComputePointNormalsOn()
+        normals.ConsistencyOn()
+        normals.Update()
+        self.poly = normals.GetOutput()
+        self.locator = vtk.vtkCellLocator()
+        self.locator.SetDataSet(self.poly)
+        self.locator.BuildLocator()
+        b = self.poly.GetBounds()
+        self.diagonal = math.dist(b[0::2], b[1::2])
+        self.vtk = vtk
+
+    def closest(self, p):
+        """(distance, unit normal interpolated at the closest point)."""
+        vtk = self.vtk
+        q = [0.0, 0.0, 0.0]
+        cell_id, sub_id, d2 = vtk.reference(0), vtk.reference(0), vtk.reference(0.0)
+        self.locator.FindClosestPoint(p, q, cell_id, sub_id, d2)
+        cell = self.poly.GetCell(cell_id.get())
+        closest, pcoords, weights = [0.0] * 3, [0.0] * 3, [0.0] * cell.GetNumberOfPoints()
+        cell.EvaluatePosition(q, closest, vtk.reference(0), pcoords, vtk.reference(0.0), weights)
+        array = self.poly.GetPointData().GetNormals()
+        n = [0.0, 0.0, 0.0]
+        for i in range(cell.GetNumberOfPoints()):
+            t = array.GetTuple3(cell.GetPointId(i))
+            n = [n[k] + weights[i] * t[k] for k in range(3)]
+        length = norm(n)
+        return math.sqrt(d2.get()), [c / length for c in n]
 
 
 def read_nodes_normals(path):
@@ -158,6 +239,37 @@ class CyclidicFit(unittest.TestCase):
         run(*args, "--accept")
         self.assertTrue(os.path.isfile(os.path.join(out, "cas.json")))
 
+    def test_bundled_designs_meet_the_targets_through_shell(self):
+        for name, surface_file in (("hypar", "hypar.obj"), ("sheet", "cgal_mesh_with_border.off")):
+            with self.subTest(design=name):
+                out = os.path.join(self.tmp, "shell_" + name)
+                run("shell", os.path.join(DATA, "designs", name + ".json"), "--no-vdb", "--no-png", "-o", out)
+                with open(os.path.join(out, "cas.json")) as f:
+                    doc = json.load(f)
+                circularity, symm, cons, max_turning, median_turning, long_arcs = cas_targets(doc)
+                print(f"[ measure  ] {name}: {len(doc['vertices'])} vertices, circularity {circularity:.2g}, "
+                      f"s_symm {symm:.2g}, turning max {max_turning:.3g} median {median_turning:.3g} deg")
+                self.assertLessEqual(circularity, 1e-10)
+                self.assertLessEqual(symm, 1e-9)
+                self.assertLessEqual(cons, 1e-9)
+                self.assertLessEqual(max_turning, 15.0)
+                self.assertLessEqual(median_turning, 5.0)
+                self.assertEqual(long_arcs, 0)
+                mesh = MeshSurface(os.path.join(DATA, "surfaces", surface_file))
+                worst_vertex = worst_normal = 0.0
+                for p, frame in zip(doc["vertices"], doc["frames"]):
+                    d, n = mesh.closest(p)
+                    worst_vertex = max(worst_vertex, d)
+                    # VTK orients the normals consistently but may pick the other side.
+                    worst_normal = max(worst_normal, min(angle_deg(frame[2], n), angle_deg(frame[2], [-c for c in n])))
+                worst_patch = max(mesh.closest(patch_point(patch, u, v))[0] for patch in doc["patches"]
+                                  for u in (0.25, 0.75) for v in (0.25, 0.75))
+                print(f"[ measure  ] {name}: vertices {worst_vertex / mesh.diagonal:.2g}, patches "
+                      f"{worst_patch / mesh.diagonal:.2g} of the diagonal from the mesh, normals {worst_normal:.3g} deg")
+                self.assertLessEqual(worst_vertex / mesh.diagonal, 0.005)
+                self.assertLessEqual(worst_patch / mesh.diagonal, 0.01)
+                self.assertLessEqual(worst_normal, 5.0)
+
     def test_general_options_are_refused(self):
         out = os.path.join(self.tmp, "bad")
         p = run("fit", self.surface, "--type", "cyclidic", "--init", self.surface, "--no-png", "-o", out, expect=2)
@@ -166,4 +278,5 @@ class CyclidicFit(unittest.TestCase):
 
 if __name__ == "__main__":
     DUPIN = sys.argv.pop(1)
+    DATA = sys.argv.pop(1)
     unittest.main()
