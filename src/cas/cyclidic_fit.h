@@ -24,10 +24,13 @@
 ///    The symmetry weight grows ×growth per round until the largest symmetry residual is below
 ///    `symmetryGoal`; the other weights are fixed.
 /// 3. Exact finish: the optimum's faces are nearly circular (the holonomy of a symmetric frame
-///    field vanishes exactly on circular faces). circularize() (no reference, closeness to the
-///    optimized vertices) moves them to a circular mesh at `circularTolerance`, and the exact CAS
-///    is built through it with frames propagated (propagateFrames()) from the optimized frame at
-///    the root, then compared with the optimized frames (frameDriftDeg).
+///    field vanishes exactly on circular faces). The smallest move that makes them circular (Gauss–
+///    Newton on the minimal-norm correction δ = Jᵀ(J Jᵀ)⁻¹(−r) of the two circle residuals of every
+///    face, to the rounding level) gives the circular mesh, and the exact CAS is built through it
+///    with frames propagated (propagateFrames()) from the optimized frame at the root, then compared
+///    with the optimized frames (frameDriftDeg). (circularize() stalls at ~1e-11 there, which leaves
+///    s_symm at ~1e-9 through the accumulated holonomy.)
+/// Ceres runs single-threaded: the files are the same for any thread count (docs/determinism.md).
 #include "cas/cyclidic_cas.h"
 #include "common/log.h"
 #include "mesh/polygon_mesh.h"
