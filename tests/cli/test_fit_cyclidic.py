@@ -274,6 +274,12 @@ class CyclidicFit(unittest.TestCase):
         out = os.path.join(self.tmp, "bad")
         p = run("fit", self.surface, "--type", "cyclidic", "--init", self.surface, "--no-png", "-o", out, expect=2)
         self.assertIn("--init", p.stderr)
+        p = run("fit", self.surface, "--type", "cyclidic", "--count", 60, "--angle", 60, "--no-png", "-o", out, expect=2)
+        self.assertIn("--angle", p.stderr)
+        p = run("fit", self.surface, "--type", "quad", "--count", 60, "--max-frame-drift", 2, "--no-png", "-o", out,
+                expect=2)
+        self.assertIn("--max-frame-drift", p.stderr)
+        self.assertFalse(os.path.exists(os.path.join(out, "cas.json")))
 
 
 if __name__ == "__main__":

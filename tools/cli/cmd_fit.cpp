@@ -243,8 +243,16 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::Range(0.0, 100.0));
   sub->add_flag("--no-png", args->noPng, "Skip the picture");
   addForceOption(sub, args->force);
-  return [args, &global]() {
-    if (args->type == "cyclidic") return runCyclidicFit(*args, global);
+  return [args, &global, sub]() {
+    if (args->type == "cyclidic") {
+      for (const char* name : {"--angle", "--parameterization", "--solver", "--constraint-weight", "--goal-pl",
+                               "--goal-cons", "--goal-ang"})
+        if (sub->count(name) > 0)
+          throw InputError("<arguments>", std::string(name) + " applies to --type quad, hex and tri only");
+      return runCyclidicFit(*args, global);
+    }
+    for (const char* name : {"--max-frame-drift", "--circular-tolerance", "--smoothing"})
+      if (sub->count(name) > 0) throw InputError("<arguments>", std::string(name) + " applies to --type cyclidic only");
     const auto start = std::chrono::steady_clock::now();
     if (!(args->size > 0) && args->count <= 0 && args->init.empty())
       throw InputError("<arguments>", "give --size, --count or --init");
