@@ -227,7 +227,7 @@ class NetworkFromSurface(unittest.TestCase):
 
 
 class ShellFromSurface(unittest.TestCase):
-    def test_design_with_a_surface_base_runs_network_circularize_cas_volume(self):
+    def test_design_with_a_surface_base_runs_the_cyclidic_fit_and_volume(self):
         tmp = tempfile.mkdtemp(prefix="dupin_shell_surface_")
         try:
             out = os.path.join(tmp, "out")
@@ -248,8 +248,7 @@ class ShellFromSurface(unittest.TestCase):
             with open(design, "w") as f:
                 json.dump(relaxed, f)
             p = run("shell", design, "-o", out, "--no-vdb", "--no-png")
-            self.assertIn("curvature-line network", p.stdout)
-            self.assertIn("circularize near the surface", p.stdout)
+            self.assertIn("cyclidic fit to", p.stdout)
             for name in ("network.obj", "circular.obj", "cas.json", "volume.json", "cells.vtu"):
                 self.assertTrue(os.path.exists(os.path.join(out, name)), name)
             with open(os.path.join(out, "volume.json")) as f:
@@ -273,7 +272,7 @@ class ShellFromSurface(unittest.TestCase):
             with open(design) as f:
                 fine = json.load(f)
             fine["base"]["spacing"] = 1.2
-            fine["base"]["surface"] = os.path.join(DATA, "surfaces", "hypar.obj")
+            fine["base"]["surface"] = hypar
             fine_design = os.path.join(tmp, "fine.json")
             with open(fine_design, "w") as f:
                 json.dump(fine, f)
