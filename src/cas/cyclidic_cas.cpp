@@ -3,6 +3,7 @@
 #include "common/error.h"
 #include "mesh/vertex_normals.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -227,46 +228,69 @@ CyclidicCas buildCyclidicCas(const PolygonMesh& input, const CasOptions& options
     logMessage(log, LogLevel::Warning,
                "frames do not close up around a loop through edge " + std::to_string(h.worstCycleEdge) + " (mismatch " +
                    formatDouble(h.maxCycle) + "): holonomy of a non-contractible loop");
-  const CasMetrics& m = cas.metrics;
-  if (m.numTornEdges > 0) {
-    std::ostringstream msg;
-    msg << m.numTornEdges << " edges are torn: the patches on either side of edge " << m.worstTornEdge << " (vertices "
-        << cas.edges[m.worstTornEdge].v << "-" << cas.edges[m.worstTornEdge].w << ") leave it "
-        << formatDouble(2.0 * std::asin(std::min(1.0, m.maxPatchSideMismatch / 2.0)) * kRadToDeg)
-        << " deg apart, so they meet in two different curves (edges";
-    for (size_t i = 0; i < m.tornEdges.size() && i < 8; ++i) msg << " " << m.tornEdges[i];
-    if (m.tornEdges.size() > 8) msg << " ...";
-    msg << ")";
-    std::vector<const HolonomyReport::SingularVertex*> interior;
-    for (const auto& sv : h.singular)
-      if (!sv.boundary) interior.push_back(&sv);
-    if (!interior.empty()) {
-      msg << "; a cyclidic CAS cannot close around the singular vertices";
-      for (size_t i = 0; i < interior.size() && i < 8; ++i)
-        msg << " " << interior[i]->vertex << " (valence " << interior[i]->valence << ")";
-      msg << " - its arcs there must meet at right angles";
-    }
-    if (h.maxFace > 1e-9)
-      msg << "; face " << h.worstFace << " is not exactly circular (its frames close up to " << formatDouble(h.maxFace)
-          << ")";
-    if (h.maxCycle > 1e-9)
-      msg << "; the frames do not close up around a loop (holonomy " << formatDouble(h.maxCycle) << " at edge "
-          << h.worstCycleEdge << ")";
-    if (interior.empty() && h.maxFace <= 1e-9 && h.maxCycle <= 1e-9)
-      msg << "; the patches there run along the other arc of the edge's circle (arcs that turn the long way; "
-          << m.numLongArcs << " arcs of 180 deg or more)";
-    if (!options.allowTornEdges) {
-      std::string advice;
-      if (!interior.empty()) advice += "use a net without interior vertices of valence 3 or 5 (or split it there), ";
-      if (h.maxFace > 1e-9) advice += "make the faces circular (dupin circularize, a smaller --tolerance), ";
-      if (h.maxCycle > 1e-9) advice += "cut the ring open along a row of edges, ";
-      if (advice.empty()) advice = "fit the net to its surface (dupin fit --type cyclidic), ";
-      throw ComputationError((file.empty() ? std::string() : file + ": ") + msg.str() + ". To fix it, " + advice +
-                             "or pass --allow-torn-edges to write it anyway with the torn edges listed in cas.json");
-    }
-    logMessage(log, LogLevel::Warning, msg.str() + "; written anyway (--allow-torn-edges), listed in cas.json");
-  }
+  if (!options.allowTornEdges) refuseTornEdges(cas, file);
   return cas;
+}
+
+namespace {
+/// What explains the torn edges of a structure, most specific first.
+std::vector<std::string> tornEdgeCauses(const CyclidicCas& cas) {
+  const CasMetrics& m = cas.metrics;
+  const HolonomyReport& h = cas.holonomy;
+  std::vector<std::string> out;
+  std::vector<const HolonomyReport::SingularVertex*> interior;
+  for (const auto& sv : h.singular)
+    if (!sv.boundary) interior.push_back(&sv);
+  if (!interior.empty()) {
+    std::ostringstream s;
+    s << "a cyclidic CAS cannot close around the singular vertices";
+    for (size_t i = 0; i < interior.size() && i < 8; ++i)
+      s << " " << interior[i]->vertex << " (valence " << interior[i]->valence << ")";
+    s << " - its arcs there must meet at right angles";
+    out.push_back(s.str());
+  }
+  // A frame mismatch explains a tangent mismatch of about its size.
+  if (h.maxFace > 0.1 * m.maxPatchSideMismatch)
+    out.push_back("face " + std::to_string(h.worstFace) + " is not exactly circular (its frames close up to " +
+                  formatDouble(h.maxFace) + ")");
+  if (h.maxCycle > 0.1 * m.maxPatchSideMismatch)
+    out.push_back("the frames do not close up around a loop (holonomy " + formatDouble(h.maxCycle) + " at edge " +
+                  std::to_string(h.worstCycleEdge) + ")");
+  if (m.maxPatchSideMismatch > 1.9 || out.empty())
+    out.push_back("patches run along the other arc of an edge's circle (arcs that turn the long way; " +
+                  std::to_string(m.numLongArcs) + " arcs of 180 deg or more)");
+  return out;
+}
+} // namespace
+std::string describeTornEdges(const CyclidicCas& cas) {
+  const CasMetrics& m = cas.metrics;
+  const HolonomyReport& h = cas.holonomy;
+  if (m.numTornEdges == 0) return "";
+  std::ostringstream msg;
+  msg << m.numTornEdges << " edges are torn: the patches on either side of edge " << m.worstTornEdge << " (vertices "
+      << cas.edges[m.worstTornEdge].v << "-" << cas.edges[m.worstTornEdge].w << ") leave it "
+      << formatDouble(2.0 * std::asin(std::min(1.0, m.maxPatchSideMismatch / 2.0)) * kRadToDeg)
+      << " deg apart, so they meet in two different curves (edges";
+  for (size_t i = 0; i < m.tornEdges.size() && i < 8; ++i) msg << " " << m.tornEdges[i];
+  if (m.tornEdges.size() > 8) msg << " ...";
+  msg << ")";
+  for (const std::string& cause : tornEdgeCauses(cas)) msg << "; " << cause;
+  return msg.str();
+}
+
+void refuseTornEdges(const CyclidicCas& cas, const std::string& file) {
+  if (cas.metrics.numTornEdges == 0) return;
+  const HolonomyReport& h = cas.holonomy;
+  const double mismatch = cas.metrics.maxPatchSideMismatch;
+  std::string advice;
+  if (std::any_of(h.singular.begin(), h.singular.end(), [](const auto& s) { return !s.boundary; }))
+    advice += "use a net without interior vertices of valence 3 or 5 (or split it there), ";
+  if (h.maxFace > 0.1 * mismatch) advice += "make the faces circular (dupin circularize, a smaller --tolerance), ";
+  if (h.maxCycle > 0.1 * mismatch) advice += "cut the ring open along a row of edges, ";
+  if (advice.empty() || mismatch > 1.9) advice += "fit the net to its surface (dupin fit --type cyclidic), ";
+  throw ComputationError((file.empty() ? std::string() : file + ": ") + describeTornEdges(cas) + ". To fix it, " +
+                         advice +
+                         "or pass --allow-torn-edges to write it anyway with the torn edges listed in cas.json");
 }
 
 CyclidicCas offsetCas(const CyclidicCas& cas, double distance) {

@@ -78,7 +78,7 @@ struct CasOptions {
   bool buildPatches = true;
   /// Accept torn edges (CasMetrics::tornEdges) instead of refusing the structure: they are then
   /// listed in the result (cas.json "torn_edges"), and the patches on either side of them do not
-  /// share their side curve.
+  /// share their side curve. The caller then decides (refuseTornEdges, describeTornEdges).
   bool allowTornEdges = false;
   /// The start frames without a reference surface, and the initial guess with one.
   StartFrameChoice startFrames = StartFrameChoice::FlowCircles;
@@ -91,8 +91,8 @@ struct CasOptions {
 /// manifold, no NaN or zero-length edges; faces are reoriented consistently if needed), measures
 /// circularity and refuses a face above `options.tolerance` (InputError naming `file`, the face and
 /// its residual), chooses the start frames (options.startFrames, then options.reference),
-/// propagates, checks holonomy, and builds one exact patch per face. Refuses torn edges (ComputationError naming the worst edges,
-/// the singular vertices and the option that accepts them) unless `options.allowTornEdges`.
+/// propagates, checks holonomy, and builds one exact patch per face. Refuses torn edges (ComputationError naming the
+/// worst edges, the singular vertices and the option that accepts them) unless `options.allowTornEdges`.
 CyclidicCas buildCyclidicCas(const PolygonMesh& mesh, const CasOptions& options, const std::string& file = "",
                              const LogFn& log = {});
 
@@ -108,6 +108,14 @@ CyclidicCas offsetCas(const CyclidicCas& cas, double distance);
 
 /// Recomputes the metrics of a structure from its mesh, frames, edges and patches.
 CasMetrics computeCasMetrics(const CyclidicCas& cas, const MeshTopology& topo);
+
+/// One line on the torn edges of a structure (CasMetrics::tornEdges) and their causes (singular
+/// vertices, non-circular faces, a ring's holonomy, patches along the other arc); empty if none.
+std::string describeTornEdges(const CyclidicCas& cas);
+
+/// Throws ComputationError (naming `file`, the worst edges, the causes, what to change and
+/// --allow-torn-edges) if the structure has torn edges.
+void refuseTornEdges(const CyclidicCas& cas, const std::string& file);
 
 /// Per edge (MeshTopology numbering): the largest |unit side tangent − stored arc tangent| of the
 /// patches on either side, at both ends (0 on a consistent structure; CasMetrics::tornEdges).

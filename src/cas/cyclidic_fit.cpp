@@ -354,6 +354,7 @@ CyclidicFit fitCyclidicCas(const PolygonMesh& surface, const ReferenceSurface& r
 
   // 1. The initial net.
   NetworkOptions networkOptions = options.network;
+  networkOptions.minBoundaryCellAngle = std::max(networkOptions.minBoundaryCellAngle, options.minCutCellAngle);
   if (options.count > 0) {
     networkOptions.spacing = spacingForCount(triangleArea(surface), options.count);
     networkOptions.rows = networkOptions.cols = 0;

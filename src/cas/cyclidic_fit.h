@@ -55,6 +55,11 @@ class ReferenceSurface;
 struct CyclidicFitOptions {
   NetworkOptions network;           ///< the initial net: spacing (or rows and cols), smoothing
   int count = 0;                    ///< > 0: about this many vertices (sets the spacing from Φ's area)
+  /// Cut cells of the network at the boundary of Φ are kept only with corners in [a, 180° − a] for
+  /// a = max(network.minBoundaryCellAngle, this): a cyclidic CAS has right angles at its nodes, and
+  /// the arcs of a skewed cell turn far from their chords (CGAL's mesh_with_border at spacing 1.1:
+  /// 17.5° at 45°, 4.7° at 70°, coverage 92.7 % and 87.3 %).
+  double minCutCellAngle = 70;
   double proximityWeight = 10;      ///< f_prox
   double normalWeight = 1;          ///< frame normal against Φ's normal
   double fairnessWeight = 0.3;      ///< f_Δ on the vertices

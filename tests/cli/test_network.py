@@ -231,20 +231,14 @@ class ShellFromSurface(unittest.TestCase):
         tmp = tempfile.mkdtemp(prefix="dupin_shell_surface_")
         try:
             out = os.path.join(tmp, "out")
-            # The bundled hypar's route gives wavy arcs (78 deg turning) and patches 1.8% of the
-            # diagonal off the surface: the CAS quality gate refuses it (issue 14; the message is
-            # checked below); relaxed explicitly for the rest of this test.
+            # The bundled hypar goes through the cyclidic fit and passes the CAS quality gate at its
+            # default limits (issue 14: the old network -> circularize route turned its arcs by 78 deg
+            # and was refused); a copy with an absolute surface path is run here.
             bundled = os.path.join(DATA, "designs", "hypar.json")
-            p = run("shell", bundled, "-o", out, "--no-vdb", "--no-png", expect=3)
-            self.assertIn("is not a fair CAS: arcs turn by up to", p.stderr)
-            self.assertIn('[relax: "cas": {"max_turning_deg": DEG} in the design]', p.stderr)
-            self.assertIn('[relax: "cas": {"max_patch_distance": FRACTION} in the design]', p.stderr)
-            self.assertFalse(os.path.exists(out))
             with open(bundled) as f:
                 relaxed = json.load(f)
             relaxed["base"]["surface"] = os.path.abspath(os.path.join(DATA, "surfaces", "hypar.obj"))
-            relaxed["cas"].update({"max_turning_deg": 80, "max_patch_distance": 0.02})
-            design = os.path.join(tmp, "hypar_relaxed.json")
+            design = os.path.join(tmp, "hypar_copy.json")
             with open(design, "w") as f:
                 json.dump(relaxed, f)
             p = run("shell", design, "-o", out, "--no-vdb", "--no-png")
@@ -272,7 +266,7 @@ class ShellFromSurface(unittest.TestCase):
             with open(design) as f:
                 fine = json.load(f)
             fine["base"]["spacing"] = 1.2
-            fine["base"]["surface"] = hypar
+            fine["base"]["surface"] = os.path.abspath(os.path.join(DATA, "surfaces", "hypar.obj"))
             fine_design = os.path.join(tmp, "fine.json")
             with open(fine_design, "w") as f:
                 json.dump(fine, f)

@@ -194,15 +194,16 @@ class VolumeNamesTheRealCause(unittest.TestCase):
             for a in (0, 170, 50, 250):
                 f.write(f"v {math.cos(math.radians(a))} {math.sin(math.radians(a))} 0\n")
             f.write("f 1 2 3 4\n")
-        # dupin cas refuses it: its patch runs along the other arcs of its sides (torn, issue 13),
-        # and it crosses itself (the quality gate, issue 14). Written only when both are allowed, to
+        # dupin cas refuses it: it crosses itself (the quality gate, issue 14) and its patch runs
+        # along the other arcs of its sides (torn, issue 13). Written only when both are allowed, to
         # check that `dupin volume` blames the CAS too.
         p = run("cas", mesh, "-o", os.path.join(self.tmp, "refused"), expect=3)
-        self.assertIn("torn", p.stderr)
-        self.assertFalse(os.path.exists(os.path.join(self.tmp, "refused")))
-        p = run("cas", mesh, "-o", os.path.join(self.tmp, "refused"), "--allow-torn-edges", expect=3)
         self.assertIn("1 self-crossing quad(s) (faces 0)", p.stderr)
         self.assertIn("[relax: --allow-folds]", p.stderr)
+        self.assertFalse(os.path.exists(os.path.join(self.tmp, "refused")))
+        p = run("cas", mesh, "-o", os.path.join(self.tmp, "refused"), "--allow-folds", expect=3)
+        self.assertIn("torn", p.stderr)
+        self.assertIn("--allow-torn-edges", p.stderr)
         self.assertFalse(os.path.exists(os.path.join(self.tmp, "refused")))
         run("cas", mesh, "-o", os.path.join(self.tmp, "crossed"), "--allow-torn-edges", "--allow-folds")
         cas_json = os.path.join(self.tmp, "crossed", "cas.json")

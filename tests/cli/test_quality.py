@@ -152,7 +152,7 @@ class WildCas(unittest.TestCase):
 
     def test_relaxed_run_writes_arrays_that_agree_with_the_geometry(self):
         out = self.out("relaxed")
-        p = run("cas", self.mesh, "-o", out, "--allow-long-arcs", "--allow-folds")
+        p = run("cas", self.mesh, "-o", out, "--allow-long-arcs", "--allow-folds", "--allow-torn-edges")
         self.assertRegex(p.stdout, r"arcs of 180 deg or more\s+\d+\s+allowed")
         with open(os.path.join(out, "cas.json")) as f:
             metrics = json.load(f)["metrics"]
@@ -282,14 +282,15 @@ class WildCas(unittest.TestCase):
         self.assertIn('[relax: "cas": {"allow_long_arcs": true} in the design]', p.stderr)
         self.assertIn('[relax: "cas": {"allow_folds": true} in the design]', p.stderr)
         self.assertFalse(os.path.exists(self.out("shell")))
-        # Relaxed in the design: the CAS passes its gate, and the folded cells are still refused, now
-        # blamed on the CAS (volume/design.cpp's probe), not on the thickness.
+        # Relaxed in the design: the CAS passes its gate, and is still refused before any layer: its
+        # patches run along the other arcs of 17 edges (torn, issue 13), which no layer can mend.
         doc["cas"] = {"allow_long_arcs": True, "allow_folds": True}
         with open(design, "w") as f:
             json.dump(doc, f)
         p = run("shell", design, "-o", self.out("shell"), expect=3)
         self.assertNotIn("is not a fair CAS", p.stderr)
-        self.assertIn("the thickness is not the cause", p.stderr)
+        self.assertIn("edges are torn", p.stderr)
+        self.assertNotIn("thinner", p.stderr)
         self.assertFalse(os.path.exists(self.out("shell")))
         doc["cas"] = {"max_turning_deg": 200}
         with open(design, "w") as f:

@@ -106,7 +106,7 @@ CommandRunner registerCas(CLI::App& app, const GlobalOptions& global) {
                     std::to_string(mesh.numFaces()) + " faces");
     CasOptions options;
     options.tolerance = args->tolerance;
-    options.allowTornEdges = args->allowTornEdges;
+    options.allowTornEdges = true; // judged below, after the quality gate (whose message says more)
     std::unique_ptr<ReferenceSurface> reference;
     CasQualityOptions qualityOptions;
     if (!args->reference.empty()) {
@@ -119,6 +119,12 @@ CommandRunner registerCas(CLI::App& app, const GlobalOptions& global) {
     const CasQuality quality = measureCasQuality(cas, reference.get(), qualityOptions);
     printMetrics(global, cas.metrics, cas.holonomy, quality, args->limits);
     enforceCasQuality(quality, args->limits, "the cyclidic CAS of " + args->input, QualityHintStyle::CommandLine, log);
+    if (cas.metrics.numTornEdges > 0) {
+      if (!args->allowTornEdges && !args->limits.accept) refuseTornEdges(cas, args->input);
+      logMessage(log, LogLevel::Warning,
+                 describeTornEdges(cas) + "; written anyway (" +
+                     (args->allowTornEdges ? "--allow-torn-edges" : "--accept") + "), listed in cas.json");
+    }
     std::vector<std::string> written;
     auto writeOne = [&](const CyclidicCas& c, const CasQuality& q, const std::string& stem) {
       writeCasJson(outdir + "/" + stem + ".json", c, args->input, &q, args->reference);

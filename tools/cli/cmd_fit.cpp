@@ -1,8 +1,10 @@
 // dupin fit SURFACE --type quad|hex|tri [--angle DEG] (--size h | --count N) -o OUTDIR: a general
 // circular arc structure on a reference surface (paper §2.1).
+#include "cli/cas_quality_cli.h"
 #include "cli/cli_common.h"
 
 #include "cas/cas_json.h"
+#include "cas/cas_quality.h"
 #include "cas/cyclidic_fit.h"
 #include "cas/general_cas.h"
 #include "cas/lattice.h"
@@ -49,6 +51,7 @@ struct FitArgs {
   double maxFrameDrift = CyclidicFitOptions{}.maxFrameDriftDeg;
   double circularTolerance = CyclidicFitOptions{}.circularTolerance;
   double smoothing = NetworkOptions{}.smoothingRings;
+  CasQualityLimits limits; ///< the quality gate of the fitted CAS (cas_quality.h)
 };
 
 std::string column(double x) {
@@ -92,14 +95,21 @@ int runCyclidicFit(const FitArgs& args, const GlobalOptions& global) {
                                        "closer to a circular mesh)");
     logMessage(log, LogLevel::Warning, message + "; written anyway (--accept)");
   }
+  // The same quality gate as every cyclidic CAS, against the surface it was fitted to.
+  CasQualityOptions qualityOptions;
+  qualityOptions.referenceArea = surfaceArea(surface);
+  const CasQuality quality = measureCasQuality(fit.cas, reference.get(), qualityOptions);
+  CasQualityLimits limits = args.limits;
+  limits.accept = args.accept;
+  enforceCasQuality(quality, limits, "the cyclidic CAS fitted to " + args.input, QualityHintStyle::CommandLine, log);
   std::vector<std::string> written;
-  writeCasJson(outdir + "/cas.json", fit.cas, args.input + " (cyclidic fit)");
+  writeCasJson(outdir + "/cas.json", fit.cas, args.input + " (cyclidic fit)", &quality, args.input);
   written.push_back(outdir + "/cas.json");
   writeMesh(outdir + "/cas.obj", fit.cas.mesh);
   written.push_back(outdir + "/cas.obj");
   writeMesh(outdir + "/network.obj", fit.network);
   written.push_back(outdir + "/network.obj");
-  for (const auto& f : writeCasVtk(outdir + "/cas", fit.cas)) written.push_back(f);
+  for (const auto& f : writeCasVtk(outdir + "/cas", fit.cas, &quality)) written.push_back(f);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   nlohmann::json row = {{"type", "cyclidic"},
                         {"V", m.numVertices},
@@ -148,6 +158,8 @@ int runCyclidicFit(const FitArgs& args, const GlobalOptions& global) {
                 sci(m.maxNormalDeviationDeg).c_str(), sci(100 * m.networkCoverage).c_str());
     std::printf("  exact finish: vertices moved %s, frames drifted %s deg from the optimum (optimized s_symm %s)\n",
                 sci(m.finishMove).c_str(), sci(m.frameDriftDeg).c_str(), sci(m.optimizedSymmetry).c_str());
+    for (const TableRow& r : casQualityRows(quality, limits))
+      std::printf("  %-26s %-12s %s\n", r.key.c_str(), r.value.c_str(), r.note.c_str());
     std::printf("files:\n");
     for (const auto& f : written) std::printf("  %s\n", folder.finalOf(f).c_str());
   }
@@ -241,6 +253,7 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
                   "Cyclidic: smoothing length of the curvature directions of the network, in mean edge lengths")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 100.0));
+  addCasQualityOptions(sub, args->limits, true, false);
   sub->add_flag("--no-png", args->noPng, "Skip the picture");
   addForceOption(sub, args->force);
   return [args, &global, sub]() {
@@ -251,7 +264,8 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
           throw InputError("<arguments>", std::string(name) + " applies to --type quad, hex and tri only");
       return runCyclidicFit(*args, global);
     }
-    for (const char* name : {"--max-frame-drift", "--circular-tolerance", "--smoothing"})
+    for (const char* name : {"--max-frame-drift", "--circular-tolerance", "--smoothing", "--allow-long-arcs",
+                             "--allow-folds", "--max-turning", "--max-normal-deviation", "--max-patch-distance"})
       if (sub->count(name) > 0) throw InputError("<arguments>", std::string(name) + " applies to --type cyclidic only");
     const auto start = std::chrono::steady_clock::now();
     if (!(args->size > 0) && args->count <= 0 && args->init.empty())

@@ -160,6 +160,7 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
     stages.begin("cyclidic CAS");
     CasOptions casOptions;
     casOptions.tolerance = design.casTolerance;
+    casOptions.allowTornEdges = true; // refused below, after the quality gate (whose message says more)
     const CyclidicCas cas = fitted ? fitted->cas : buildCyclidicCas(mesh, casOptions, source, log);
     const CasQuality quality = measureCasQuality(cas, reference.get(), qualityOptions);
     stages.end("max face circularity " + sci(cas.metrics.maxCircularity) + ", s_cons " + sci(cas.metrics.sCons) +
@@ -173,6 +174,7 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
                     : std::string()));
     // Never a silent success: a wild CAS is refused here, naming itself, not later as a thickness.
     enforceCasQuality(quality, design.casLimits, "the cyclidic CAS of " + source, QualityHintStyle::DesignJson, log);
+    refuseTornEdges(cas, source); // the layers need patches that share their sides
 
     stages.begin("layers (3D cyclidic structure)");
     const std::vector<LayerWish> wishes =
