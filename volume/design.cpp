@@ -545,12 +545,14 @@ Design designFromJson(const json& doc, const std::string& path, bool requireBase
     bad(path, "base", "missing (give {\"mesh\": FILE}, {\"generate\": {...}} or {\"surface\": FILE, ...})");
   const json& base = doc.contains("base") ? doc["base"] : json::object({{"mesh", ""}});
   if (!base.is_object()) bad(path, "base", "expected an object");
-  allowOnly(base, {"mesh", "generate", "surface", "spacing", "rows", "cols", "smoothing", "circularize_tolerance"},
-            path, "base");
+  allowOnly(
+      base,
+      {"mesh", "generate", "surface", "spacing", "rows", "cols", "smoothing", "circularize_tolerance", "min_coverage"},
+      path, "base");
   if (base.contains("mesh") + base.contains("generate") + base.contains("surface") != 1)
     bad(path, "base", "give exactly one of 'mesh', 'generate' and 'surface'");
   if (!base.contains("surface"))
-    for (const char* key : {"spacing", "rows", "cols", "smoothing", "circularize_tolerance"})
+    for (const char* key : {"spacing", "rows", "cols", "smoothing", "circularize_tolerance", "min_coverage"})
       if (base.contains(key)) bad(path, std::string("base.") + key, "only applies to a 'surface' base");
   if (base.contains("mesh")) {
     if (!base["mesh"].is_string()) bad(path, "base.mesh", "expected a file name");
@@ -585,6 +587,10 @@ Design designFromJson(const json& doc, const std::string& path, bool requireBase
       surface.circularTolerance = number(base["circularize_tolerance"], path, "base.circularize_tolerance");
       if (!(surface.circularTolerance >= 1e-16 && surface.circularTolerance <= 0.1))
         bad(path, "base.circularize_tolerance", "must be in 1e-16 .. 0.1");
+    }
+    if (base.contains("min_coverage")) {
+      surface.minCoverage = number(base["min_coverage"], path, "base.min_coverage");
+      if (!(surface.minCoverage >= 0 && surface.minCoverage <= 1)) bad(path, "base.min_coverage", "must be in 0 .. 1");
     }
     d.surface = surface;
   }

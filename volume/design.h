@@ -100,6 +100,8 @@ struct Design {
     std::string path;                 ///< triangle mesh: OBJ, OFF, PLY or STL
     NetworkOptions network;           ///< spacing, or rows and cols; smoothing
     double circularTolerance = 1e-10; ///< circularization goal, relative to the diagonal
+    /// "min_coverage": refuse a fit whose network covers less of Φ's area than this (kMinCoverage).
+    double minCoverage = 0.5; // kMinCoverage (cas/cyclidic_fit.h)
   };
   std::optional<SurfaceBase> surface;
   double casTolerance = 1e-9;

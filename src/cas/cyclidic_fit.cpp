@@ -345,6 +345,16 @@ std::unique_ptr<ceres::Manifold> makeRotationManifold() {
 }
 } // namespace detail
 
+std::string coverageShortfall(double coverage, double minCoverage, const std::string& surface,
+                              const std::string& relax) {
+  if (coverage >= minCoverage) return "";
+  return "the curvature-line network covers only " + formatShort(100 * coverage) + " % of the area of " + surface +
+         " (at least " + formatShort(100 * minCoverage) +
+         " % asked): its parametrization folds around umbilic regions, and dupin builds no singular vertices or "
+         "T-junctions yet; fit a part of the surface without umbilics, or lower " +
+         relax;
+}
+
 CyclidicFit fitCyclidicCas(const PolygonMesh& surface, const ReferenceSurface& reference,
                            const CyclidicFitOptions& options, const std::string& file, const LogFn& log) {
   const auto start = std::chrono::steady_clock::now();

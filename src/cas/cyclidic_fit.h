@@ -52,9 +52,18 @@ class ReferenceSurface;
 /// Options of fitCyclidicCas() (single-threaded: the same files for any --threads, docs/determinism.md). Weights are
 /// dimensionless (residuals are lengths over the median edge length, or differences of unit vectors); the symmetry term
 /// starts at constraintWeight.
+/// Default least area fraction of Φ that the network of a fit must cover (issue 14: on
+/// umbilic-rich surfaces, where dupin builds no singular vertices yet, a clear refusal).
+inline constexpr double kMinCoverage = 0.5;
+
+/// Empty if the fit's network covers at least `minCoverage` of Φ's area, otherwise what is missing
+/// (for a refusal naming `surface` and the setting `relax` that lowers the limit).
+std::string coverageShortfall(double coverage, double minCoverage, const std::string& surface,
+                              const std::string& relax);
+
 struct CyclidicFitOptions {
-  NetworkOptions network;           ///< the initial net: spacing (or rows and cols), smoothing
-  int count = 0;                    ///< > 0: about this many vertices (sets the spacing from Φ's area)
+  NetworkOptions network; ///< the initial net: spacing (or rows and cols), smoothing
+  int count = 0;          ///< > 0: about this many vertices (sets the spacing from Φ's area)
   /// Cut cells of the network at the boundary of Φ are kept only with corners in [a, 180° − a] for
   /// a = max(network.minBoundaryCellAngle, this): a cyclidic CAS has right angles at its nodes, and
   /// the arcs of a skewed cell turn far from their chords (CGAL's mesh_with_border at spacing 1.1:

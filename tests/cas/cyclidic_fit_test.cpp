@@ -133,7 +133,7 @@ TEST(CyclidicFit, AFrameDriftAboveTheLimitIsReportedNotHidden) {
   const auto reference = ReferenceSurface::fromMesh(surface);
   CyclidicFitOptions options;
   options.count = 60;
-  options.maxRounds = 1; // the optimum stays far from a circular mesh ...
+  options.maxRounds = 1;           // the optimum stays far from a circular mesh ...
   options.maxFrameDriftDeg = 1e-6; // ... so the exact frames drift from it
   const CyclidicFit fit = fitCyclidicCas(surface, *reference, options, "saddle");
   ASSERT_FALSE(fit.exact());

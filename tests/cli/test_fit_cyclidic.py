@@ -274,6 +274,26 @@ class CyclidicFit(unittest.TestCase):
                 # check allows 6 there (hypar, a smooth analytic mesh: 5).
                 self.assertLessEqual(worst_normal, 5.0 if name == "hypar" else 6.0)
 
+    def test_a_network_that_covers_too_little_is_refused(self):
+        # CGAL's three_peaks terrain (tests/data, CC0): around its umbilic regions the curvature-line
+        # parametrization folds, and the network covers 2.5 % of it. dupin builds no singular
+        # vertices yet, so it refuses (exit 3) naming the coverage and the option, before anything
+        # else, and writes nothing; the shell names the design key.
+        terrain = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "three_peaks.off")
+        out = os.path.join(self.tmp, "terrain_fit")
+        p = run("fit", terrain, "--type", "cyclidic", "--size", 0.1, "--no-png", "-o", out, expect=3)
+        self.assertIn("covers only", p.stderr)
+        self.assertIn("--min-coverage", p.stderr)
+        self.assertFalse(os.path.exists(out))
+        design = os.path.join(self.tmp, "terrain.json")
+        with open(design, "w") as f:
+            json.dump({"base": {"surface": terrain, "spacing": 0.1}, "layers": [{"thickness": 0.05}],
+                       "outputs": {"vdb": False, "png": False}}, f)
+        p = run("shell", design, "-o", out, expect=3)
+        self.assertIn("covers only", p.stderr)
+        self.assertIn('"base": {"min_coverage"}', p.stderr)
+        self.assertFalse(os.path.exists(out))
+
     def test_general_options_are_refused(self):
         out = os.path.join(self.tmp, "bad")
         p = run("fit", self.surface, "--type", "cyclidic", "--init", self.surface, "--no-png", "-o", out, expect=2)

@@ -1242,7 +1242,8 @@ class ParaViewScript(unittest.TestCase):
         self.assertGreater(scale, 0)
         for x, n in zip(nodes["points"], nodes["normal"]):
             tip = [a + scale * b for a, b in zip(x, n)]
-            self.assertLess(min(norm(sub(p, tip)) for p in arrows["points"]), 1e-6 * scale)
+            # ParaView's glyph points are single precision: a few ulps of the coordinates
+            self.assertLess(min(norm(sub(p, tip)) for p in arrows["points"]), 1e-6 * max(scale, norm(tip)))
             self.assertLess(min(norm(sub(p, x)) for p in arrows["points"]), 0.1 * scale)
         self.check_picture(png)
 

@@ -52,6 +52,7 @@ struct FitArgs {
   double circularTolerance = CyclidicFitOptions{}.circularTolerance;
   double smoothing = NetworkOptions{}.smoothingRings;
   CasQualityLimits limits; ///< the quality gate of the fitted CAS (cas_quality.h)
+  double minCoverage = kMinCoverage;
 };
 
 std::string column(double x) {
@@ -86,6 +87,12 @@ int runCyclidicFit(const FitArgs& args, const GlobalOptions& global) {
   options.circularTolerance = args.circularTolerance;
   const CyclidicFit fit = fitCyclidicCas(surface, *reference, options, args.input, log);
   const CyclidicFitMetrics& m = fit.metrics;
+  if (const std::string shortfall =
+          coverageShortfall(m.networkCoverage, args.minCoverage, args.input, "--min-coverage");
+      !shortfall.empty()) {
+    if (!args.accept) throw ComputationError(shortfall + "; refused, nothing written (--accept keeps it anyway)");
+    logMessage(log, LogLevel::Warning, shortfall + "; written anyway (--accept)");
+  }
   if (!fit.exact()) {
     std::string message = "the exact finish of the cyclidic fit of " + args.input + " failed: ";
     for (size_t i = 0; i < fit.problems.size(); ++i) message += (i ? "; " : "") + fit.problems[i];
@@ -254,6 +261,10 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, 100.0));
   addCasQualityOptions(sub, args->limits, true, false);
+  sub->add_option("--min-coverage", args->minCoverage,
+                  "Cyclidic: refuse a fit whose network covers less than this fraction of the surface's area")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   sub->add_flag("--no-png", args->noPng, "Skip the picture");
   addForceOption(sub, args->force);
   return [args, &global, sub]() {
@@ -264,8 +275,9 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
           throw InputError("<arguments>", std::string(name) + " applies to --type quad, hex and tri only");
       return runCyclidicFit(*args, global);
     }
-    for (const char* name : {"--max-frame-drift", "--circular-tolerance", "--smoothing", "--allow-long-arcs",
-                             "--allow-folds", "--max-turning", "--max-normal-deviation", "--max-patch-distance"})
+    for (const char* name :
+         {"--max-frame-drift", "--circular-tolerance", "--smoothing", "--allow-long-arcs", "--allow-folds",
+          "--max-turning", "--max-normal-deviation", "--max-patch-distance", "--min-coverage"})
       if (sub->count(name) > 0) throw InputError("<arguments>", std::string(name) + " applies to --type cyclidic only");
     const auto start = std::chrono::steady_clock::now();
     if (!(args->size > 0) && args->count <= 0 && args->init.empty())

@@ -130,6 +130,10 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
       fitOptions.circularTolerance = base.circularTolerance;
       fitted = fitCyclidicCas(surfaceMesh, *reference, fitOptions, base.path, log);
       const CyclidicFitMetrics& fm = fitted->metrics;
+      if (const std::string shortfall = coverageShortfall(fm.networkCoverage, base.minCoverage, base.path,
+                                                          "\"base\": {\"min_coverage\"} in the design");
+          !shortfall.empty())
+        throw ComputationError(shortfall + "; nothing written");
       if (!fitted->exact()) {
         std::string message = "the cyclidic fit of " + base.path + " did not finish exactly: ";
         for (size_t i = 0; i < fitted->problems.size(); ++i) message += (i ? "; " : "") + fitted->problems[i];
