@@ -39,6 +39,25 @@ def circle_distance(a, b, c, d):
     return math.hypot(h, norm([q[k] - h * n[k] for k in range(3)]) - r)
 
 
+def bernstein(t):
+    """Quadratic Bernstein polynomials at t."""
+    return [(1 - t) ** 2, 2 * t * (1 - t), t * t]
+
+
+def patch_point(patch, u, v):
+    """The rational biquadratic Bezier patch of a cas.json `patches` entry at (u, v), evaluated here
+    from its control points and weights (not by dupin or VTK)."""
+    bu, bv = bernstein(u), bernstein(v)
+    num, den = [0.0, 0.0, 0.0], 0.0
+    for i in range(3):
+        for j in range(3):
+            w = patch["weights"][i][j] * bu[i] * bv[j]
+            den += w
+            for k in range(3):
+                num[k] += w * patch["control_points"][i][j][k]
+    return [x / den for x in num]
+
+
 def vtk_bezier_hex_grid(cells):
     """A vtkUnstructuredGrid of rational VTK_BEZIER_HEXAHEDRON cells (degree 2) from volume.json
     `cells` entries (27 `control_points` and `weights` each, in VTK order), for VTK's own evaluation."""

@@ -13,6 +13,7 @@ import unittest
 
 from command import run_command
 from geometry_oracles import circle_distance, cross, dot, norm, sub, vtk_bezier_hex_grid
+from geometry_oracles import patch_point as eval_patch
 
 DUPIN = None
 DATA = None
@@ -20,33 +21,6 @@ DATA = None
 
 def run(*args, expect=0):
     return run_command(DUPIN, *args, expect=expect, timeout=300)
-
-
-def bernstein(t):
-    return [(1 - t) ** 2, 2 * t * (1 - t), t * t]
-
-
-def eval_patch(patch, u, v):
-    """Rational biquadratic Bezier point from cas.json control points and weights (own evaluator)."""
-    bu, bv = bernstein(u), bernstein(v)
-    num, den = [0.0, 0.0, 0.0], 0.0
-    for i in range(3):
-        for j in range(3):
-            w = patch["weights"][i][j] * bu[i] * bv[j]
-            den += w
-            for k in range(3):
-                num[k] += w * patch["control_points"][i][j][k]
-    return [x / den for x in num]
-
-
-
-
-
-
-
-
-
-
 
 
 class DupinCli(unittest.TestCase):

@@ -20,7 +20,7 @@ import tempfile
 import unittest
 
 from command import run_command
-from geometry_oracles import circle_distance, cross, dot, norm, sub
+from geometry_oracles import circle_distance, cross, dot, norm, patch_point, sub
 
 DUPIN = None
 DATA = None
@@ -56,23 +56,6 @@ def reflect(v, w, x):
     d = sub(v, w)
     s = 2 * dot(d, x) / dot(d, d)
     return [x[k] - s * d[k] for k in range(3)]
-
-
-def bernstein(t):
-    return [(1 - t) ** 2, 2 * t * (1 - t), t * t]
-
-
-def patch_point(patch, u, v):
-    """The rational biquadratic Bezier patch of cas.json at (u, v)."""
-    bu, bv = bernstein(u), bernstein(v)
-    num, den = [0.0, 0.0, 0.0], 0.0
-    for i in range(3):
-        for j in range(3):
-            w = patch["weights"][i][j] * bu[i] * bv[j]
-            den += w
-            for k in range(3):
-                num[k] += w * patch["control_points"][i][j][k]
-    return [x / den for x in num]
 
 
 def cas_targets(doc):
