@@ -173,25 +173,15 @@ class CyclidicFit(unittest.TestCase):
             doc = json.load(f)
         with open(os.path.join(out, "figure23.json")) as f:
             row = json.load(f)
-        x, faces, frames = doc["vertices"], doc["faces"], doc["frames"]
+        x, faces = doc["vertices"], doc["faces"]
         self.assertGreaterEqual(len(x), 100)
         self.assertEqual(len(doc["patches"]), len(faces))
-        cas_diagonal = norm([max(p[k] for p in x) - min(p[k] for p in x) for k in range(3)])
-        circularity = max(circle_distance(x[f[0]], x[f[1]], x[f[2]], x[f[3]]) for f in faces) / cas_diagonal
+        circularity, symm, cons, max_turning, median_turning, long_arcs = cas_targets(doc)
         self.assertLessEqual(circularity, 1e-10)
-        symm = cons = 0.0
-        turning, long_arcs = [], 0
-        for e in doc["edges"]:
-            v, w = e["v"], e["w"]
-            symm = max(symm, norm(sub(reflect(x[v], x[w], frames[v][2]), frames[w][2])))
-            cons = max(cons, norm(sub(reflect(x[v], x[w], e["a_vw"]), e["a_wv"])))
-            chord = sub(x[w], x[v])
-            long_arcs += dot(e["a_vw"], chord) <= 0
-            turning.append(angle_deg(e["a_vw"], chord))
         self.assertLessEqual(symm, 1e-9)
         self.assertLessEqual(cons, 1e-9)
-        self.assertLessEqual(max(turning), 15.0)
-        self.assertLessEqual(statistics.median(turning), 5.0)
+        self.assertLessEqual(max_turning, 15.0)
+        self.assertLessEqual(median_turning, 5.0)
         self.assertEqual(long_arcs, 0)
         # figure23.json has the s_symm column (the fit's own figure; ours above is the judge).
         self.assertLessEqual(row["s_symm"], 1e-9)
