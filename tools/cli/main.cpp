@@ -9,6 +9,10 @@
 #include <string>
 #include <thread>
 
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/lsan_interface.h>
+#endif
+
 namespace {
 /// An error message on one line: embedded line breaks (e.g. from a library) become "; ".
 std::string oneLine(std::string message) {
@@ -16,9 +20,25 @@ std::string oneLine(std::string message) {
     message.replace(i, 1, i + 1 < message.size() ? "; " : "");
   return message;
 }
+
+int runDupin(int argc, char** argv);
 } // namespace
 
 int main(int argc, char** argv) {
+  const int code = runDupin(argc, argv);
+#if defined(__SANITIZE_ADDRESS__)
+  // Sanitizer builds: check for leaks here, once every object of the run is gone but before exit()
+  // tears down the worker threads (TBB, Mesa's llvmpipe). LeakSanitizer's at-exit check can race
+  // with threads that are exiting and then crash in its own tracer ("Tracer caught signal 11"),
+  // which failed a CI run; this check finds the same leaks (it aborts on one) and turns the
+  // at-exit check off.
+  __lsan_do_leak_check();
+#endif
+  return code;
+}
+
+namespace {
+int runDupin(int argc, char** argv) {
   using namespace dupin;
   using namespace dupin::cli;
   CLI::App app{"dupin - circular arc structures and 3D cyclidic structures for freeform architecture.\n"
@@ -81,3 +101,4 @@ int main(int argc, char** argv) {
   }
   return code;
 }
+} // namespace
