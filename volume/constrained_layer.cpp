@@ -82,6 +82,25 @@ private:
   double L_;
 };
 
+/// The wishes inside one cell (ThicknessTarget::interior) as functions of its four top corners,
+/// differentiated by Ceres' forward differences (the cell is exact for any corners).
+struct CellInterior {
+  const std::vector<Eigen::Vector3d>* base;
+  const ThicknessTarget* wish;
+  int cell;
+  std::vector<int> wishes; ///< indices into wish->interior
+  std::vector<std::pair<double, double>> uv;
+  double L;
+  bool operator()(const double* a, const double* b, const double* c, const double* d, double* r) const {
+    const std::array<Eigen::Vector3d, 4> top = {Eigen::Vector3d(a), Eigen::Vector3d(b), Eigen::Vector3d(c),
+                                                Eigen::Vector3d(d)};
+    const std::vector<double> t = cellThicknessAt(wish->cells[cell], *base, top, uv);
+    if (t.empty()) return false;
+    for (size_t i = 0; i < wishes.size(); ++i) r[i] = wish->interior[wishes[i]].residual(t[i]) / L;
+    return true;
+  }
+};
+
 double maxAbs(const std::vector<double>& r) {
   double m = 0;
   for (double x : r) m = std::max(m, std::abs(x));
@@ -124,11 +143,36 @@ LayerSolveResult solveConstrainedLayer(const std::vector<Eigen::Vector3d>& base,
   }
   for (int v = 0; v < n; ++v)
     thicknessIds.push_back(problem.AddResidualBlock(new ThicknessResidual(wish, v, base[v], L), nullptr, &x[3 * v]));
+  {
+    std::vector<CellInterior> cells(wish.cells.size());
+    for (size_t w = 0; w < wish.interior.size(); ++w) {
+      const InteriorWish& iw = wish.interior[w];
+      if (iw.cell < 0 || iw.cell >= static_cast<int>(wish.cells.size()))
+        throw std::invalid_argument("ThicknessTarget: interior wish names a cell that is not listed");
+      cells[iw.cell].wishes.push_back(static_cast<int>(w));
+      cells[iw.cell].uv.emplace_back(iw.u, iw.v);
+    }
+    for (size_t c = 0; c < cells.size(); ++c) {
+      if (cells[c].wishes.empty()) continue;
+      CellInterior* f = new CellInterior(cells[c]);
+      f->base = &base;
+      f->wish = &wish;
+      f->cell = static_cast<int>(c);
+      f->L = L;
+      const auto& k = wish.cells[c].corners;
+      auto* cost = new ceres::NumericDiffCostFunction<CellInterior, ceres::FORWARD, ceres::DYNAMIC, 3, 3, 3, 3>(
+          f, ceres::TAKE_OWNERSHIP, static_cast<int>(f->wishes.size()));
+      thicknessIds.push_back(
+          problem.AddResidualBlock(cost, nullptr, &x[3 * k[0]], &x[3 * k[1]], &x[3 * k[2]], &x[3 * k[3]]));
+    }
+  }
 
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-  so.num_threads = options.numThreads;
+  // One thread: Ceres sums cost and gradient per thread, so with more threads the rounding (and,
+  // with the interior wishes' many small blocks, the vertices at 1e-8) depended on --threads.
+  so.num_threads = 1;
   so.function_tolerance = 1e-12;
   so.gradient_tolerance = 1e-20;
   so.parameter_tolerance = 1e-14;
@@ -178,6 +222,7 @@ LayerSolveResult solveConstrainedLayer(const std::vector<Eigen::Vector3d>& base,
     sum += r * r;
   }
   result.rmsThicknessError = n ? std::sqrt(sum / n) : 0.0;
+  result.maxInteriorThicknessError = maxInteriorThicknessError(base, result.layer, wish);
   result.maxCircularity = layerCircularity(base, result.layer, faces, edges);
   result.converged = result.maxCircularity <= options.tolerance;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -55,17 +55,19 @@ CyclidicCell::CyclidicCell(const std::array<Eigen::Vector3d, 8>& corners, const 
   const Frame f100 = transportFrame(p[0], p[1], f0, 0);
   const Frame f010 = transportFrame(p[0], p[2], f0, 1);
   // The three faces through p000 are principal patches; their QB weights are the cell's.
-  const CyclidePatch bottom(p[0], p[1], p[3], p[2], t1, t2, f100.col(1)); // s = 0: (u, v)
-  const CyclidePatch front(p[0], p[1], p[5], p[4], t1, t3, f100.col(2));  // v = 0: (u, s)
-  const CyclidePatch side(p[0], p[2], p[6], p[4], t2, t3, f010.col(2));   // u = 0: (v, s)
+  // (their weights only: the patches' Bernstein forms are not needed here)
+  bool umbilic[3];
+  const auto bottom = CyclidePatch::weightsOf(p[0], p[1], p[3], p[2], t1, t2, f100.col(1), &umbilic[0]); // s = 0
+  const auto front = CyclidePatch::weightsOf(p[0], p[1], p[5], p[4], t1, t3, f100.col(2), &umbilic[1]);  // v = 0
+  const auto side = CyclidePatch::weightsOf(p[0], p[2], p[6], p[4], t2, t3, f010.col(2), &umbilic[2]);   // u = 0
   qWeights_[0] = Quat::real(1.0);
-  qWeights_[1] = bottom.quaternionWeights()[1];
-  qWeights_[2] = bottom.quaternionWeights()[2];
-  qWeights_[3] = bottom.quaternionWeights()[3];
-  qWeights_[4] = front.quaternionWeights()[2];
-  qWeights_[5] = front.quaternionWeights()[3];
-  qWeights_[6] = side.quaternionWeights()[3];
-  umbilic_ = bottom.usedUmbilicFallback() || front.usedUmbilicFallback() || side.usedUmbilicFallback();
+  qWeights_[1] = bottom[1];
+  qWeights_[2] = bottom[2];
+  qWeights_[3] = bottom[3];
+  qWeights_[4] = front[2];
+  qWeights_[5] = front[3];
+  qWeights_[6] = side[3];
+  umbilic_ = umbilic[0] || umbilic[1] || umbilic[2];
 
   // w111 = t * edgeRatio(p110 -> p111, frame at p110) * w110.
   const Frame f110 = transportFrame(p[1], p[3], f100, 1);
@@ -154,6 +156,19 @@ void CyclidicCell::evaluate(double u, double v, double s, Eigen::Vector3d* p, Ei
   bernstein2Derivative(s, ds);
   Eigen::Vector3d P = Eigen::Vector3d::Zero(), Pu = P, Pv = P, Ps = P;
   double W = 0, Wu = 0, Wv = 0, Ws = 0;
+  if (!fu && !fv && !fs) { // the point alone (the layer solves evaluate many)
+    for (int k = 0; k < 3; ++k)
+      for (int j = 0; j < 3; ++j)
+        for (int i = 0; i < 3; ++i) {
+          const double b = bu[i] * bv[j] * bs[k];
+          if (b == 0.0) continue;
+          const int idx = index(i, j, k);
+          P += b * homogeneous_[idx];
+          W += b * weights_[idx];
+        }
+    if (p) *p = origin_ + P / W;
+    return;
+  }
   for (int k = 0; k < 3; ++k)
     for (int j = 0; j < 3; ++j)
       for (int i = 0; i < 3; ++i) {

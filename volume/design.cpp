@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <set>
 #include <sstream>
 
@@ -208,6 +209,78 @@ ThicknessTarget thicknessTargets(const LayerWish& w, const std::vector<Eigen::Ve
   return target;
 }
 
+namespace {
+/// The wishes inside the cells of layer `layer` over `below` (issue 13): at the centre of every
+/// cell and the midpoint of every edge (once). An expression is evaluated where the sample's vertical line leaves the
+/// layer below; per-vertex thicknesses say nothing about the inside of a cell except that it should
+/// stay within the values at its corners (bounds); bounds hold inside as at the vertices.
+void addInteriorWishes(ThicknessTarget& target, const LayerWish& w, const CyclidicCas& cas, const MeshTopology& topo,
+                       const std::vector<Eigen::Vector3d>& below, const std::vector<Frame>& frames, double zmin,
+                       int layer) {
+  if (w.kind == LayerWish::Kind::Constant) return; // an exact offset: as thick inside as at its corners
+  // (u, v) of the centre and of the mid-edges, each edge's once (from the first cell that has it);
+  // the mid-edge sample of (fv[a], fv[b]).
+  static const std::array<std::pair<double, double>, 4> kMidEdges = {{{0.5, 0.0}, {1.0, 0.5}, {0.5, 1.0}, {0.0, 0.5}}};
+  std::set<std::pair<int, int>> sampledEdges;
+  std::unique_ptr<Expression> e;
+  if (w.kind == LayerWish::Kind::Expression)
+    e = std::make_unique<Expression>(w.expression, thicknessVariables(), w.source);
+  for (int f = 0; f < cas.mesh.numFaces(); ++f) {
+    const auto& fv = cas.mesh.faces[f];
+    if (fv.size() != 4) continue;
+    LayerCell cell;
+    cell.corners = {fv[0], fv[1], fv[3], fv[2]};
+    const int l0 = cas.labels[topo.faceHalfedge(f)], l1 = rotateLabel(l0, 1);
+    const Frame& f0 = frames[fv[0]];
+    cell.t1 = labelSign(l0) * f0.col(labelAxis(l0));
+    cell.t2 = labelSign(l1) * f0.col(labelAxis(l1));
+    cell.t3 = f0.col(2);
+    const int c = static_cast<int>(target.cells.size());
+    target.cells.push_back(cell);
+    std::array<double, 4> lo, hi;
+    for (int k = 0; k < 4; ++k) {
+      const int v = cell.corners[k];
+      lo[k] = target.target.empty() ? target.lower[v] : target.target[v];
+      hi[k] = target.target.empty() ? target.upper[v] : target.target[v];
+    }
+    // The bottom face does not depend on the top corners: any top gives the sample points.
+    std::unique_ptr<CyclidicCell> bottom;
+    if (e) {
+      std::array<Eigen::Vector3d, 8> corners;
+      for (int k = 0; k < 4; ++k) {
+        corners[k] = below[cell.corners[k]];
+        corners[k + 4] = below[cell.corners[k]] + hi[k] * frames[cell.corners[k]].col(2);
+      }
+      bottom = std::make_unique<CyclidicCell>(corners, cell.t1, cell.t2, cell.t3);
+    }
+    std::vector<std::pair<double, double>> samples = {{0.5, 0.5}};
+    for (int k = 0; k < 4; ++k) // the edges fv[k] -> fv[k+1] lie at v = 0, u = 1, v = 1, u = 0
+      if (sampledEdges.insert(std::minmax(fv[k], fv[(k + 1) % 4])).second) samples.push_back(kMidEdges[k]);
+    for (const auto& [u, v] : samples) {
+      InteriorWish iw;
+      iw.cell = c;
+      iw.u = u;
+      iw.v = v;
+      if (e) {
+        const Eigen::Vector3d p = bottom->point(u, v, 0.0);
+        const double t = e->evaluate({p.x(), p.y(), p.z(), std::hypot(p.x(), p.y()), p.z() - zmin, double(layer)});
+        if (!std::isfinite(t) || !(t > 0))
+          throw InputError(w.source, "layer " + std::to_string(layer + 1) + ": expression '" + w.expression +
+                                         "' gives a " + (std::isfinite(t) ? "non-positive" : "non-finite") +
+                                         " thickness " + formatShort(t) + " inside the cell over face " +
+                                         std::to_string(f) + ", at (" + formatShort(p.x()) + ", " + formatShort(p.y()) +
+                                         ", " + formatShort(p.z()) + ")");
+        iw.target = t;
+      } else {
+        iw.lower = *std::min_element(lo.begin(), lo.end());
+        iw.upper = *std::max_element(hi.begin(), hi.end());
+      }
+      target.interior.push_back(iw);
+    }
+  }
+}
+} // namespace
+
 json LayerReport::toJson() const {
   return json{{"layer", layer},
               {"wish", wish},
@@ -217,6 +290,7 @@ json LayerReport::toJson() const {
               {"max_circularity", maxCircularity},
               {"max_thickness_error", maxThicknessError},
               {"rms_thickness_error", rmsThicknessError},
+              {"max_interior_thickness_error", maxInteriorThicknessError},
               {"worst_vertex", worstVertex}};
 }
 
@@ -237,7 +311,8 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
   for (size_t k = 0; k < wishes.size(); ++k) {
     const auto t0 = std::chrono::steady_clock::now();
     const LayerWish& w = wishes[k];
-    const ThicknessTarget target = thicknessTargets(w, below.vertices, zmin, static_cast<int>(k));
+    ThicknessTarget target = thicknessTargets(w, below.vertices, zmin, static_cast<int>(k));
+    addInteriorWishes(target, w, cas, topo, below.vertices, frames, zmin, static_cast<int>(k));
     targets.push_back(target);
     // Far beyond any fold; the coordinates would overflow in the cell geometry (squares of lengths).
     const double largest =
@@ -273,13 +348,21 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
       logMessage(options.log, LogLevel::Info, "layer " + std::to_string(k + 1) + ": solving for " + w.describe());
       ConstrainedLayerOptions lo;
       lo.tolerance = options.tolerance;
-      lo.numThreads = options.threads;
       lo.log = options.log;
-      const LayerSolveResult r = solveLayer(below, topo, initial, target, lo);
+      ThicknessTarget vertexWishes;
+      if (!options.interiorWishes) { // the solve sees the vertices only; the interior is still measured
+        vertexWishes = target;
+        vertexWishes.cells.clear();
+        vertexWishes.interior.clear();
+      }
+      const LayerSolveResult r = solveLayer(below, topo, initial, options.interiorWishes ? target : vertexWishes, lo);
       rep.method = r.method;
       rep.parameters = r.numParameters;
       rep.iterations = r.iterations;
       rep.maxCircularity = r.maxCircularity;
+      rep.maxInteriorThicknessError = options.interiorWishes
+                                          ? r.maxInteriorThicknessError
+                                          : maxInteriorThicknessError(below.vertices, r.layer, target);
       if (r.maxCircularity > options.tolerance)
         throw ComputationError("layer " + std::to_string(k + 1) + ": could not make every face circular (residual " +
                                formatShort(r.maxCircularity) + " > tolerance " + formatShort(options.tolerance) + ")");
@@ -302,8 +385,10 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
     sumSq += lsum;
     logMessage(options.log, LogLevel::Info,
                "layer " + std::to_string(k + 1) + ": " + rep.method + ", thickness error max " +
-                   formatShort(rep.maxThicknessError) + ", rms " + formatShort(rep.rmsThicknessError) + " (" +
-                   formatShort(rep.seconds) + " s)");
+                   formatShort(rep.maxThicknessError) + ", rms " + formatShort(rep.rmsThicknessError) +
+                   (target.interior.empty() ? std::string()
+                                            : ", inside the cells max " + formatShort(rep.maxInteriorThicknessError)) +
+                   " (" + formatShort(rep.seconds) + " s)");
     if (rep.maxThicknessError > 0.01 * mean)
       logMessage(options.log, LogLevel::Warning,
                  "layer " + std::to_string(k + 1) + ": the wish cannot be met exactly by a circular layer: error " +

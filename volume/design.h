@@ -49,13 +49,13 @@ struct LayerReport {
   std::string wish, method;
   int parameters = 0, iterations = 0;
   double seconds = 0.0, maxCircularity = 0.0, maxThicknessError = 0.0, rmsThicknessError = 0.0;
+  double maxInteriorThicknessError = 0.0; ///< of the wishes inside the cells (mid-edges, centres)
   int worstVertex = -1;
   nlohmann::json toJson() const; ///< without timings (files stay byte-identical)
 };
 
 struct StackOptions {
   double tolerance = 1e-10; ///< required face circularity, relative
-  int threads = 2;          ///< Ceres threads of the layer solves
   std::string units;        ///< length units for messages (common/units.h); empty: not given
   std::string casSource;    ///< where the CAS came from (a cas.json, a mesh), named in errors about it
   /// A layer whose mean thickness is below `minRelativeThickness` or above `maxRelativeThickness`
@@ -68,6 +68,9 @@ struct StackOptions {
   /// chords of its vertical lines) than this fraction below the smallest / above the largest wish
   /// at its corners (their targets, or their bounds).
   double thicknessTolerance = kThicknessTolerance;
+  /// Fit the wishes inside the cells too (mid-edges and centres; ThicknessTarget::interior), not
+  /// only at the vertices. false: the vertex chords alone (for experiments and comparisons).
+  bool interiorWishes = true;
   LogFn log;
 };
 

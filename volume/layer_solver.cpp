@@ -2,11 +2,13 @@
 
 #include "geometry/circle.h"
 #include "mesh/polygon_mesh.h"
+#include "volume/cyclidic_cell.h"
 #include "volume/miquel.h"
 
 #include <ceres/ceres.h>
 #include <ceres/jet.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -165,17 +167,83 @@ private:
   int numParams_;
 };
 
-/// Ceres cost: one residual per vertex with a wish, all depending on the Cauchy parameters; and,
-/// with a positive `slide` weight, two per vertex for the part of the chord q_v - p_v across the
-/// offset direction n_v (its components along a tangent basis of n_v) (issue 13: a layer that meets the wish at the
-/// vertices by sliding them sideways bends its vertical arcs, and its cells fold or pinch between the vertices).
+/// The interior wishes of a layer grouped by cell, and their derivatives with respect to the 12
+/// coordinates of the cell's top corners by forward differences of the exact cell (the cell is
+/// built from the corners in closed form; steps of 1e-7 of the thickness give derivatives to about
+/// 1e-7 relative, plenty for a Gauss-Newton step: the residuals themselves are exact).
+class InteriorTerms {
+public:
+  InteriorTerms(const std::vector<Eigen::Vector3d>& base, const ThicknessTarget& wish, double scale)
+      : base_(base), wish_(wish), scale_(scale), wishes_(wish.cells.size()), uv_(wish.cells.size()) {
+    for (size_t w = 0; w < wish.interior.size(); ++w) {
+      const InteriorWish& iw = wish.interior[w];
+      if (iw.cell < 0 || iw.cell >= static_cast<int>(wish.cells.size()))
+        throw std::invalid_argument("ThicknessTarget: interior wish names a cell that is not listed");
+      wishes_[iw.cell].push_back(static_cast<int>(w));
+      uv_[iw.cell].emplace_back(iw.u, iw.v);
+    }
+  }
+  int numResiduals() const { return static_cast<int>(wish_.interior.size()); }
+  int numCells() const { return static_cast<int>(wish_.cells.size()); }
+  const LayerCell& cell(int c) const { return wish_.cells[c]; }
+  const std::vector<int>& wishes(int c) const { return wishes_[c]; }
+
+  /// Residuals of the wishes of cell c into r[w] (w = index of the wish in ThicknessTarget::interior);
+  /// with `d`, also their derivatives: row i (the i-th wish of the cell), column 3 k + a = d r / d
+  /// top corner k, coordinate a. False if the cell cannot be built.
+  bool evaluate(int c, const std::vector<Eigen::Vector3d>& q, double* r, std::vector<double>* d) const {
+    const std::vector<int>& ws = wishes_[c];
+    if (ws.empty()) return true;
+    const LayerCell& lc = wish_.cells[c];
+    std::array<Eigen::Vector3d, 4> top;
+    for (int k = 0; k < 4; ++k) top[k] = q[lc.corners[k]];
+    const std::vector<double> t = cellThicknessAt(lc, base_, top, uv_[c]);
+    if (t.empty()) return false;
+    std::vector<bool> active(ws.size());
+    for (size_t i = 0; i < ws.size(); ++i) {
+      const double res = wish_.interior[ws[i]].residual(t[i]);
+      r[ws[i]] = res / scale_;
+      active[i] = res != 0.0;
+    }
+    if (!d) return true;
+    d->assign(ws.size() * 12, 0.0);
+    if (std::none_of(active.begin(), active.end(), [](bool a) { return a; })) return true; // bounds met
+    const double h = 1e-7 * std::max((top[0] - base_[lc.corners[0]]).norm(), 1e-9 * scale_);
+    for (int k = 0; k < 4; ++k)
+      for (int a = 0; a < 3; ++a) {
+        std::array<Eigen::Vector3d, 4> plus = top;
+        plus[k][a] += h;
+        const std::vector<double> tp = cellThicknessAt(lc, base_, plus, uv_[c]);
+        if (tp.empty()) return false;
+        for (size_t i = 0; i < ws.size(); ++i)
+          if (active[i]) (*d)[i * 12 + 3 * k + a] = (tp[i] - t[i]) / (h * scale_);
+      }
+    return true;
+  }
+
+private:
+  const std::vector<Eigen::Vector3d>& base_;
+  const ThicknessTarget& wish_;
+  double scale_;
+  std::vector<std::vector<int>> wishes_;                   ///< per cell: indices into wish_.interior
+  std::vector<std::vector<std::pair<double, double>>> uv_; ///< per cell: their parameters
+};
+
+/// Ceres cost: one residual per vertex with a wish, all depending on the Cauchy parameters; with a
+/// positive `slide` weight, two per vertex for the part of the chord q_v - p_v across the offset
+/// direction n_v (its components along a tangent basis of n_v) (issue 13: a layer that meets the
+/// wish at the vertices by sliding them sideways bends its vertical arcs, and its cells fold or
+/// pinch between the vertices); and one per interior wish (InteriorTerms), so that the fit sees the
+/// thickness inside the cells. Residual order: vertices, slide terms, interior wishes.
 class ThicknessCost : public ceres::CostFunction {
 public:
   ThicknessCost(const CauchyLayer& layer, const std::vector<Eigen::Vector3d>& base, const GridLayout& grid,
                 const ThicknessTarget& wish, double scale, const std::vector<Eigen::Vector3d>& normals, double slide)
-      : layer_(layer), base_(base), grid_(grid), wish_(wish), scale_(scale), normals_(normals), slide_(slide) {
+      : layer_(layer), base_(base), grid_(grid), wish_(wish), scale_(scale), normals_(normals), slide_(slide),
+        interior_(base, wish, scale) {
     const int nodes = (grid.m + 1) * (grid.n + 1);
-    set_num_residuals(slide > 0 ? 3 * nodes : nodes);
+    interiorOffset_ = slide > 0 ? 3 * nodes : nodes;
+    set_num_residuals(interiorOffset_ + interior_.numResiduals());
     if (slide > 0) {
       tangents_.resize(normals.size());
       for (size_t v = 0; v < normals.size(); ++v) {
@@ -184,6 +252,26 @@ public:
         const Eigen::Vector3d t1 = (a - a.dot(n) * n).normalized();
         tangents_[v] << t1.transpose(), n.cross(t1).transpose();
       }
+    }
+    // Where each grid vertex sits, and the cells whose last corner (in the construction's order:
+    // rows j, then i) it is: their Jacobian rows are complete when that vertex is.
+    position_.assign(base.size(), {-1, -1});
+    for (int j = 0; j <= grid.n; ++j)
+      for (int i = 0; i <= grid.m; ++i) position_[grid.vertex(i, j)] = {i, j};
+    completes_.resize(base.size());
+    for (int c = 0; c < interior_.numCells(); ++c) {
+      if (interior_.wishes(c).empty()) continue;
+      int last = -1, jMin = grid.n + 1;
+      for (int v : interior_.cell(c).corners) {
+        if (v < 0 || v >= static_cast<int>(base.size()) || position_[v].first < 0)
+          throw std::invalid_argument("ThicknessCost: a cell corner is not a grid vertex");
+        const auto [i, j] = position_[v];
+        jMin = std::min(jMin, j);
+        if (last < 0 || j > position_[last].second || (j == position_[last].second && i > position_[last].first))
+          last = v;
+      }
+      if (position_[last].second - jMin > 1) throw std::invalid_argument("ThicknessCost: a cell is not a grid cell");
+      completes_[last].push_back(c);
     }
     mutable_parameter_block_sizes()->push_back(layer.numParams());
   }
@@ -207,14 +295,26 @@ public:
         for (int c = 0; c < 2; ++c) residuals[nodes + 2 * node + c] = across[c];
       }
     };
+    double* interiorResiduals = residuals + interiorOffset_;
     if (!(jacobians && jacobians[0])) {
       if (!layer_.build(parameters[0], q)) return false;
       for (int j = 0; j <= grid_.n; ++j)
         for (int i = 0; i <= m; ++i) residual(i, j, nullptr);
+      for (int c = 0; c < interior_.numCells(); ++c)
+        if (!interior_.evaluate(c, q, interiorResiduals, nullptr)) return false;
       return true;
     }
-    // The positions of a vertex are final when its Jacobian block is handed over.
-    return layer_.build(parameters[0], q, [&](int i, int j, const double* jq) {
+    // The positions of a vertex are final when its Jacobian block is handed over. The blocks of
+    // the current and the previous row are kept for the cells that a vertex completes.
+    std::vector<double> blocks;
+    if (interior_.numResiduals() > 0) blocks.assign(static_cast<size_t>(2) * (m + 1) * 3 * P, 0.0);
+    auto block = [&](int v) {
+      const auto [i, j] = position_[v];
+      return blocks.data() + static_cast<size_t>((j & 1) * (m + 1) + i) * 3 * P;
+    };
+    bool ok = true;
+    std::vector<double> d;
+    const bool built = layer_.build(parameters[0], q, [&](int i, int j, const double* jq) {
       Eigen::Vector3d g;
       residual(i, j, &g);
       const int node = i + (m + 1) * j;
@@ -227,7 +327,31 @@ public:
           for (int p = 0; p < P; ++p) r[p] = proj(c, 0) * jq[p] + proj(c, 1) * jq[P + p] + proj(c, 2) * jq[2 * P + p];
         }
       }
+      if (blocks.empty()) return;
+      const int v = grid_.vertex(i, j);
+      std::copy(jq, jq + 3 * P, block(v));
+      for (int c : completes_[v]) {
+        if (!interior_.evaluate(c, q, interiorResiduals, &d)) {
+          ok = false;
+          continue;
+        }
+        const std::vector<int>& ws = interior_.wishes(c);
+        for (size_t w = 0; w < ws.size(); ++w) {
+          double* r = jacobians[0] + static_cast<size_t>(interiorOffset_ + ws[w]) * P;
+          std::fill(r, r + P, 0.0);
+          for (int k = 0; k < 4; ++k) {
+            const double* jc = block(interior_.cell(c).corners[k]);
+            for (int a = 0; a < 3; ++a) {
+              const double f = d[w * 12 + 3 * k + a];
+              if (f == 0.0) continue;
+              const double* ja = jc + a * P;
+              for (int p = 0; p < P; ++p) r[p] += f * ja[p];
+            }
+          }
+        }
+      }
     });
+    return built && ok; // every cell with wishes is completed by one of its corners (constructor)
   }
 
 private:
@@ -238,7 +362,11 @@ private:
   double scale_;
   const std::vector<Eigen::Vector3d>& normals_;
   double slide_;
+  InteriorTerms interior_;
+  int interiorOffset_ = 0;
   std::vector<Eigen::Matrix<double, 2, 3>> tangents_; ///< rows: a tangent basis of n_v
+  std::vector<std::pair<int, int>> position_;         ///< per vertex: its (i, j) in the grid
+  std::vector<std::vector<int>> completes_;           ///< per vertex: the cells it is the last corner of
 };
 
 class ProgressCallback : public ceres::IterationCallback {
@@ -267,6 +395,45 @@ private:
   bool announced_ = false;
 };
 } // namespace
+
+double InteriorWish::residual(double t) const {
+  double r = 0.0;
+  if (std::isfinite(target)) r = t - target;
+  if (std::isfinite(lower) && t < lower) r = t - lower;
+  if (std::isfinite(upper) && t > upper) r = t - upper;
+  return r;
+}
+
+std::vector<double> cellThicknessAt(const LayerCell& cell, const std::vector<Eigen::Vector3d>& base,
+                                    const std::array<Eigen::Vector3d, 4>& top,
+                                    const std::vector<std::pair<double, double>>& uv) {
+  std::array<Eigen::Vector3d, 8> corners;
+  for (int k = 0; k < 4; ++k) {
+    corners[k] = base[cell.corners[k]];
+    corners[k + 4] = top[k];
+  }
+  const CyclidicCell c(corners, cell.t1, cell.t2, cell.t3);
+  std::vector<double> t;
+  t.reserve(uv.size());
+  for (const auto& [u, v] : uv) {
+    const double d = (c.point(u, v, 1.0) - c.point(u, v, 0.0)).norm();
+    if (!std::isfinite(d)) return {};
+    t.push_back(d);
+  }
+  return t;
+}
+
+double maxInteriorThicknessError(const std::vector<Eigen::Vector3d>& base, const std::vector<Eigen::Vector3d>& layer,
+                                 const ThicknessTarget& wish) {
+  if (wish.interior.empty()) return 0.0;
+  const InteriorTerms terms(base, wish, 1.0);
+  std::vector<double> r(wish.interior.size(), 0.0);
+  for (int c = 0; c < terms.numCells(); ++c)
+    if (!terms.evaluate(c, layer, r.data(), nullptr)) return INFINITY;
+  double worst = 0;
+  for (double x : r) worst = std::max(worst, std::abs(x));
+  return worst;
+}
 
 double ThicknessTarget::residual(int v, double t) const {
   double r = 0.0;
@@ -332,7 +499,7 @@ LayerSolveResult solveGridLayer(const std::vector<Eigen::Vector3d>& base, const 
     if (d.norm() > 0) normals[v] = d.normalized();
   }
   ProgressCallback progress(options.log, scale);
-  progress.count_ = (grid.m + 1) * (grid.n + 1);
+  progress.count_ = (grid.m + 1) * (grid.n + 1) + static_cast<int>(wish.interior.size());
   // First with the slide term, which picks the layer that stacks along the offset directions among
   // those meeting the wish; then without it from there, so that a wish that one layer of the family
   // meets exactly (a known circular net) is met exactly. The second result is kept only if its
@@ -411,6 +578,7 @@ LayerSolveResult solveGridLayer(const std::vector<Eigen::Vector3d>& base, const 
     ++count;
   }
   result.rmsThicknessError = count ? std::sqrt(sum / count) : 0.0;
+  result.maxInteriorThicknessError = maxInteriorThicknessError(base, result.layer, wish);
   std::vector<std::vector<int>> faces;
   std::vector<std::pair<int, int>> edges;
   for (int j = 0; j <= grid.n; ++j)

@@ -7,21 +7,57 @@
 
 #include <Eigen/Core>
 
+#include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
 namespace dupin {
 
+/// One cell of the layer being solved, as CyclidicCell builds it: its four corners on the layer
+/// below in CyclidicCell order ((u, v) = (0,0), (1,0), (0,1), (1,1); vertex indices) and the frame
+/// of the layer below at corner (0,0): t1 toward corner (1,0), t2 toward (0,1), t3 the layer
+/// normal. The cell's top corners are the new layer's vertices at the same indices.
+struct LayerCell {
+  std::array<int, 4> corners{};
+  Eigen::Vector3d t1, t2, t3;
+};
+
+/// A thickness wish inside a cell (issue 13: thickness is a property of the cell, not of the
+/// vertex chord): at parameter (u, v) of cell `cell`, for the chord from the bottom face to the top
+/// face along the vertical coordinate line (CyclidicCell::shape's thickness). NaN = none.
+struct InteriorWish {
+  int cell = 0;
+  double u = 0.5, v = 0.5;
+  double target = NAN, lower = NAN, upper = NAN;
+  /// Residual of a thickness t (0 when the wish is met).
+  double residual(double t) const;
+};
+
 /// Desired thickness of one layer per base vertex (mesh units): either targets, or bounds, or
 /// both (a vertex with lower <= upper is penalized only outside [lower, upper]; NaN targets are
-/// ignored). Thickness = |q_v - p_v|, the chord of the vertical arc at v.
+/// ignored). Thickness = |q_v - p_v|, the chord of the vertical arc at v. Optionally also inside the
+/// cells (`cells`, `interior`): the layer solves then fit those wishes as well, so that a layer
+/// cannot meet its wish at the vertices only (thin or thick between them).
 struct ThicknessTarget {
-  std::vector<double> target; ///< per vertex; empty = none
-  std::vector<double> lower;  ///< per vertex; empty = none
-  std::vector<double> upper;  ///< per vertex; empty = none
+  std::vector<double> target;         ///< per vertex; empty = none
+  std::vector<double> lower;          ///< per vertex; empty = none
+  std::vector<double> upper;          ///< per vertex; empty = none
+  std::vector<LayerCell> cells;       ///< the cells of the layer (needed by `interior`)
+  std::vector<InteriorWish> interior; ///< wishes inside the cells; empty = vertices only
   /// Residual of a thickness t at vertex v (0 when the wish is met).
   double residual(int v, double t) const;
 };
+
+/// The thickness inside `cell` at the sample points (u_i, v_i): bottom corners from `base`, top
+/// corners `top` (CyclidicCell order). Empty if the cell cannot be built (degenerate corners).
+std::vector<double> cellThicknessAt(const LayerCell& cell, const std::vector<Eigen::Vector3d>& base,
+                                    const std::array<Eigen::Vector3d, 4>& top,
+                                    const std::vector<std::pair<double, double>>& uv);
+
+/// Largest |residual| of the interior wishes of `wish` for the layer `layer` over `base` (0 if none).
+double maxInteriorThicknessError(const std::vector<Eigen::Vector3d>& base, const std::vector<Eigen::Vector3d>& layer,
+                                 const ThicknessTarget& wish);
 
 struct LayerSolveOptions {
   int maxIterations = 100;
@@ -42,7 +78,8 @@ struct LayerSolveResult {
   double seconds = 0.0;
   double initialCost = 0.0, finalCost = 0.0;
   double maxThicknessError = 0.0, rmsThicknessError = 0.0; ///< of the wish residuals, mesh units
-  double maxCircularity = 0.0; ///< new vertical and top faces, relative to the bounding-box diagonal
+  double maxInteriorThicknessError = 0.0; ///< of the interior wishes (ThicknessTarget::interior), mesh units
+  double maxCircularity = 0.0;            ///< new vertical and top faces, relative to the bounding-box diagonal
   bool converged = false;
   std::string message; ///< the solver's termination message
 };
@@ -81,7 +118,6 @@ struct ConstrainedLayerOptions {
   int iterationsPerRound = 15; ///< Levenberg–Marquardt iterations per round
   int polishIterations = 30;   ///< final Gauss–Newton on the circularity constraints alone
   double tolerance = 1e-10;    ///< required max circularity relative to the bounding-box diagonal
-  int numThreads = 2;
   double slideWeight = LayerSolveOptions{}.slideWeight; ///< of the grid Cauchy fit (LayerSolveOptions)
   LogFn log;
 };

@@ -264,7 +264,6 @@ std::vector<std::string> tornEdgeCauses(const CyclidicCas& cas) {
 } // namespace
 std::string describeTornEdges(const CyclidicCas& cas) {
   const CasMetrics& m = cas.metrics;
-  const HolonomyReport& h = cas.holonomy;
   if (m.numTornEdges == 0) return "";
   std::ostringstream msg;
   msg << m.numTornEdges << " edges are torn: the patches on either side of edge " << m.worstTornEdge << " (vertices "

@@ -15,23 +15,35 @@ constexpr int kCj[4] = {0, 0, 1, 1};
 
 } // namespace
 
-CyclidePatch::CyclidePatch(const Eigen::Vector3d& p00, const Eigen::Vector3d& p10, const Eigen::Vector3d& p11,
-                           const Eigen::Vector3d& p01, const Eigen::Vector3d& t00_10, const Eigen::Vector3d& t00_01,
-                           const Eigen::Vector3d& t10_11)
-    : origin_(p00) {
-  const std::array<Eigen::Vector3d, 4> corners = {Eigen::Vector3d::Zero(), p10 - p00, p01 - p00, p11 - p00};
+namespace {
+/// The closed-form part of the construction: corners relative to p00, w00, w10, w01, the direction
+/// of w11 and its scale t from Re(H_11) = 0 (t a + b = 0), unless the face is umbilic.
+struct LinearWeights {
+  std::array<Eigen::Vector3d, 4> corners; // 00, 10, 01, 11 relative to p00
+  std::array<Quat, 4> w;                  // w11 = w11Direction * t (umbilic: not set)
+  Quat w11Direction;
+  double t = 0.0;
+  bool umbilic = false;
+};
+
+LinearWeights linearWeights(const Eigen::Vector3d& p00, const Eigen::Vector3d& p10, const Eigen::Vector3d& p11,
+                            const Eigen::Vector3d& p01, const Eigen::Vector3d& t00_10, const Eigen::Vector3d& t00_01,
+                            const Eigen::Vector3d& t10_11) {
+  LinearWeights L;
+  L.corners = {Eigen::Vector3d::Zero(), p10 - p00, p01 - p00, p11 - p00};
+  const auto& corners = L.corners;
   const double scale = std::max({corners[1].norm(), corners[2].norm(), corners[3].norm()});
   if (!(scale > 0.0) || !std::isfinite(scale)) throw std::invalid_argument("CyclidePatch: degenerate corners");
-  qWeights_[0] = Quat::real(1.0);
-  qWeights_[1] = edgeRatio(corners[0], corners[1], t00_10);
-  qWeights_[2] = edgeRatio(corners[0], corners[2], t00_01);
-  const Quat w11Direction = edgeRatio(corners[1], corners[3], t10_11) * qWeights_[1];
+  L.w[0] = Quat::real(1.0);
+  L.w[1] = edgeRatio(corners[0], corners[1], t00_10);
+  L.w[2] = edgeRatio(corners[0], corners[2], t00_01);
+  L.w11Direction = edgeRatio(corners[1], corners[3], t10_11) * L.w[1];
 
   // Re(H_11) = 0 is linear in t: t * a + b = 0 (translation invariant; p00 = 0 here).
-  const Quat& w10 = qWeights_[1];
-  const Quat& w01 = qWeights_[2];
+  const Quat& w10 = L.w[1];
+  const Quat& w01 = L.w[2];
   const Quat p10q = Quat::pure(corners[1]), p01q = Quat::pure(corners[2]), p11q = Quat::pure(corners[3]);
-  const double a = (p11q * w11Direction).w;
+  const double a = (p11q * L.w11Direction).w;
   const double b = (p10q * w10 * w01.conj() + p01q * w01 * w10.conj()).w;
   // |a| is at most |p11| |w11|; a tiny ratio means an umbilic (spherical or planar) face.
   const double aRel = std::abs(a) / corners[3].norm();
@@ -39,18 +51,41 @@ CyclidePatch::CyclidePatch(const Eigen::Vector3d& p00, const Eigen::Vector3d& p1
   // the orthogonality of the iso-curves at the centre stays well conditioned and holds for the
   // exact patch too; switch early.
   constexpr double kUmbilicThreshold = 1e-3;
-  if (aRel > kUmbilicThreshold) {
-    buildBernstein(corners, w11Direction, -b / a);
+  L.umbilic = !(aRel > kUmbilicThreshold);
+  L.t = -b / a;
+  if (!L.umbilic) L.w[3] = L.w11Direction * L.t;
+  return L;
+}
+} // namespace
+
+CyclidePatch::CyclidePatch(const Eigen::Vector3d& p00, const Eigen::Vector3d& p10, const Eigen::Vector3d& p11,
+                           const Eigen::Vector3d& p01, const Eigen::Vector3d& t00_10, const Eigen::Vector3d& t00_01,
+                           const Eigen::Vector3d& t10_11)
+    : origin_(p00) {
+  const LinearWeights L = linearWeights(p00, p10, p11, p01, t00_10, t00_01, t10_11);
+  qWeights_ = L.w;
+  if (!L.umbilic) {
+    buildBernstein(L.corners, L.w11Direction, L.t);
   } else {
     umbilic_ = true;
     auto g = [&](double s) {
-      buildBernstein(corners, w11Direction, std::exp(s));
+      buildBernstein(L.corners, L.w11Direction, std::exp(s));
       return centreOrthogonality();
     };
-    const double s0 = (a != 0.0 && -b / a > 0.0) ? std::log(-b / a) : 0.0;
+    const double s0 = (std::isfinite(L.t) && L.t > 0.0) ? std::log(L.t) : 0.0;
     const double root = findRootInLogScale(g, s0);
-    buildBernstein(corners, w11Direction, std::exp(root));
+    buildBernstein(L.corners, L.w11Direction, std::exp(root));
   }
+}
+
+std::array<Quat, 4> CyclidePatch::weightsOf(const Eigen::Vector3d& p00, const Eigen::Vector3d& p10,
+                                            const Eigen::Vector3d& p11, const Eigen::Vector3d& p01,
+                                            const Eigen::Vector3d& t00_10, const Eigen::Vector3d& t00_01,
+                                            const Eigen::Vector3d& t10_11, bool* umbilic) {
+  const LinearWeights L = linearWeights(p00, p10, p11, p01, t00_10, t00_01, t10_11);
+  if (umbilic) *umbilic = L.umbilic;
+  if (!L.umbilic) return L.w;
+  return CyclidePatch(p00, p10, p11, p01, t00_10, t00_01, t10_11).quaternionWeights();
 }
 
 double findRootInLogScale(const std::function<double(double)>& g, double s0) {

@@ -42,6 +42,14 @@ public:
                                             const Eigen::Vector3d& p11, const Eigen::Vector3d& p01, const Quat& w00,
                                             const Quat& w10, const Quat& w01, const Quat& w11);
 
+  /// The QB weights w00, w10, w01, w11 of the patch the constructor builds from the same data,
+  /// without its Bernstein form where it is not needed (a cell needs only the weights of its faces;
+  /// the umbilic fallback builds the patch). `umbilic` (optional) = usedUmbilicFallback().
+  static std::array<Quat, 4> weightsOf(const Eigen::Vector3d& p00, const Eigen::Vector3d& p10,
+                                       const Eigen::Vector3d& p11, const Eigen::Vector3d& p01,
+                                       const Eigen::Vector3d& t00_10, const Eigen::Vector3d& t00_01,
+                                       const Eigen::Vector3d& t10_11, bool* umbilic = nullptr);
+
   /// Point f(u, v).
   Eigen::Vector3d point(double u, double v) const;
   /// Point and first partial derivatives.

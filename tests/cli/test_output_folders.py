@@ -320,6 +320,47 @@ class VolumeNamesTheRealCause(unittest.TestCase):
         self.assertLessEqual(max(vertex_errors(vol, wish)), 0.05)
         self.assertLessEqual(worst_ratio(vol, 1, wish), 1.05)
 
+    def test_an_expression_layer_holds_inside_its_cells(self):
+        # Issue 13: thickness is a property of the cell. Over a closed dome ring the circular layer
+        # that meets 0.3 + 0.05 h at its vertices alone is 0.026 off it inside the cells; the solve
+        # now fits the cells' mid-edges and centres too. Measured here by VTK's own evaluation of the
+        # written cells on a 5 x 5 grid of each cell's (u, v): the chord of every vertical line
+        # against the wish where the line leaves the CAS.
+        import vtk
+
+        design = os.path.join(self.tmp, "inside.json")
+        with open(design, "w") as f:
+            json.dump({"base": {"generate": {"kind": "dome", "rows": 3, "cols": 8, "closed": True}},
+                       "layers": [{"thickness": "0.3 + 0.05*h"}],
+                       "outputs": {"vdb": False, "png": False}}, f)
+        out = os.path.join(self.tmp, "inside_out")
+        run("shell", design, "-o", out)
+        with open(os.path.join(out, "volume.json")) as f:
+            vol = json.load(f)
+        V = vol["vertices"]
+        n = len(V) // (vol["num_layers"] + 1)
+        zmin = min(x[2] for x in V[:n])
+        wish = lambda x: 0.3 + 0.05 * (x[2] - zmin)
+        grid = vtk_bezier_hex_grid(vol["cells"])
+        worst_inside = worst_corner = 0.0
+        for cid in range(len(vol["cells"])):
+            cell = grid.GetCell(cid)
+            for i in range(5):
+                for j in range(5):
+                    ends = []
+                    for s in (0.0, 1.0):
+                        x = [0.0, 0.0, 0.0]
+                        cell.EvaluateLocation(vtk.reference(0), [i / 4, j / 4, s], x, [0.0] * 27)
+                        ends.append(x)
+                    err = abs(norm(sub(ends[1], ends[0])) - wish(ends[0]))
+                    if i % 4 == 0 and j % 4 == 0:
+                        worst_corner = max(worst_corner, err)
+                    else:
+                        worst_inside = max(worst_inside, err)
+        self.assertLess(worst_corner, 2e-4)
+        self.assertLess(worst_inside, 2e-4)
+        self.assertLess(vol["solve"][0]["max_interior_thickness_error"], 2e-4)
+
     def test_a_fold_of_the_thickness_names_the_option_not_arguments(self):
         net = os.path.join(self.tmp, "torus.obj")
         run("generate", "torus", "--rows", 4, "--cols", 6, "-o", net)

@@ -5,6 +5,7 @@
 #include "cas/cyclidic_cas.h"
 #include "mesh/circular_nets.h"
 #include "mesh/mesh_topology.h"
+#include "volume/design.h"
 #include "volume/layer_solver.h"
 #include "volume/volume_structure.h"
 
@@ -74,5 +75,29 @@ int main(int argc, char** argv) {
               median(tSolve), last.iterations, last.method.c_str());
   std::printf("  max circularity %.2e, thickness error max %.2e rms %.2e\n", last.maxCircularity,
               last.maxThicknessError, last.rmsThicknessError);
+  // The same layer as `dupin shell` makes it (buildLayeredStructure: the solve, the cells and their
+  // measures), with the wish fitted inside the cells too (default) and at the vertices only.
+  LayerWish expression;
+  expression.kind = LayerWish::Kind::Expression;
+  expression.expression = "0.25 + 0.02 * h";
+  for (bool interior : {true, false}) {
+    StackOptions so;
+    so.interiorWishes = interior;
+    so.thicknessTolerance = 1.0;
+    std::vector<double> tStack;
+    std::vector<LayerReport> reports;
+    for (int r = 0; r < repeats; ++r) {
+      reports.clear();
+      const auto t = Clock::now();
+      const VolumeStructure vol = buildLayeredStructure(vcas, {expression}, so, &reports);
+      tStack.push_back(since(t));
+      sink += vol.metrics.totalVolume;
+    }
+    std::printf("stacked layer over %dx%d, wish %s: %.3f s (solve %.3f s, %d iterations), thickness error max %.2e "
+                "at the vertices, %.2e inside\n",
+                vn, vn, interior ? "inside the cells too" : "at the vertices only", median(tStack),
+                reports.at(0).seconds, reports.at(0).iterations, reports.at(0).maxThicknessError,
+                reports.at(0).maxInteriorThicknessError);
+  }
   return sink == 1234.5 ? 1 : 0;
 }

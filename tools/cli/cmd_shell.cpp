@@ -185,7 +185,6 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
         parseLayerWishes(design.layersJson, design.file, design.folder, mesh.numVertices());
     StackOptions stack;
     stack.tolerance = design.solveTolerance;
-    stack.threads = global.threads;
     stack.units = units;
     stack.minThicknessRatio = args->minThicknessRatio;
     stack.thicknessTolerance = args->thicknessTolerance;

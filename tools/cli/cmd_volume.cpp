@@ -120,7 +120,6 @@ CommandRunner registerVolume(CLI::App& app, const GlobalOptions& global) {
     }
     StackOptions stack;
     stack.tolerance = args->tolerance;
-    stack.threads = global.threads;
     stack.units = units;
     stack.minThicknessRatio = args->minThicknessRatio;
     stack.thicknessTolerance = args->thicknessTolerance;
