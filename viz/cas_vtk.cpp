@@ -1,6 +1,7 @@
 #include "viz/cas_vtk.h"
 
 #include "cas/cas_quality.h"
+#include "cas/mean_curvature.h"
 #include "geometry/circular_arc.h"
 #include "viz/vtk_util.h"
 
@@ -26,6 +27,13 @@ vtkSmartPointer<vtkDoubleArray> doubleArray(const char* name, int components) {
 vtkSmartPointer<vtkIntArray> intArray(const char* name) {
   auto a = vtkSmartPointer<vtkIntArray>::New();
   a->SetName(name);
+  return a;
+}
+
+/// Point data `mean_curvature` (NaN where undefined; mean_curvature.h).
+vtkSmartPointer<vtkDoubleArray> meanCurvatureArray(const std::vector<double>& values) {
+  auto a = doubleArray("mean_curvature", 1);
+  for (double h : values) a->InsertNextValue(h);
   return a;
 }
 
@@ -159,6 +167,7 @@ vtkSmartPointer<vtkUnstructuredGrid> nodeGrid(const CyclidicCas& cas, const CasQ
   grid->GetPointData()->AddArray(e1);
   grid->GetPointData()->AddArray(e2);
   grid->GetPointData()->AddArray(n);
+  grid->GetPointData()->AddArray(meanCurvatureArray(meanCurvature(cas)));
   grid->GetPointData()->SetActiveVectors("normal");
   if (quality.hasReference) {
     auto deviation = doubleArray("normal_deviation_ref_deg", 1), distance = doubleArray("distance_ref", 1);
@@ -215,6 +224,7 @@ std::vector<std::string> writeGeneralCasVtk(const std::string& prefix, const Gen
   grid->SetPoints(points);
   grid->GetPointData()->AddArray(n);
   grid->GetPointData()->AddArray(boundary);
+  grid->GetPointData()->AddArray(meanCurvatureArray(meanCurvature(cas)));
   grid->GetPointData()->SetActiveVectors("normal");
   writeVtuAtomically(nodes, grid);
   return {arcs, nodes};

@@ -18,15 +18,17 @@ namespace dupin {
 ///  - PREFIX_arcs.vtu: every arc as VTK_BEZIER_CURVE cells (degree 2, rational; arcs over 120° are
 ///    split); cell data `edge`, `radius` (mesh units, 0 for straight segments), `turning_deg` (angle
 ///    between a_vw and the chord) and `long_arc` (1 for arcs of 180° or more).
-///  - PREFIX_nodes.vtu: one VTK_VERTEX per node with point vectors `e1`, `e2`, `normal`; with a
-///    reference also point data `normal_deviation_ref_deg` and `distance_ref`.
+///  - PREFIX_nodes.vtu: one VTK_VERTEX per node with point vectors `e1`, `e2`, `normal`, point data
+///    `mean_curvature` (Definition 4, mean_curvature.h; NaN where undefined); with a reference also
+///    point data `normal_deviation_ref_deg` and `distance_ref`.
 /// `quality` defaults to measureCasQuality(cas) without a reference.
 /// In ParaView set "Nonlinear Subdivision Level" to 3 or more to see the curved cells.
 std::vector<std::string> writeCasVtk(const std::string& prefix, const CyclidicCas& cas,
                                      const CasQuality* quality = nullptr);
 
 /// A general CAS: PREFIX_arcs.vtu (as above) and PREFIX_nodes.vtu (point vectors `normal`, point
-/// data `on_boundary`). Returns the paths.
+/// data `on_boundary` and `mean_curvature` (Lemma 3 / Definition 4; NaN where undefined)). Returns
+/// the paths.
 std::vector<std::string> writeGeneralCasVtk(const std::string& prefix, const GeneralCas& cas);
 
 /// The VTK version string.

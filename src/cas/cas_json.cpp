@@ -1,6 +1,7 @@
 #include "cas/cas_json.h"
 
 #include "cas/cas_quality.h"
+#include "cas/mean_curvature.h"
 
 #include "common/atomic_file.h"
 #include "common/error.h"
@@ -114,6 +115,7 @@ json casToJson(const CyclidicCas& cas, const std::string& source, const CasQuali
   for (const auto& e : cas.edges)
     edges.push_back(json{{"v", e.v}, {"w", e.w}, {"a_vw", vec(e.avw)}, {"a_wv", vec(e.awv)}});
   doc["edges"] = std::move(edges);
+  doc["mean_curvature"] = meanCurvatureToJson(meanCurvature(cas));
   json patches = json::array();
   for (size_t f = 0; f < cas.patches.size(); ++f) {
     const auto& patch = cas.patches[f];

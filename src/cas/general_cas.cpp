@@ -3,6 +3,7 @@
 #include "common/format.h"
 
 #include "cas/circularize.h"
+#include "cas/mean_curvature.h"
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "mesh/mesh_topology.h"
@@ -719,6 +720,7 @@ nlohmann::json generalCasToJson(const GeneralCas& cas, const std::string& source
                      {"radius", numberOrNull(arcs[e].isStraight() ? INFINITY : arcs[e].radius())}});
   }
   doc["edges"] = edges;
+  doc["mean_curvature"] = meanCurvatureToJson(meanCurvature(cas));
   const GeneralCasMetrics& m = cas.metrics;
   doc["metrics"] = {{"num_vertices", m.numVertices},
                     {"num_edges", m.numEdges},

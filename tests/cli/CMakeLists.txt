@@ -60,3 +60,8 @@ set_tests_properties(cli_torn_edges PROPERTIES LABELS cli TIMEOUT 300)
 add_test(NAME cli_quality COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_quality.py $<TARGET_FILE:dupin>
                                   ${PROJECT_SOURCE_DIR}/tests/data)
 set_tests_properties(cli_quality PROPERTIES LABELS cli TIMEOUT 300)
+# Mean curvature per node (issue 17, paper Lemma 3 / Definition 4): cas.json, cas_nodes.vtu (python3-vtk9) and
+# dupin info against a sphere and a torus (cyclidic CAS) and Lemma 3 recomputed on a fitted hex CAS.
+add_test(NAME cli_mean_curvature COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_mean_curvature.py
+                                         $<TARGET_FILE:dupin>)
+set_tests_properties(cli_mean_curvature PROPERTIES LABELS cli TIMEOUT 300)

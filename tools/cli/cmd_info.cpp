@@ -5,12 +5,14 @@
 
 #include "cas/cas_json.h"
 #include "cas/circularity.h"
+#include "cas/mean_curvature.h"
 #include "common/error.h"
 #include "mesh/mesh_topology.h"
 #include "viz/cas_vtk.h"
 #include "volume/library_info.h"
 #include "volume/volume_json.h"
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
@@ -49,6 +51,19 @@ void describeMesh(const PolygonMesh& mesh, const std::string& file) {
                 circ.worstFace);
   }
 }
+
+/// One line on the mean curvature per node (docs/cas-json.md, "mean_curvature").
+void describeMeanCurvature(const std::vector<double>& values) {
+  const MeanCurvatureSummary s = summarizeMeanCurvature(values);
+  if (s.defined == 0) {
+    std::printf("  mean curvature H: undefined at all %d nodes\n", s.undefined);
+    return;
+  }
+  std::printf("  mean curvature H (along the node normals, 1/units): min %.6g, max %.6g, mean %.6g over %d nodes",
+              s.min, s.max, s.mean, s.defined);
+  if (s.undefined > 0) std::printf(" (%d undefined)", s.undefined);
+  std::printf("\n");
+}
 } // namespace
 
 /// A cas.json written by `dupin fit` ("kind": "general").
@@ -75,6 +90,12 @@ static void describeGeneralCas(const std::string& path) {
   if (singular != "?" && singular != "0")
     std::printf("  %s singular vertices (interior, another valence than the type's; angles 360/k there)\n",
                 singular.c_str());
+  // The values dupin fit wrote (dupin has no reader that rebuilds a general CAS from its file).
+  if (doc.contains("mean_curvature") && doc["mean_curvature"].is_array()) {
+    std::vector<double> h;
+    for (const auto& x : doc["mean_curvature"]) h.push_back(x.is_number() ? x.get<double>() : NAN);
+    describeMeanCurvature(h);
+  }
 }
 
 CommandRunner registerInfo(CLI::App& app, const GlobalOptions& global) {
@@ -108,6 +129,7 @@ CommandRunner registerInfo(CLI::App& app, const GlobalOptions& global) {
       describeMesh(cas.mesh, *file);
       std::printf("  cyclidic CAS: s_cons %.3g, s_symm %.3g, holonomy %.3g\n", cas.metrics.sCons, cas.metrics.sSymm,
                   cas.metrics.holonomyFace);
+      describeMeanCurvature(meanCurvature(cas));
     } else {
       describeMesh(readMesh(*file), *file);
     }
