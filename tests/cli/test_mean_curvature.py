@@ -36,8 +36,8 @@ def scale(a, s):
 
 def read_nodes_vtu(path):
     """Points and the point array `mean_curvature` of a cas_nodes.vtu, by VTK's own reader."""
-    import vtk
-    reader = vtk.vtkXMLUnstructuredGridReader()
+    from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader  # the module alone: `import vtk` loads all
+    reader = vtkXMLUnstructuredGridReader()
     reader.SetFileName(path)
     reader.Update()
     grid = reader.GetOutput()
