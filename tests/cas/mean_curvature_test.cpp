@@ -217,3 +217,41 @@ TEST(MeanCurvature, SummarySkipsUndefinedNodes) {
   const nlohmann::json j = meanCurvatureToJson({1.5, NAN});
   EXPECT_EQ(j.dump(), "[1.5,null]");
 }
+
+TEST(MeanCurvature, MeanCurvatureSphereIsMobiusInvariant) {
+  // Paper §2.3: encoded as the sphere tangent to the node's plane with centre v + n_v / H_v, the
+  // mean curvature of a CAS is a Möbius invariant. The CAS of an inverted circular net is the
+  // inverted CAS (docs/cas-json.md), so the inversion of each node's sphere must be the sphere of
+  // the image node. An ellipsoidal dome lies on no cyclide (H varies, the arcs are not curvature
+  // lines); both its principal curvatures are positive, so no sphere degenerates to a plane.
+  CircularNetSpec spec;
+  spec.kind = CircularNetKind::Dome;
+  spec.dome.height = 6.0;
+  spec.m = 6;
+  spec.n = 9;
+  const CyclidicCas cas = casOf(generateCircularNet(spec));
+  const SphereInversion inv{Vector3d(13.0, -21.0, 17.0), 25.0};
+  spec.inversion = inv;
+  const CyclidicCas image = casOf(generateCircularNet(spec));
+  const std::vector<double> h = meanCurvature(cas), hImage = meanCurvature(image);
+  ASSERT_EQ(h.size(), hImage.size());
+  double worst = 0, hMin = 1e9, hMax = 0;
+  for (size_t v = 0; v < h.size(); ++v) {
+    ASSERT_TRUE(std::isfinite(h[v]) && std::isfinite(hImage[v])) << "vertex " << v;
+    hMin = std::min(hMin, std::abs(h[v]));
+    hMax = std::max(hMax, std::abs(h[v]));
+    // The sphere (C, r) and its image (C', r') under x ↦ c + ρ²(x − c)/‖x − c‖², for ‖C − c‖ ≠ r.
+    const Vector3d C = cas.mesh.vertices[v] + cas.frames[v].col(2) / h[v];
+    const double r = 1.0 / std::abs(h[v]), d2 = (C - inv.centre).squaredNorm();
+    const double rho2 = inv.radius * inv.radius;
+    const Vector3d imageCentre = inv.centre + rho2 * (C - inv.centre) / (d2 - r * r);
+    const double imageRadius = rho2 * r / std::abs(d2 - r * r);
+    const Vector3d p = image.mesh.vertices[v];
+    ASSERT_LE((p - inv.apply(cas.mesh.vertices[v])).norm(), 1e-9 * inv.radius) << "same vertex order";
+    // Mean curvature vector of the image sphere at p against H' n' of the image CAS.
+    const Vector3d want = (imageCentre - p) / (imageRadius * imageRadius);
+    worst = std::max(worst, (hImage[v] * image.frames[v].col(2) - want).norm() / want.norm());
+  }
+  EXPECT_LE(worst, 1e-8);
+  EXPECT_GT(hMax / hMin, 1.1); // H does vary over the dome
+}
