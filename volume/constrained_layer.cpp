@@ -351,6 +351,7 @@ LayerSolveResult solveLayer(const PolygonMesh& baseMesh, const MeshTopology& top
   r.method = method + r.method;
   if (!stacksProperly(r.layer)) {
     r.converged = false;
+    r.slid = true;
     r.message = "the layer slid sideways (a vertical arc turns more than 30 degrees from the offset direction)";
   }
   r.iterations += cauchyIterations;

@@ -366,7 +366,7 @@ VolumeStructure buildLayeredStructure(const CyclidicCas& cas, const std::vector<
       if (r.maxCircularity > options.tolerance)
         throw ComputationError("layer " + std::to_string(k + 1) + ": could not make every face circular (residual " +
                                formatShort(r.maxCircularity) + " > tolerance " + formatShort(options.tolerance) + ")");
-      if (!r.converged && !r.message.empty() && r.message.find("slid") != std::string::npos)
+      if (r.slid)
         throw ComputationError("layer " + std::to_string(k + 1) + ": " + r.message + "; ask for a smoother thickness");
       layer = r.layer;
     }

@@ -81,6 +81,9 @@ struct LayerSolveResult {
   double maxInteriorThicknessError = 0.0; ///< of the interior wishes (ThicknessTarget::interior), mesh units
   double maxCircularity = 0.0;            ///< new vertical and top faces, relative to the bounding-box diagonal
   bool converged = false;
+  /// The layer slid sideways: a vertical chord turns more than 30 degrees from the offset direction
+  /// (its cells would fold or pinch); `message` says so.
+  bool slid = false;
   std::string message; ///< the solver's termination message
 };
 

@@ -6,8 +6,8 @@ Usage: test_viz.py --dupin DUPIN --write-viz WRITE_VIZ [--xvfb-run XVFB_RUN]
                    [--pvbatch PVBATCH --paraview-python DIR] [unittest names...]
 A structure is built through the CLI (generate, cas, volume); write_viz (tests/viz) writes
 cells.vtu, cells_linear.vtu and layers.vtm from its volume.json, as `dupin shell` will.
-The ParaView test fails (it is never skipped) when pvbatch, ParaView's Python modules or xvfb-run
-are missing: tools/scripts/install-deps.sh (run by make test) provides them."""
+Nothing here passes by being skipped: a class that cannot run (xvfb-run, pvbatch or ParaView's
+Python modules missing) fails the run; tools/scripts/install-deps.sh (run by make test) provides them."""
 import argparse
 import json
 import math
@@ -1275,6 +1275,12 @@ def main():
         Structure.clean()
         for what, secs in TIMINGS.items():
             print(f"timing: {what}: {secs:.2f} s")
+    if program.result.skipped:
+        # A skipped class here means a missing tool (xvfb-run, pvbatch); the suite must not pass
+        # without the renders it claims to check (issue 19).
+        for test, reason in program.result.skipped:
+            print(f"FAILED: {test} was skipped ({reason}); tools/scripts/install-deps.sh provides the tools")
+        return 1
     return 0 if program.result.wasSuccessful() else 1
 
 
