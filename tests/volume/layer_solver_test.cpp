@@ -2,11 +2,14 @@
 #include "mesh/circular_nets.h"
 #include "mesh/mesh_topology.h"
 #include "support/nets.h"
+#include "support/oracles.h"
 #include "support/random.h"
 #include "volume/grid_layout.h"
 #include "volume/layer_solver.h"
 
 #include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
 
 #include <algorithm>
 
@@ -172,5 +175,24 @@ TEST(LayerSolver, GridFitReportsItsOwnCircularityHonestly) {
   const LayerSolveResult r = solveGridLayer(base.vertices, grid, offsetCas(cas, 0.9).mesh.vertices, wish, {});
   std::vector<std::pair<int, int>> edges;
   for (int e = 0; e < topo.numEdges(); ++e) edges.emplace_back(topo.origin(2 * e), topo.target(2 * e));
-  EXPECT_DOUBLE_EQ(r.maxCircularity, layerCircularity(base.vertices, r.layer, base.faces, edges));
+  // Measured here, independently of layerCircularity: every top face and every vertical quad
+  // (p_v, p_w, q_w, q_v) against the circle through three of its corners, relative to the diagonal
+  // of both layers. The reported value must not hide a larger one (a factor for the different
+  // residual definitions, and rounding), nor invent one.
+  std::vector<Vector3d> all = base.vertices;
+  all.insert(all.end(), r.layer.begin(), r.layer.end());
+  Eigen::AlignedBox3d box;
+  for (const auto& p : all) box.extend(p);
+  const double diag = box.diagonal().norm();
+  double worst = 0;
+  for (const auto& f : base.faces)
+    worst = std::max(worst, test::maxDistanceFromCircle(std::vector<Vector3d>{r.layer[f[0]], r.layer[f[1]],
+                                                                               r.layer[f[2]], r.layer[f[3]]}));
+  for (const auto& [v, w] : edges)
+    worst = std::max(worst, test::maxDistanceFromCircle(
+                                std::vector<Vector3d>{base.vertices[v], base.vertices[w], r.layer[w], r.layer[v]}));
+  worst /= diag;
+  constexpr double kRounding = 1e-15;
+  EXPECT_LE(worst, 10.0 * std::max(r.maxCircularity, kRounding));
+  EXPECT_LE(r.maxCircularity, 10.0 * std::max(worst, kRounding));
 }
