@@ -40,6 +40,8 @@ json metricsJson(const CasMetrics& m) {
               {"max_normal_deviation_deg", m.maxNormalDeviationDeg},
               {"mean_normal_deviation_deg", m.meanNormalDeviationDeg},
               {"max_patch_purity_error", m.maxPatchPurity},
+              {"max_patch_orthogonality_error", m.maxPatchOrthogonalityError},
+              {"num_umbilic_roots_not_found", m.numUmbilicRootsNotFound},
               {"max_patch_side_mismatch", m.maxPatchSideMismatch},
               {"num_torn_edges", m.numTornEdges},
               {"torn_edges", m.tornEdges}};

@@ -88,7 +88,9 @@ CasMetrics computeCasMetrics(const CyclidicCas& cas, const MeshTopology& topo) {
   m.labelSeamEdges = cas.holonomy.labelSeamEdges;
   for (const auto& patch : cas.patches) {
     m.maxPatchPurity = std::max(m.maxPatchPurity, patch.purityError());
+    m.maxPatchOrthogonalityError = std::max(m.maxPatchOrthogonalityError, patch.orthogonalityError(4));
     if (patch.usedUmbilicFallback()) ++m.numUmbilicPatches;
+    if (patch.umbilicRootNotFound()) ++m.numUmbilicRootsNotFound;
   }
   if (!cas.patches.empty()) {
     const std::vector<double> mismatch = patchSideMismatch(cas, topo);

@@ -40,6 +40,10 @@ struct CasMetrics {
   double maxNormalDeviationDeg = 0.0; ///< propagated normals vs. the mesh's vertex normals
   double meanNormalDeviationDeg = 0.0;
   double maxPatchPurity = 0.0; ///< max relative real part of the QB patches (exactness check)
+  /// Max |cos| between f_u and f_v on a 5 x 5 grid of every patch: a principal patch is orthogonal
+  /// (the purity above cannot see a wrong weight scale on an umbilic face).
+  double maxPatchOrthogonalityError = 0.0;
+  int numUmbilicRootsNotFound = 0; ///< umbilic patches whose scale condition had no sign change
   /// Torn edges: the patches on either side of an edge must start along the edge's stored arc
   /// (a_vw at v, a_wv at w). Per edge the largest |unit side tangent of an adjacent patch − stored
   /// tangent| over its ends and faces; an edge above kTornEdgeTolerance is torn (its two patches

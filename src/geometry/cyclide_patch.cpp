@@ -2,6 +2,7 @@
 
 #include "geometry/bernstein.h"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <stdexcept>
@@ -73,7 +74,9 @@ CyclidePatch::CyclidePatch(const Eigen::Vector3d& p00, const Eigen::Vector3d& p1
       return centreOrthogonality();
     };
     const double s0 = (std::isfinite(L.t) && L.t > 0.0) ? std::log(L.t) : 0.0;
-    const double root = findRootInLogScale(g, s0);
+    bool bracketed = true;
+    const double root = findRootInLogScale(g, s0, &bracketed);
+    umbilicRootNotFound_ = !bracketed;
     buildBernstein(L.corners, L.w11Direction, std::exp(root));
   }
 }
@@ -88,8 +91,9 @@ std::array<Quat, 4> CyclidePatch::weightsOf(const Eigen::Vector3d& p00, const Ei
   return CyclidePatch(p00, p10, p11, p01, t00_10, t00_01, t10_11).quaternionWeights();
 }
 
-double findRootInLogScale(const std::function<double(double)>& g, double s0) {
+double findRootInLogScale(const std::function<double(double)>& g, double s0, bool* bracketed) {
   // Bracket a sign change around s0, then Illinois regula falsi (superlinear, safe).
+  if (bracketed) *bracketed = true;
   double lo = s0, hi = s0, glo = g(s0), ghi = glo;
   if (glo == 0.0) return s0;
   bool found = false;
@@ -104,7 +108,10 @@ double findRootInLogScale(const std::function<double(double)>& g, double s0) {
         break;
       }
     }
-  if (!found) return s0;
+  if (!found) {
+    if (bracketed) *bracketed = false;
+    return s0;
+  }
   int side = 0;
   for (int it = 0; it < 100; ++it) {
     const double s = (lo * ghi - hi * glo) / (ghi - glo);
@@ -202,6 +209,19 @@ Eigen::Vector3d CyclidePatch::normal(double u, double v) const {
   Eigen::Vector3d fu, fv;
   evaluate(u, v, nullptr, &fu, &fv);
   return fu.cross(fv).normalized();
+}
+
+double CyclidePatch::orthogonalityError(int n) const {
+  n = std::max(1, n);
+  double worst = 0;
+  for (int a = 0; a <= n; ++a)
+    for (int b = 0; b <= n; ++b) {
+      Eigen::Vector3d fu, fv;
+      evaluate(static_cast<double>(a) / n, static_cast<double>(b) / n, nullptr, &fu, &fv);
+      const double l = fu.norm() * fv.norm();
+      if (l > 0) worst = std::max(worst, std::abs(fu.dot(fv)) / l);
+    }
+  return worst;
 }
 
 double CyclidePatch::centreOrthogonality() const {

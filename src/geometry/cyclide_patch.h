@@ -11,9 +11,10 @@
 
 namespace dupin {
 
-/// A root of g(s) near s0 (bracketed by stepping outward from s0, refined by Illinois regula falsi
-/// to rounding); s0 itself if no sign change is found. Used for the scale t = exp(s) of QB weights.
-double findRootInLogScale(const std::function<double(double)>& g, double s0);
+/// A root of g(s) near s0 (bracketed by stepping outward from s0 up to |s - s0| = 20, refined by
+/// Illinois regula falsi to rounding); s0 itself if no sign change is found, and then `bracketed`
+/// (optional) is set to false. Used for the scale t = exp(s) of QB weights.
+double findRootInLogScale(const std::function<double(double)>& g, double s0, bool* bracketed = nullptr);
 
 /// A principal Dupin-cyclide patch f: [0,1]^2 -> R^3 over a circular quad with corners
 /// f(0,0) = p00, f(1,0) = p10, f(1,1) = p11, f(0,1) = p01. u runs along the edge p00 -> p10,
@@ -75,6 +76,12 @@ public:
   const std::array<Quat, 4>& quaternionWeights() const { return qWeights_; }
   /// True when the face was umbilic (sphere/plane) and t came from the orthogonality condition.
   bool usedUmbilicFallback() const { return umbilic_; }
+  /// True when the umbilic fallback found no sign change of its orthogonality condition and kept its
+  /// start scale: the patch may then not be orthogonal (see orthogonalityError()).
+  bool umbilicRootNotFound() const { return umbilicRootNotFound_; }
+  /// Largest |cos| of the angle between f_u and f_v over the (n+1) x (n+1) parameter grid: 0 for a
+  /// principal patch (its iso-curves are curvature lines), whatever the weights' purity says.
+  double orthogonalityError(int n = 4) const;
   /// max |Re H_ij| / (scale): how far the QB map is from being a pure vector (should be ~1e-16).
   double purityError() const { return purityError_; }
 
@@ -91,6 +98,7 @@ private:
   std::array<double, 9> weights_{};
   double purityError_ = 0.0;
   bool umbilic_ = false;
+  bool umbilicRootNotFound_ = false;
 };
 
 } // namespace dupin

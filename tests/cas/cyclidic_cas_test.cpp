@@ -305,6 +305,25 @@ TEST(CyclidicCas, TornEdgesAroundSingularVerticesAreFoundAndRefused) {
     }
 }
 
+TEST(CyclidicCas, PatchOrthogonalityIsMeasuredAndSeesAWrongPatch) {
+  // Every patch of a CAS over an exact circular net is principal (f_u . f_v = 0 on its grid),
+  // spherical faces included (their weight scale comes from the orthogonality fallback). A patch
+  // replaced by one with a wrong w11 scale keeps its corners but is seen by the metric.
+  for (const CircularNetSpec& spec : test::oracleSpecs()) {
+    CyclidicCas cas = buildCyclidicCas(generateCircularNet(spec), CasOptions{});
+    SCOPED_TRACE(toString(spec.kind));
+    EXPECT_LE(cas.metrics.maxPatchOrthogonalityError, 1e-9);
+    EXPECT_EQ(cas.metrics.numUmbilicRootsNotFound, 0);
+    const auto& f = cas.mesh.faces[0];
+    const auto& w = cas.patches[0].quaternionWeights();
+    const auto& p = cas.mesh.vertices;
+    cas.patches[0] =
+        CyclidePatch::fromQuaternionWeights(p[f[0]], p[f[1]], p[f[2]], p[f[3]], w[0], w[1], w[2], w[3] * 1.2);
+    const CasMetrics m = computeCasMetrics(cas, MeshTopology(cas.mesh));
+    EXPECT_GT(m.maxPatchOrthogonalityError, 1e-3);
+  }
+}
+
 TEST(CyclidicCas, ExactNetsHaveNoTornEdges) {
   for (const CircularNetSpec& spec : test::oracleSpecs()) {
     const CyclidicCas cas = buildCyclidicCas(generateCircularNet(spec), CasOptions{});

@@ -161,3 +161,32 @@ TEST(CyclidePatch, PlanarRectangleIsTheBilinearPatch) {
   for (double u : {0.1, 0.5, 0.9})
     for (double v : {0.2, 0.6}) EXPECT_LE((p.point(u, v) - Vector3d(2 * u, v, 0)).norm(), 1e-12);
 }
+
+TEST(CyclidePatch, RootFinderSaysWhenItFindsNoSignChange) {
+  bool bracketed = false;
+  // a root far from the start: found by stepping out, refined to rounding
+  EXPECT_NEAR(findRootInLogScale([](double s) { return std::tanh(s - 7.3); }, 0.0, &bracketed), 7.3, 1e-12);
+  EXPECT_TRUE(bracketed);
+  // no sign change anywhere: the start comes back, flagged
+  EXPECT_EQ(findRootInLogScale([](double s) { return 1.0 + s * s; }, 0.4, &bracketed), 0.4);
+  EXPECT_FALSE(bracketed);
+  // a root exactly at the start
+  EXPECT_EQ(findRootInLogScale([](double s) { return s - 2.0; }, 2.0, &bracketed), 2.0);
+  EXPECT_TRUE(bracketed);
+}
+
+TEST(CyclidePatch, OrthogonalityErrorSeesAWrongWeightScale) {
+  // A principal patch is orthogonal on its whole grid; the same corners and weights with w11 off by
+  // 20 % are still a bilinear QB patch through the same corners, but not a principal one.
+  test::Rng rng(5);
+  for (bool invert : {false, true}) {
+    const PatchCase pc = randomTorusPatch(rng, invert);
+    EXPECT_LE(pc.patch.orthogonalityError(6), 1e-10);
+    EXPECT_FALSE(pc.patch.umbilicRootNotFound());
+    const auto& w = pc.patch.quaternionWeights();
+    const CyclidePatch wrong = CyclidePatch::fromQuaternionWeights(pc.corners[0], pc.corners[1], pc.corners[2],
+                                                                   pc.corners[3], w[0], w[1], w[2], w[3] * 1.2);
+    EXPECT_LE((wrong.point(1, 1) - pc.corners[2]).norm(), 1e-12 * pc.scale);
+    EXPECT_GT(wrong.orthogonalityError(6), 1e-3);
+  }
+}
