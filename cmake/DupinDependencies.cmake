@@ -46,6 +46,14 @@ if(NOT TARGET dupin_ext::cholmod)
                         INTERFACE_INCLUDE_DIRECTORIES "${CHOLMOD_INCLUDE_DIR}")
 endif()
 
+# Spectra (header-only, Eigen-based Lanczos/Arnoldi; Debian libspectra-dev): sigma_max of the sparse
+# constraint Jacobians in volume/sparse_rank.cpp.
+find_path(SPECTRA_INCLUDE_DIR Spectra/SymEigsSolver.h REQUIRED)
+if(NOT TARGET dupin_ext::spectra)
+  add_library(dupin_ext::spectra INTERFACE IMPORTED)
+  set_target_properties(dupin_ext::spectra PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${SPECTRA_INCLUDE_DIR}")
+endif()
+
 if(DUPIN_BUILD_TESTS)
   find_package(GTest REQUIRED CONFIG)
 endif()

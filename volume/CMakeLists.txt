@@ -1,11 +1,12 @@
 # dupin_volume: 3D cyclidic structures (hexahedral layers, cells, offsets, DOF), level sets and
 # tetrahedral meshes. OpenVDB and TetGen are each kept in one translation unit.
 add_library(dupin_volume miquel.cpp library_info.cpp cyclidic_cell.cpp grid_layout.cpp layer_solver.cpp
-                         constrained_layer.cpp volume_structure.cpp volume_json.cpp design.cpp dof.cpp
+                         constrained_layer.cpp volume_structure.cpp volume_json.cpp design.cpp dof.cpp sparse_rank.cpp
                          tessellation.cpp self_intersection.cpp level_set.cpp tet_mesh.cpp)
 add_library(dupin::volume ALIAS dupin_volume)
 target_include_directories(dupin_volume PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(dupin_volume PUBLIC dupin::core PRIVATE dupin_build_options dupin_ext::openvdb dupin_ext::tetgen
+                                          dupin_ext::cholmod dupin_ext::spectra
                                           Ceres::ceres)
 # CGAL is header-only and used in self_intersection.cpp alone; its interval filters need
 # -frounding-math, which CGAL::CGAL would add to every translation unit of the library.

@@ -4,6 +4,7 @@
 #include "common/error.h"
 #include "mesh/mesh_topology.h"
 #include "volume/miquel.h"
+#include "volume/sparse_rank.h"
 
 #include <Eigen/SVD>
 #include <ceres/autodiff_cost_function.h>
@@ -11,6 +12,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -32,14 +34,14 @@ T sqrtT(const T& x) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Dense constraint systems
+// Constraint systems
 
 /// A list of residual blocks over a vector of unknowns. Each block's parameter blocks are either
 /// unknowns (first column >= 0) or constants (column -1); `values` point into storage owned by the
 /// caller, so the system can be re-evaluated after the caller moves the point.
-class DenseSystem {
+class ConstraintSystem {
 public:
-  explicit DenseSystem(int unknowns) : unknowns_(unknowns) {}
+  explicit ConstraintSystem(int unknowns) : unknowns_(unknowns) {}
 
   /// Takes ownership of `cost`.
   void add(ceres::CostFunction* cost, std::vector<const double*> values, std::vector<int> columns) {
@@ -68,7 +70,7 @@ public:
         pointers[b] = blocks[b].data();
       }
       if (!t.cost->Evaluate(t.values.data(), residuals->data() + row, jacobian ? pointers.data() : nullptr))
-        throw std::logic_error("DenseSystem: a residual could not be evaluated");
+        throw std::logic_error("ConstraintSystem: a residual could not be evaluated");
       for (size_t b = 0; b < sizes.size() && jacobian; ++b) {
         if (!pointers[b]) continue;
         for (int i = 0; i < nr; ++i)
@@ -76,6 +78,38 @@ public:
       }
       row += nr;
     }
+  }
+
+  /// Residuals and the sparse Jacobian (column-major) at the current values.
+  void evaluateSparse(Eigen::VectorXd* residuals, Eigen::SparseMatrix<double>* jacobian) const {
+    residuals->setZero(equations_);
+    std::vector<Eigen::Triplet<double>> entries;
+    int row = 0;
+    std::vector<std::vector<double>> blocks;
+    std::vector<double*> pointers;
+    for (const Term& t : terms_) {
+      const int nr = t.cost->num_residuals();
+      const auto& sizes = t.cost->parameter_block_sizes();
+      blocks.assign(sizes.size(), {});
+      pointers.assign(sizes.size(), nullptr);
+      for (size_t b = 0; b < sizes.size(); ++b) {
+        if (t.columns[b] < 0) continue;
+        blocks[b].assign(static_cast<size_t>(nr) * sizes[b], 0.0);
+        pointers[b] = blocks[b].data();
+      }
+      if (!t.cost->Evaluate(t.values.data(), residuals->data() + row, pointers.data()))
+        throw std::logic_error("ConstraintSystem: a residual could not be evaluated");
+      for (size_t b = 0; b < sizes.size(); ++b) {
+        if (!pointers[b]) continue;
+        for (int i = 0; i < nr; ++i)
+          for (int j = 0; j < sizes[b]; ++j)
+            if (blocks[b][i * sizes[b] + j] != 0.0)
+              entries.emplace_back(row + i, t.columns[b] + j, blocks[b][i * sizes[b] + j]);
+      }
+      row += nr;
+    }
+    jacobian->resize(equations_, unknowns_);
+    jacobian->setFromTriplets(entries.begin(), entries.end()); // sums duplicates (a node used twice)
   }
 
   double maxResidual() const {
@@ -150,7 +184,7 @@ std::vector<double> flatten(const std::vector<Eigen::Vector3d>& points) {
 
 /// Adds the two concyclicity residuals of the quad `nodes` (points coords[3 node .. 3 node + 2]).
 /// Nodes below `firstUnknown` are constants; node k >= firstUnknown has the columns 3 (k − firstUnknown) + 0..2.
-void addConcyclicQuad(DenseSystem& system, const std::vector<double>& coords, const std::array<int, 4>& nodes,
+void addConcyclicQuad(ConstraintSystem& system, const std::vector<double>& coords, const std::array<int, 4>& nodes,
                       int firstUnknown) {
   std::array<Eigen::Vector3d, 4> q;
   std::vector<const double*> values;
@@ -264,15 +298,20 @@ struct CoplanarityResidual {
 // ---------------------------------------------------------------------------------------------
 // Shared steps
 
+/// Largest problem of the dense SVD (O(n^3) time, 3 n^2 doubles: about 2 min and 900 MB).
+constexpr long long kDenseMax = 6000;
+
 /// Checks the options and the problem size before any expensive work.
 void checkInput(const DofOptions& options, long long unknowns, const std::string& file, const std::string& what) {
   const std::string bad = options.validate();
   if (!bad.empty()) throw std::invalid_argument("DofOptions: " + bad);
-  if (unknowns > options.maxUnknowns) {
-    throw InputError(file, what + " has " + std::to_string(unknowns) + " unknowns; the dense SVD accepts at most " +
-                               std::to_string(options.maxUnknowns) +
-                               " (one layer over a 24x24 grid has 1875): use a smaller mesh or fewer layers");
-  }
+  if (unknowns > options.maxUnknowns)
+    throw DofSizeError(file, what + " has " + std::to_string(unknowns) + " unknowns, more than the limit " +
+                                 std::to_string(options.maxUnknowns) +
+                                 " (--max-unknowns; one layer over a 200x200 grid has 120603)");
+  if (options.method == DofMethod::Dense && unknowns > kDenseMax)
+    throw DofSizeError(file, what + " has " + std::to_string(unknowns) + " unknowns; the dense SVD accepts at most " +
+                                 std::to_string(kDenseMax) + " (use the sparse path)");
 }
 
 void validateQuads(const PolygonMesh& mesh, const std::string& file) {
@@ -308,30 +347,52 @@ double meanEdgeLength(const PolygonMesh& mesh, const MeshTopology& topo) {
   return sum / topo.numEdges();
 }
 
+bool useDense(const DofOptions& options, int unknowns) {
+  return options.method == DofMethod::Dense || (options.method == DofMethod::Auto && unknowns <= options.denseLimit);
+}
+
 /// Moves the unknowns `x` (the storage `system` reads) onto the zero set of `system` by
 /// Levenberg–Marquardt steps (damping divided by 10 after a successful step, multiplied by 10 after
 /// a failed one, never below (1e-8 sigma_max)^2 so that the numerically zero singular values of the
 /// redundant constraints are not inverted). Stops at a largest residual of 1e-14, or below 1e-11
-/// when a step gains less than a factor 2. Returns the largest absolute residual at the end.
-double projectOntoConstraints(const DenseSystem& system, double* x) {
+/// when a step gains less than a factor 2. Returns the largest absolute residual at the end. The
+/// step V diag(sigma / (sigma^2 + mu)) Uᵀ r comes from a dense SVD (small systems) or, the same
+/// filter, from a sparse Cholesky factorization of JᵀJ + mu I (dampedStep).
+double projectOntoConstraints(const ConstraintSystem& system, const DofOptions& options, double* x) {
   const int n = system.unknowns();
+  const bool dense = useDense(options, n);
   Eigen::Map<Eigen::VectorXd> xs(x, n);
   Eigen::VectorXd r, trial;
   Eigen::MatrixXd jac;
+  Eigen::SparseMatrix<double> sparse;
   system.evaluate(&r, nullptr);
   double mu = -1.0;
-  for (int svds = 0; svds < 30 && r.cwiseAbs().maxCoeff() > 1e-14; ++svds) {
-    system.evaluate(&r, &jac);
-    const Eigen::BDCSVD<Eigen::MatrixXd> svd(jac, Eigen::ComputeThinU | Eigen::ComputeThinV);
-    const Eigen::VectorXd& sigma = svd.singularValues();
-    if (sigma.size() == 0 || sigma[0] == 0.0) break;
-    const double muMin = 1e-16 * sigma[0] * sigma[0];
-    if (mu < 0.0) mu = std::max(muMin, 1e-4 * sigma[0] * sigma[0]);
-    const Eigen::VectorXd ur = svd.matrixU().transpose() * r;
+  for (int steps = 0; steps < 30 && r.cwiseAbs().maxCoeff() > 1e-14; ++steps) {
+    std::optional<Eigen::BDCSVD<Eigen::MatrixXd>> svd;
+    Eigen::VectorXd ur;
+    double sigmaMax = 0.0;
+    if (dense) {
+      system.evaluate(&r, &jac);
+      svd.emplace(jac, Eigen::ComputeThinU | Eigen::ComputeThinV);
+      if (svd->singularValues().size() > 0) sigmaMax = svd->singularValues()[0];
+      ur = svd->matrixU().transpose() * r;
+    } else {
+      system.evaluateSparse(&r, &sparse);
+      sigmaMax = largestSingularValue(sparse);
+    }
+    if (sigmaMax == 0.0) break;
+    const double lambdaMax = sigmaMax * sigmaMax;
+    const double muMin = 1e-16 * lambdaMax;
+    if (mu < 0.0) mu = std::max(muMin, 1e-4 * lambdaMax);
     const Eigen::VectorXd start = xs;
     bool accepted = false;
-    for (; mu < 1e10 * sigma[0] * sigma[0]; mu *= 10.0) {
-      xs = start - svd.matrixV() * (sigma.array() / (sigma.array().square() + mu)).matrix().cwiseProduct(ur);
+    for (; mu < 1e10 * lambdaMax; mu *= 10.0) {
+      if (dense) {
+        const Eigen::VectorXd& sigma = svd->singularValues();
+        xs = start - svd->matrixV() * (sigma.array() / (sigma.array().square() + mu)).matrix().cwiseProduct(ur);
+      } else {
+        xs = start + dampedStep(sparse, r, mu);
+      }
       system.evaluate(&trial, nullptr);
       if (trial.squaredNorm() < r.squaredNorm()) {
         accepted = true;
@@ -351,41 +412,65 @@ double projectOntoConstraints(const DenseSystem& system, double* x) {
   return r.size() ? r.cwiseAbs().maxCoeff() : 0.0;
 }
 
-/// Moves the unknowns `x` to a generic point of the zero set of `system` (x must lie on it): three
-/// steps along random kernel directions of the Jacobian (rank from `threshold`), scaled so that
-/// the largest coordinate change is `size`, each followed by projectOntoConstraints(). A step whose
-/// projection does not reach the set (residual above 1e-12) is retried at half the size.
-void walkOnConstraints(const DenseSystem& system, double threshold, double size, unsigned seed, double* x) {
+/// An orthonormal basis of the numerical kernel of the Jacobian of `system` at its current values
+/// (dense SVD or sparse path).
+Eigen::MatrixXd kernelBasis(const ConstraintSystem& system, const DofOptions& options) {
   const int n = system.unknowns();
-  std::mt19937_64 gen(seed);
-  std::normal_distribution<double> normal(0.0, 1.0);
   Eigen::VectorXd r;
-  Eigen::MatrixXd jac;
-  for (int step = 0; step < 3; ++step) {
+  if (useDense(options, n)) {
+    Eigen::MatrixXd jac;
     system.evaluate(&r, &jac);
     const Eigen::BDCSVD<Eigen::MatrixXd> svd(jac, Eigen::ComputeFullV);
     const Eigen::VectorXd& sigma = svd.singularValues();
     int rank = 0;
-    while (rank < sigma.size() && sigma[rank] > threshold * sigma[0]) ++rank;
-    if (rank == n) return; // an isolated point: nowhere to go
-    Eigen::VectorXd g(n - rank);
+    while (rank < sigma.size() && sigma[rank] > options.threshold * sigma[0]) ++rank;
+    return svd.matrixV().rightCols(n - rank);
+  }
+  Eigen::SparseMatrix<double> sparse;
+  system.evaluateSparse(&r, &sparse);
+  SparseRankOptions rank;
+  rank.threshold = options.threshold;
+  rank.wantKernel = true;
+  return smallestSingularValues(sparse, rank).kernel;
+}
+
+/// Moves the unknowns `x` to a generic point of the zero set of `system` (x must lie on it): three
+/// steps along random kernel directions of the Jacobian (rank from `threshold`), scaled so that
+/// the largest coordinate change is `size`, each followed by projectOntoConstraints(). A step whose
+/// projection does not reach the set (residual above 1e-12) is retried at half the size.
+void walkOnConstraints(const ConstraintSystem& system, const DofOptions& options, double size, unsigned seed,
+                       double* x) {
+  const int n = system.unknowns();
+  std::mt19937_64 gen(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (int step = 0; step < 3; ++step) {
+    const Eigen::MatrixXd kernel = kernelBasis(system, options);
+    if (kernel.cols() == 0) return; // an isolated point: nowhere to go
+    Eigen::VectorXd g(kernel.cols());
     for (int i = 0; i < g.size(); ++i) g[i] = normal(gen);
-    Eigen::VectorXd direction = svd.matrixV().rightCols(n - rank) * g;
+    Eigen::VectorXd direction = kernel * g;
     direction /= direction.cwiseAbs().maxCoeff();
     const Eigen::VectorXd start = Eigen::Map<Eigen::VectorXd>(x, n);
     for (double length = size; length > 1e-3 * size; length *= 0.5) {
       Eigen::Map<Eigen::VectorXd>(x, n) = start + length * direction;
-      if (projectOntoConstraints(system, x) <= 1e-12) break;
+      if (projectOntoConstraints(system, options, x) <= 1e-12) break;
       Eigen::Map<Eigen::VectorXd>(x, n) = start;
     }
   }
 }
 
-DofResult measure(const DenseSystem& system, double threshold, const std::string& what) {
+DofResult measure(const ConstraintSystem& system, const DofOptions& options, const std::string& what, int kernelHint) {
   Eigen::VectorXd r;
-  Eigen::MatrixXd jac;
-  system.evaluate(&r, &jac);
-  DofResult result = dofFromJacobian(jac, threshold);
+  DofResult result;
+  if (useDense(options, system.unknowns())) {
+    Eigen::MatrixXd jac;
+    system.evaluate(&r, &jac);
+    result = dofFromJacobian(jac, options.threshold);
+  } else {
+    Eigen::SparseMatrix<double> jac;
+    system.evaluateSparse(&r, &jac);
+    result = dofFromSparseJacobian(jac, options.threshold, kernelHint);
+  }
   result.what = what;
   result.residual = r.size() ? r.cwiseAbs().maxCoeff() : 0.0;
   return result;
@@ -415,6 +500,7 @@ std::string DofOptions::validate() const {
   if (!(threshold > 0.0 && threshold < 1.0)) return "threshold must be in (0, 1)";
   if (!(circularityTolerance >= 0.0 && std::isfinite(circularityTolerance))) return "circularityTolerance must be >= 0";
   if (maxUnknowns < 1) return "maxUnknowns must be >= 1";
+  if (denseLimit < 0) return "denseLimit must be >= 0";
   if (!(layerSpacing > 0.0 && std::isfinite(layerSpacing))) return "layerSpacing must be > 0";
   if (!(genericStep >= 0.0 && std::isfinite(genericStep))) return "genericStep must be >= 0";
   if (inversion && !(inversion->radius > 0.0 && std::isfinite(inversion->radius)))
@@ -422,31 +508,83 @@ std::string DofOptions::validate() const {
   return "";
 }
 
+double DofResult::sigma(int k) const {
+  if (k < 1) return std::numeric_limits<double>::quiet_NaN();
+  if (k > std::min(equations, unknowns)) return 0.0;
+  if (k == 1) return sigmaMax;
+  const int i = k - 1 - first;
+  return i >= 0 && i < static_cast<int>(singularValues.size()) ? singularValues[i]
+                                                               : std::numeric_limits<double>::quiet_NaN();
+}
+
+namespace {
+
+/// Rank, DOF, gap and largest gap from sigma_max and the computed singular values (result.first,
+/// result.singularValues, descending; the kernel must be among them).
+void rankFromSpectrum(DofResult& result) {
+  const double sigmaMax = result.sigmaMax;
+  const auto& sv = result.singularValues;
+  const int count = static_cast<int>(sv.size());
+  result.rank = result.first;
+  if (sigmaMax > 0.0) {
+    for (int i = 0; i < count; ++i)
+      if (sv[i] > result.threshold * sigmaMax) ++result.rank;
+    // sigma(k), 1-based, zero beyond min(equations, unknowns) (the rest of the kernel).
+    const double floor = std::numeric_limits<double>::epsilon() * sigmaMax;
+    auto sigma = [&](int k) {
+      const int i = k - 1 - result.first;
+      return k > std::min(result.equations, result.unknowns) ? 0.0 : i >= 0 && i < count ? sv[i] : sigmaMax;
+    };
+    auto ratio = [&](int k) { return sigma(k) / std::max(sigma(k + 1), floor); };
+    result.gap = ratio(result.rank);
+    double best = -1.0;
+    for (int k = std::max(1, result.first + 1); k <= std::min(result.unknowns, result.first + count); ++k)
+      if (ratio(k) > best) {
+        best = ratio(k);
+        result.largestGapRank = k;
+      }
+  } else {
+    result.rank = 0;
+  }
+  result.dof = result.unknowns - result.rank;
+}
+
+} // namespace
+
 DofResult dofFromJacobian(const Eigen::MatrixXd& jacobian, double threshold) {
+  const auto t0 = std::chrono::steady_clock::now();
   DofResult result;
+  result.method = "dense SVD";
   result.unknowns = static_cast<int>(jacobian.cols());
   result.equations = static_cast<int>(jacobian.rows());
   result.threshold = threshold;
   Eigen::VectorXd sv;
   if (jacobian.size() > 0) sv = Eigen::BDCSVD<Eigen::MatrixXd>(jacobian).singularValues();
   result.singularValues.assign(sv.data(), sv.data() + sv.size());
-  const double sigmaMax = sv.size() ? sv[0] : 0.0;
-  if (sigmaMax > 0.0) {
-    for (int i = 0; i < sv.size(); ++i)
-      if (sv[i] > threshold * sigmaMax) ++result.rank;
-    // sigma(k), 1-based, zero beyond the computed values (the rest of the kernel).
-    const double floor = std::numeric_limits<double>::epsilon() * sigmaMax;
-    auto sigma = [&](int k) { return k <= sv.size() ? sv[k - 1] : 0.0; };
-    auto ratio = [&](int k) { return sigma(k) / std::max(sigma(k + 1), floor); };
-    result.gap = ratio(result.rank);
-    double best = -1.0;
-    for (int k = 1; k <= std::min<int>(result.unknowns, static_cast<int>(sv.size())); ++k)
-      if (ratio(k) > best) {
-        best = ratio(k);
-        result.largestGapRank = k;
-      }
-  }
-  result.dof = result.unknowns - result.rank;
+  result.sigmaMax = sv.size() ? sv[0] : 0.0;
+  rankFromSpectrum(result);
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+DofResult dofFromSparseJacobian(const Eigen::SparseMatrix<double>& jacobian, double threshold, int kernelHint) {
+  const auto t0 = std::chrono::steady_clock::now();
+  DofResult result;
+  result.method = "sparse";
+  result.unknowns = static_cast<int>(jacobian.cols());
+  result.equations = static_cast<int>(jacobian.rows());
+  result.threshold = threshold;
+  SparseRankOptions options;
+  options.threshold = threshold;
+  options.kernelHint = kernelHint;
+  const SparseSpectrum spectrum = smallestSingularValues(jacobian, options);
+  result.sigmaMax = spectrum.sigmaMax;
+  result.singularValues = spectrum.values;
+  result.first = spectrum.first;
+  result.iterations = spectrum.iterations;
+  result.converged = spectrum.converged;
+  rankFromSpectrum(result);
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }
 
@@ -480,7 +618,7 @@ DofResult layerDof(const PolygonMesh& base, int layers, const DofOptions& option
 
   // The circularity constraints of the layers; nodes below `firstUnknown` are fixed.
   auto node = [&](int k, int v) { return k * n + v; };
-  auto buildSystem = [&](DenseSystem& system, int firstUnknown) {
+  auto buildSystem = [&](ConstraintSystem& system, int firstUnknown) {
     if (firstUnknown == 0)
       for (const auto& f : cas.mesh.faces) addConcyclicQuad(system, coords, {f[0], f[1], f[2], f[3]}, 0);
     for (int k = 1; k <= layers; ++k) {
@@ -494,19 +632,21 @@ DofResult layerDof(const PolygonMesh& base, int layers, const DofOptions& option
   };
   if (options.genericBase) {
     // Walk the whole 3D net (base and layers) along the set of 3D circular nets.
-    DenseSystem whole(3 * n * (layers + 1));
+    ConstraintSystem whole(3 * n * (layers + 1));
     buildSystem(whole, 0);
-    if (whole.maxResidual() > 1e-12) projectOntoConstraints(whole, coords.data());
+    if (whole.maxResidual() > 1e-12) projectOntoConstraints(whole, options, coords.data());
     const double step = options.genericStep > 0.0 ? options.genericStep : 0.05;
-    walkOnConstraints(whole, options.threshold, step * edge, options.seed + 1, coords.data());
+    walkOnConstraints(whole, options, step * edge, options.seed + 1, coords.data());
   }
-  DenseSystem system(3 * n * layers);
+  ConstraintSystem system(3 * n * layers);
   buildSystem(system, n);
   // The offsets are exact wherever the CAS normals close up; project otherwise (the residual is reported).
-  if (system.maxResidual() > 1e-12) projectOntoConstraints(system, coords.data() + 3 * n);
+  if (system.maxResidual() > 1e-12) projectOntoConstraints(system, options, coords.data() + 3 * n);
   if (options.genericStep > 0.0)
-    walkOnConstraints(system, options.threshold, options.genericStep * edge, options.seed, coords.data() + 3 * n);
-  return measure(system, options.threshold, what);
+    walkOnConstraints(system, options, options.genericStep * edge, options.seed, coords.data() + 3 * n);
+  // Each cell has 3 Miquel redundancies if nothing else degenerates (speeds up the sparse path only).
+  const int miquel = layers * (3 * n - 2 * topo.numEdges() + topo.numFaces());
+  return measure(system, options, what, std::max(miquel, 0));
 }
 
 DofResult cyclidicCasDof(const PolygonMesh& mesh, const DofOptions& options, const std::string& file) {
@@ -519,7 +659,7 @@ DofResult cyclidicCasDof(const PolygonMesh& mesh, const DofOptions& options, con
   normalize(cas.mesh.vertices, points);
 
   std::vector<double> omega(3 * mesh.numVertices(), 0.0);
-  DenseSystem system(static_cast<int>(omega.size()));
+  ConstraintSystem system(static_cast<int>(omega.size()));
   for (int e = 0; e < topo.numEdges(); ++e) {
     const int h = 2 * e, v = topo.origin(h), w = topo.target(h);
     const int axis = labelAxis(cas.labels[h]);
@@ -534,9 +674,8 @@ DofResult cyclidicCasDof(const PolygonMesh& mesh, const DofOptions& options, con
     system.add(new ceres::AutoDiffCostFunction<FrameTransportResidual, 3, 3, 3>(functor),
                {&omega[3 * v], &omega[3 * w]}, {3 * v, 3 * w});
   }
-  if (options.genericStep > 0.0)
-    walkOnConstraints(system, options.threshold, options.genericStep, options.seed, omega.data());
-  return measure(system, options.threshold, what);
+  if (options.genericStep > 0.0) walkOnConstraints(system, options, options.genericStep, options.seed, omega.data());
+  return measure(system, options, what, 3);
 }
 
 DofResult orthogonalCasDof(const PolygonMesh& mesh, const DofOptions& options, const std::string& file) {
@@ -565,7 +704,7 @@ DofResult orthogonalCasDof(const PolygonMesh& mesh, const DofOptions& options, c
     chart[2 * e + 1] = UnitChart(cas.edges[e].awv);
   }
   std::vector<double> s(2 * topo.numHalfedges(), 0.0);
-  DenseSystem system(static_cast<int>(s.size()));
+  ConstraintSystem system(static_cast<int>(s.size()));
   auto addPair = [&](auto* functor, int h, int g) {
     using F = std::remove_pointer_t<decltype(functor)>;
     constexpr int kResiduals = std::is_same_v<F, OrthogonalityResidual> ? 1 : 2;
@@ -593,9 +732,8 @@ DofResult orthogonalCasDof(const PolygonMesh& mesh, const DofOptions& options, c
                  {&s[2 * fan[0]], &s[2 * fan[1]], &s[2 * fan[j]]}, {2 * fan[0], 2 * fan[1], 2 * fan[j]});
     }
   }
-  if (options.genericStep > 0.0)
-    walkOnConstraints(system, options.threshold, options.genericStep, options.seed, s.data());
-  return measure(system, options.threshold, what);
+  if (options.genericStep > 0.0) walkOnConstraints(system, options, options.genericStep, options.seed, s.data());
+  return measure(system, options, what, 4);
 }
 
 std::optional<GridShape> detectGrid(const PolygonMesh& input) {

@@ -12,12 +12,17 @@
 ///
 /// All experiments work in normalized coordinates (the base mesh translated to its centroid and
 /// scaled to bounding-box diagonal 1), so residuals, singular values and thresholds are unit-free.
-/// The Jacobians are exact (automatic differentiation of templated residuals), dense, and their
-/// singular values come from Eigen::BDCSVD.
+/// The Jacobians are exact (automatic differentiation of templated residuals) and sparse. Up to
+/// DofOptions::denseLimit unknowns all singular values come from a dense SVD (Eigen::BDCSVD, the
+/// reference); above it the smallest ones come from volume/sparse_rank.h (block inverse iteration on
+/// a shifted sparse Cholesky factorization of JᵀJ, Rayleigh–Ritz on J; docs/dof.md).
 #include "geometry/mobius.h"
 #include "mesh/polygon_mesh.h"
 
+#include "common/error.h"
+
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
 
 #include <optional>
 #include <string>
@@ -25,14 +30,33 @@
 
 namespace dupin {
 
+/// How the singular values are computed.
+enum class DofMethod {
+  Auto,   ///< dense up to DofOptions::denseLimit unknowns, sparse above
+  Dense,  ///< all singular values by a dense SVD (the reference; O(unknowns^3))
+  Sparse, ///< the smallest singular values by sparse block inverse iteration (volume/sparse_rank.h)
+};
+
+/// An experiment with more unknowns than DofOptions::maxUnknowns: refused before any expensive
+/// work (an InputError, so that library callers treat it as bad input; `dupin dof` skips the
+/// experiment with one line instead).
+class DofSizeError : public InputError {
+public:
+  using InputError::InputError;
+};
+
 /// Options of the DOF experiments; defaults are what `dupin dof` uses.
 struct DofOptions {
   /// Rank threshold: singular values above threshold · sigma_max count (unit-free).
   double threshold = 1e-8;
   /// Largest accepted face circularity of the base mesh, relative to its bounding-box diagonal.
   double circularityTolerance = 1e-9;
-  /// Largest number of unknowns; the dense SVD costs O(unknowns^3) time (about 5 s at 2000).
-  int maxUnknowns = 2000;
+  /// Largest number of unknowns (DofSizeError above). The sparse path needs memory for about
+  /// (dof + 12) vectors of this length besides the factorization (docs/benchmarks.md).
+  int maxUnknowns = 400000;
+  /// DofMethod::Auto uses the dense SVD up to this many unknowns (about 5 s at 2000).
+  int denseLimit = 1500;
+  DofMethod method = DofMethod::Auto;
   /// layerDof(): layer k is the constant-distance offset at distance k · layerSpacing · (mean edge
   /// length of the base), along the normals of the cyclidic CAS through the base (offsetCas).
   double layerSpacing = 0.25;
@@ -76,13 +100,31 @@ struct DofResult {
   /// Largest absolute constraint residual at the evaluation point (normalized units; distances for
   /// layerDof, radians or unit-vector components for the CAS experiments). ~1e-15 on the set.
   double residual = 0.0;
-  /// All min(equations, unknowns) singular values, descending, normalized units.
+  /// Singular values sigma_{first+1}, sigma_{first+2}, ..., descending, normalized units: all
+  /// min(equations, unknowns) of them from the dense SVD (first = 0); from the sparse path the
+  /// smallest ones, counted among `unknowns` (sigma_i = 0 for i > equations): the numerical kernel
+  /// and a few converged values above it (first = unknowns − singularValues.size()).
   std::vector<double> singularValues;
+  int first = 0;
+  double sigmaMax = 0.0; ///< the largest singular value
+  /// "dense SVD" or "sparse"; with the sparse path `largestGapRank` is searched among the computed
+  /// values only.
+  std::string method;
+  int iterations = 0;    ///< sparse path: block inverse iterations
+  bool converged = true; ///< sparse path: false if the iteration stopped before converging
+  double seconds = 0.0;  ///< time of the rank computation (Jacobian evaluation excluded)
+
+  /// sigma_k (1-based) where known: zero beyond min(equations, unknowns), NaN where not computed.
+  double sigma(int k) const;
 };
 
 /// Rank, DOF, gap and singular values of a dense Jacobian with the relative threshold `threshold`
 /// (the `what` and `residual` fields are left empty).
 DofResult dofFromJacobian(const Eigen::MatrixXd& jacobian, double threshold);
+
+/// The same from a sparse Jacobian by the sparse path (volume/sparse_rank.h); `kernelHint` is a
+/// guess of the kernel dimension (speed only).
+DofResult dofFromSparseJacobian(const Eigen::SparseMatrix<double>& jacobian, double threshold, int kernelHint = 0);
 
 /// Dimension of the space of `layers` stacked next layers over the fixed circular quad mesh
 /// `base` such that the whole 3D net stays circular (paper §5). Unknowns: the 3 · N · layers
@@ -99,8 +141,8 @@ DofResult dofFromJacobian(const Eigen::MatrixXd& jacobian, double threshold);
 /// contributes exactly its 3 Miquel redundancies: layers · (3V − 2E + F), = layers · (3 + m + n) on
 /// an m×n grid, 3 + k for k kites around a valence-k vertex, n for a generic ring of n×m faces
 /// (n + m + 1 over a ring of revolution, whose parallels are circles). Throws InputError(file, reason) for a base mesh
-/// that is not a manifold quad mesh, is not circular within options.circularityTolerance, or gives more than
-/// options.maxUnknowns unknowns; std::invalid_argument for layers < 1 or invalid options.
+/// that is not a manifold quad mesh or is not circular within options.circularityTolerance, DofSizeError for more
+/// than options.maxUnknowns unknowns; std::invalid_argument for layers < 1 or invalid options.
 DofResult layerDof(const PolygonMesh& base, int layers, const DofOptions& options = {}, const std::string& file = "");
 
 /// Dimension of the space of cyclidic CAS interpolating the vertices of the circular quad mesh

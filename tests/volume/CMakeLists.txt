@@ -1,4 +1,4 @@
-dupin_add_test(dupin_test_volume SOURCES miquel_test.cpp cyclidic_cell_test.cpp layer_solver_test.cpp volume_structure_test.cpp dof_test.cpp LIBS dupin::volume)
+dupin_add_test(dupin_test_volume SOURCES miquel_test.cpp cyclidic_cell_test.cpp layer_solver_test.cpp volume_structure_test.cpp dof_test.cpp dof_sparse_test.cpp LIBS dupin::volume)
 target_sources(dupin_test_volume PRIVATE shell_outputs_test.cpp)
 # Level sets read back by an independent reader (python3-openvdb, Debian's /usr/bin/python3).
 add_executable(dupin_write_level_set write_level_set_main.cpp)

@@ -5,10 +5,12 @@
 #include "mesh/mesh_topology.h"
 #include "mesh/polygon_mesh.h"
 #include "volume/dof.h"
+#include "volume/sparse_rank.h"
 
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -30,6 +32,8 @@ struct DofArgs {
   bool genericBase = false;
   bool json = false;
   bool cas = false;
+  std::string method = "auto";
+  int maxUnknowns = DofOptions{}.maxUnknowns;
 };
 
 /// One row of the report: the measured result and, where known, the expected count.
@@ -43,8 +47,20 @@ bool isDisk(const MeshTopology& topo) {
   return topo.numComponents() == 1 && topo.eulerCharacteristic() == 1 && topo.boundaryLoops().size() == 1;
 }
 
+/// Runs one experiment; one that is too large is skipped with one line (and recorded in `skipped`).
+template <class Run>
+std::optional<DofResult> attempt(Run run, const LogFn& log, std::vector<std::string>& skipped) {
+  try {
+    return run();
+  } catch (const DofSizeError& e) {
+    skipped.push_back(e.reason());
+    logMessage(log, LogLevel::Warning, "experiment skipped: " + e.reason());
+    return std::nullopt;
+  }
+}
+
 std::vector<Row> runExperiments(const PolygonMesh& mesh, const DofArgs& args, const DofOptions& options,
-                                const LogFn& log) {
+                                const LogFn& log, std::vector<std::string>& skipped) {
   PolygonMesh oriented = mesh;
   orientFacesConsistently(oriented);
   const MeshTopology topo(oriented, args.input);
@@ -56,8 +72,11 @@ std::vector<Row> runExperiments(const PolygonMesh& mesh, const DofArgs& args, co
   };
   std::vector<Row> rows;
 
-  Row layer{layerDof(mesh, layers, options, args.input), std::nullopt, ""};
-  if (grid) {
+  const std::optional<DofResult> layerResult =
+      attempt([&] { return layerDof(mesh, layers, options, args.input); }, log, skipped);
+  Row layer{layerResult.value_or(DofResult{}), std::nullopt, ""};
+  if (!layerResult) {
+  } else if (grid) {
     layer.expected = layers * (3 + grid->m + grid->n);
     layer.note = times("3+m+n") + mn;
   } else {
@@ -72,17 +91,23 @@ std::vector<Row> runExperiments(const PolygonMesh& mesh, const DofArgs& args, co
                     " over a ring of revolution (n=" + std::to_string(n) + " m=" + std::to_string(m) + ")";
     }
   }
-  rows.push_back(layer);
+  if (layerResult) rows.push_back(layer);
   if (!args.cas) return rows;
 
-  Row cyclidic{cyclidicCasDof(mesh, options, args.input), std::nullopt, ""};
-  if (isDisk(topo)) {
-    cyclidic.expected = 3;
-    cyclidic.note = "one frame, propagated";
+  if (auto result = attempt([&] { return cyclidicCasDof(mesh, options, args.input); }, log, skipped)) {
+    Row cyclidic{*result, std::nullopt, ""};
+    if (isDisk(topo)) {
+      cyclidic.expected = 3;
+      cyclidic.note = "one frame, propagated";
+    }
+    rows.push_back(cyclidic);
   }
-  rows.push_back(cyclidic);
-  if (topo.singularQuadVertices().empty()) {
-    Row orthogonal{orthogonalCasDof(mesh, options, args.input), std::nullopt, ""};
+  if (!topo.singularQuadVertices().empty()) {
+    logMessage(log, LogLevel::Info,
+               "orthogonal CAS experiment skipped: " + std::to_string(topo.singularQuadVertices().size()) +
+                   " singular vertices (an orthogonal quad CAS needs valence 4 inside, 2 or 3 on the boundary)");
+  } else if (auto result = attempt([&] { return orthogonalCasDof(mesh, options, args.input); }, log, skipped)) {
+    Row orthogonal{*result, std::nullopt, ""};
     if (grid && options.genericStep == 0.0) {
       orthogonal.expected = 3 + grid->m + grid->n;
       orthogonal.note = "3+m+n at a cyclidic CAS; the paper says 4";
@@ -94,10 +119,6 @@ std::vector<Row> runExperiments(const PolygonMesh& mesh, const DofArgs& args, co
                         " (3+m or 3+n: one family of edges symmetric); the paper says 4";
     }
     rows.push_back(orthogonal);
-  } else {
-    logMessage(log, LogLevel::Info,
-               "orthogonal CAS experiment skipped: " + std::to_string(topo.singularQuadVertices().size()) +
-                   " singular vertices (an orthogonal quad CAS needs valence 4 inside, 2 or 3 on the boundary)");
   }
   return rows;
 }
@@ -115,27 +136,40 @@ nlohmann::json toJson(const Row& row) {
   j["residual"] = row.result.residual;
   j["expected"] = row.expected ? nlohmann::json(*row.expected) : nlohmann::json(nullptr);
   j["note"] = row.note;
+  j["method"] = row.result.method;
+  j["sigma_max"] = row.result.sigmaMax;
+  // singular_values[i] is sigma_{first_singular_index + i + 1}
+  j["first_singular_index"] = row.result.first;
   j["singular_values"] = row.result.singularValues;
+  j["iterations"] = row.result.iterations;
+  j["converged"] = row.result.converged;
+  j["seconds"] = row.result.seconds;
   return j;
 }
 
 void printTable(const std::vector<Row>& rows) {
-  std::printf("%-44s %8s %9s %6s %5s %9s %9s  %s\n", "experiment", "unknowns", "equations", "rank", "dof", "threshold",
-              "gap", "expected");
+  std::printf("%-44s %8s %9s %6s %5s %9s %9s %-9s %7s  %s\n", "experiment", "unknowns", "equations", "rank", "dof",
+              "threshold", "gap", "method", "time/s", "expected");
   for (const Row& row : rows) {
     const DofResult& r = row.result;
     const std::string expected = row.expected       ? std::to_string(*row.expected) + " (" + row.note + ")"
                                  : row.note.empty() ? std::string("-")
                                                     : row.note;
-    std::printf("%-44s %8d %9d %6d %5d %9s %9s  %s\n", r.what.c_str(), r.unknowns, r.equations, r.rank, r.dof,
-                sci(r.threshold).c_str(), sci(r.gap).c_str(), expected.c_str());
+    std::printf("%-44s %8d %9d %6d %5d %9s %9s %-9s %7.2f  %s\n", r.what.c_str(), r.unknowns, r.equations, r.rank,
+                r.dof, sci(r.threshold).c_str(), sci(r.gap).c_str(), r.method == "sparse" ? "sparse" : "dense",
+                r.seconds, expected.c_str());
   }
   for (const Row& row : rows) {
     const DofResult& r = row.result;
-    const auto& s = r.singularValues;
-    auto at = [&](int k) { return k >= 1 && k <= static_cast<int>(s.size()) ? sci(s[k - 1]) : std::string("0"); };
-    std::printf("  %s: sigma_max %s, sigma_%d %s | sigma_%d %s, residual at the point %s\n", r.what.c_str(),
-                at(1).c_str(), r.rank, at(r.rank).c_str(), r.rank + 1, at(r.rank + 1).c_str(), sci(r.residual).c_str());
+    auto at = [&](int k) {
+      const double s = r.sigma(k);
+      return std::isnan(s) ? std::string("?") : sci(s);
+    };
+    std::string around;
+    for (int k = std::max(1, r.rank - 2); k <= std::min(r.unknowns, r.rank + 3); ++k)
+      around += (k == r.rank + 1 ? " | " : " ") + std::string("sigma_") + std::to_string(k) + " " + at(k);
+    std::printf("  %s: sigma_max %s,%s, residual at the point %s\n", r.what.c_str(), at(1).c_str(), around.c_str(),
+                sci(r.residual).c_str());
   }
 }
 
@@ -150,6 +184,9 @@ void warnIfDoubtful(const LogFn& log, const std::vector<Row>& rows) {
       logMessage(log, LogLevel::Warning,
                  r.what + ": the evaluation point is off the constraint set by " + sci(r.residual) +
                      "; the count is not reliable");
+    if (!r.converged)
+      logMessage(log, LogLevel::Warning,
+                 r.what + ": the sparse iteration stopped before the singular values near the gap converged");
     if (row.expected && *row.expected != r.dof)
       logMessage(log, LogLevel::Warning,
                  r.what + ": measured " + std::to_string(r.dof) + ", expected " + std::to_string(*row.expected));
@@ -161,12 +198,15 @@ CommandRunner registerDof(CLI::App& app, const GlobalOptions& global) {
   auto args = std::make_shared<DofArgs>();
   CLI::App* sub = app.add_subcommand("dof", "Degrees of freedom of next layers (and of interpolating CAS) of a "
                                             "circular quad mesh, from the rank of the constraint Jacobian");
-  sub->footer("The layers start as constant-distance offsets (exact 3D circular nets); the count is the dimension\n"
-              "of the kernel of the circularity constraints' Jacobian there (dense SVD, at most 2000 unknowns).\n"
-              "Expected on an m x n grid: 3+m+n per layer (paper sec. 5). With --cas also the interpolating CAS\n"
-              "(paper sec. 6): 3 for cyclidic CAS; for orthogonal quad CAS the paper says 4, measured are 3+m+n at\n"
-              "a cyclidic CAS and 3+m or 3+n at generic points (--generic).\n"
-              "Example: dupin generate cyclide --rows 8 --cols 8 -o c.obj && dupin dof c.obj --cas");
+  sub->footer(
+      "The layers start as constant-distance offsets (exact 3D circular nets); the count is the dimension\n"
+      "of the kernel of the circularity constraints' Jacobian there (dense SVD up to 1500 unknowns, then the\n"
+      "sparse path: shifted sparse Cholesky of J^T J, block inverse iteration, singular values from J; docs/dof.md).\n"
+      "Experiments above --max-unknowns are skipped with one line.\n"
+      "Expected on an m x n grid: 3+m+n per layer (paper sec. 5). With --cas also the interpolating CAS\n"
+      "(paper sec. 6): 3 for cyclidic CAS; for orthogonal quad CAS the paper says 4, measured are 3+m+n at\n"
+      "a cyclidic CAS and 3+m or 3+n at generic points (--generic).\n"
+      "Example: dupin generate cyclide --rows 8 --cols 8 -o c.obj && dupin dof c.obj --cas");
   sub->add_option("mesh", args->input, "Circular quad mesh (OBJ, OFF or PLY)")->required();
   sub->add_option("--layers", args->layers, "Number of stacked layers over the mesh")
       ->capture_default_str()
@@ -192,6 +232,14 @@ CommandRunner registerDof(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
   sub->add_flag("--cas", args->cas, "Also count the interpolating cyclidic and orthogonal quad CAS (paper sec. 6)");
+  sub->add_option("--method", args->method,
+                  "Singular values by a dense SVD (all, the reference), the sparse path (the smallest), or auto "
+                  "(dense up to 1500 unknowns)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "dense", "sparse"}));
+  sub->add_option("--max-unknowns", args->maxUnknowns, "Skip experiments with more unknowns than this")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000000));
   sub->add_flag("--json", args->json, "Print one JSON object (dof, rank, unknowns, singular_values, ...)");
   return [args, &global]() {
     const auto t0 = std::chrono::steady_clock::now();
@@ -204,23 +252,34 @@ CommandRunner registerDof(CLI::App& app, const GlobalOptions& global) {
     options.seed = args->seed;
     options.genericBase = args->genericBase;
     options.circularityTolerance = args->tolerance;
-    const std::vector<Row> rows = runExperiments(mesh, *args, options, log);
+    options.maxUnknowns = args->maxUnknowns;
+    options.method = args->method == "dense"    ? DofMethod::Dense
+                     : args->method == "sparse" ? DofMethod::Sparse
+                                                : DofMethod::Auto;
+    std::vector<std::string> skipped;
+    const std::vector<Row> rows = runExperiments(mesh, *args, options, log, skipped);
     warnIfDoubtful(log, rows);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (args->json) {
-      nlohmann::json out = toJson(rows[0]);
+      // The layer experiment's fields at the top level (as before), if it ran.
+      nlohmann::json out = nlohmann::json::object();
+      if (!rows.empty() && rows[0].result.what.rfind("layers", 0) == 0) out = toJson(rows[0]);
       out.erase("experiment");
       if (args->cas) {
         out["experiments"] = nlohmann::json::array();
         for (const Row& row : rows) out["experiments"].push_back(toJson(row));
       }
+      out["skipped"] = skipped;
+      out["seconds_total"] = secs;
+      out["peak_memory_mib"] = peakMemoryMiB();
       std::cout << out.dump() << '\n';
       return kExitOk;
     }
     if (!global.quiet) {
       std::printf("%s: %d vertices, %d faces\n", args->input.c_str(), mesh.numVertices(), mesh.numFaces());
       printTable(rows);
-      std::printf("done in %s s\n", sci(secs).c_str());
+      for (const std::string& reason : skipped) std::printf("  skipped: %s\n", reason.c_str());
+      std::printf("done in %s s, peak memory %.0f MiB\n", sci(secs).c_str(), peakMemoryMiB());
     }
     return kExitOk;
   };
