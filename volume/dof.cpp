@@ -308,7 +308,7 @@ void checkInput(const DofOptions& options, long long unknowns, const std::string
   if (unknowns > options.maxUnknowns)
     throw DofSizeError(file, what + " has " + std::to_string(unknowns) + " unknowns, more than the limit " +
                                  std::to_string(options.maxUnknowns) +
-                                 " (--max-unknowns; one layer over a 200x200 grid has 120603)");
+                                 " (--max-unknowns; one layer over a 200x200 grid has 121203)");
   if (options.method == DofMethod::Dense && unknowns > kDenseMax)
     throw DofSizeError(file, what + " has " + std::to_string(unknowns) + " unknowns; the dense SVD accepts at most " +
                                  std::to_string(kDenseMax) + " (use the sparse path)");

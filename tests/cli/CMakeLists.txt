@@ -60,3 +60,7 @@ set_tests_properties(cli_torn_edges PROPERTIES LABELS cli TIMEOUT 300)
 add_test(NAME cli_quality COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_quality.py $<TARGET_FILE:dupin>
                                   ${PROJECT_SOURCE_DIR}/tests/data)
 set_tests_properties(cli_quality PROPERTIES LABELS cli TIMEOUT 300)
+# dupin dof: sparse path against the dense SVD, too-large experiments skipped (issue 18).
+add_test(NAME cli_dof COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_dof.py $<TARGET_FILE:dupin>
+                              ${PROJECT_SOURCE_DIR}/data)
+set_tests_properties(cli_dof PROPERTIES LABELS cli TIMEOUT 300)

@@ -278,7 +278,6 @@ CommandRunner registerDof(CLI::App& app, const GlobalOptions& global) {
     if (!global.quiet) {
       std::printf("%s: %d vertices, %d faces\n", args->input.c_str(), mesh.numVertices(), mesh.numFaces());
       printTable(rows);
-      for (const std::string& reason : skipped) std::printf("  skipped: %s\n", reason.c_str());
       std::printf("done in %s s, peak memory %.0f MiB\n", sci(secs).c_str(), peakMemoryMiB());
     }
     return kExitOk;

@@ -1,0 +1,92 @@
+#!/usr/bin/python3
+"""dupin dof end to end (issue 18): the sparse path agrees with the dense SVD through the CLI (same
+count, the exact 3+m+n of a generated m x n cyclide grid, singular values near the gap within 1e-6),
+and an experiment above --max-unknowns is skipped with one line while the others run (the bundled
+10x36 tower ring with --cas; its sizes counted here from the OBJ file).
+Usage: test_dof.py DUPIN_EXECUTABLE DATA_DIR"""
+import json
+import os
+import sys
+import tempfile
+import unittest
+
+from command import run_command
+
+DUPIN = None
+DATA = None
+
+
+def run(*args, expect=0):
+    return run_command(DUPIN, *args, expect=expect, timeout=300)
+
+
+def obj_sizes(path):
+    """Vertices and undirected edges of a polygon OBJ file."""
+    vertices, edges = 0, set()
+    with open(path) as f:
+        for line in f:
+            parts = line.split()
+            if not parts:
+                continue
+            if parts[0] == "v":
+                vertices += 1
+            elif parts[0] == "f":
+                face = [int(p.split("/")[0]) for p in parts[1:]]
+                for a, b in zip(face, face[1:] + face[:1]):
+                    edges.add((min(a, b), max(a, b)))
+    return vertices, len(edges)
+
+
+def sigma(result, k):
+    """sigma_k (1-based) of a --json experiment, or None where not computed."""
+    i = k - 1 - result["first_singular_index"]
+    return result["singular_values"][i] if 0 <= i < len(result["singular_values"]) else None
+
+
+class Dof(unittest.TestCase):
+    def test_sparse_agrees_with_dense(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            mesh = os.path.join(tmp, "c.obj")
+            m, n = 6, 9
+            run("generate", "cyclide", "--rows", m, "--cols", n, "-o", mesh)
+            dense = json.loads(run("dof", mesh, "--method", "dense", "--json").stdout)
+            sparse = json.loads(run("dof", mesh, "--method", "sparse", "--json").stdout)
+            self.assertEqual(dense["method"], "dense SVD")
+            self.assertEqual(sparse["method"], "sparse")
+            vertices, _ = obj_sizes(mesh)
+            for r in (dense, sparse):
+                self.assertEqual(r["unknowns"], 3 * vertices)
+                self.assertEqual(r["dof"], 3 + m + n)  # paper sec. 5
+                self.assertGreater(r["gap"], 1e4)
+                self.assertGreater(r["peak_memory_mib"], 0)
+            rank = dense["rank"]
+            self.assertEqual(sparse["rank"], rank)
+            for k in range(rank - 2, rank + 1):
+                self.assertAlmostEqual(sigma(sparse, k) / sigma(dense, k), 1.0, delta=1e-6)
+            self.assertLess(sigma(sparse, rank + 1), 1e-8 * sparse["sigma_max"])
+
+    def test_too_large_experiment_is_skipped(self):
+        ring = os.path.join(DATA, "nets", "tower_ring_10x36.obj")
+        vertices, edges = obj_sizes(ring)
+        # Layer and cyclidic CAS: 3 per vertex; orthogonal CAS: 2 per halfedge.
+        limit = 3 * vertices
+        self.assertLess(limit, 4 * edges)
+        args = ("dof", ring, "--cas", "--method", "sparse", "--max-unknowns", limit)
+        out = json.loads(run(*args, "--json").stdout)
+        self.assertEqual(len(out["experiments"]), 2)
+        self.assertEqual(out["unknowns"], 3 * vertices)
+        self.assertEqual(out["dof"], 36 + 10 + 1)  # n+m+1 over a ring of revolution
+        self.assertEqual(len(out["skipped"]), 1)
+        self.assertIn(f"{4 * edges} unknowns", out["skipped"][0])
+        text = run(*args)
+        lines = [l for l in (text.stdout + text.stderr).splitlines() if "skipped" in l and "orthogonal" in l]
+        self.assertEqual(len(lines), 1, text.stdout + text.stderr)
+        # Nothing is too large for the default limit.
+        out = json.loads(run("dof", ring, "--cas", "--method", "sparse", "--json").stdout)
+        self.assertEqual(len(out["experiments"]), 3)
+        self.assertEqual(out["skipped"], [])
+
+
+if __name__ == "__main__":
+    DUPIN, DATA = sys.argv[1], sys.argv[2]
+    unittest.main(argv=sys.argv[:1])
