@@ -65,6 +65,47 @@ class Dof(unittest.TestCase):
                 self.assertAlmostEqual(sigma(sparse, k) / sigma(dense, k), 1.0, delta=1e-6)
             self.assertLess(sigma(sparse, rank + 1), 1e-8 * sparse["sigma_max"])
 
+    def test_plot_marks_the_gap(self):
+        """--plot: blue markers (above the threshold) left of the green gap line and above the orange
+        threshold line, red ones (the kernel) right of it and below; read back with VTK's PNG reader."""
+        from vtkmodules.vtkIOImage import vtkPNGReader
+        from vtkmodules.util.numpy_support import vtk_to_numpy
+
+        with tempfile.TemporaryDirectory() as tmp:
+            mesh, png = os.path.join(tmp, "c.obj"), os.path.join(tmp, "spectrum.png")
+            run("generate", "cyclide", "--rows", 5, "--cols", 7, "-o", mesh)
+            for method in ("dense", "sparse"):
+                out = json.loads(run("dof", mesh, "--method", method, "--plot", png, "--json").stdout)
+                self.assertEqual(out["dof"], 3 + 5 + 7)
+                reader = vtkPNGReader()
+                reader.SetFileName(png)
+                reader.Update()
+                image = reader.GetOutput()
+                w, h, _ = image.GetDimensions()
+                self.assertEqual((w, h), (900, 540))
+                pixels = vtk_to_numpy(image.GetPointData().GetScalars()).reshape(h, w, -1)[:, :, :3]
+
+                def where(rgb):
+                    ys, xs = (abs(pixels.astype(int) - rgb).sum(axis=2) < 10).nonzero()
+                    return xs, ys
+
+                bx, by = where((31, 92, 190))
+                rx, ry = where((205, 40, 40))
+                gx, _ = where((30, 160, 60))
+                ox, oy = where((240, 150, 20))
+                for xs in (bx, rx, gx, ox):
+                    self.assertGreater(len(xs), 0, method)
+                self.assertLess(bx.max(), gx.min(), method)
+                self.assertGreater(rx.min(), gx.max(), method)
+                self.assertGreater(by.min(), oy.max(), method)  # image rows go up from the bottom
+                self.assertLess(ry.max(), oy.min(), method)
+            os.chmod(tmp, 0o500)
+            try:
+                p = run("dof", mesh, "--plot", os.path.join(tmp, "no", "x.png"), expect=2)
+                self.assertIn("x.png", p.stderr)
+            finally:
+                os.chmod(tmp, 0o700)
+
     def test_too_large_experiment_is_skipped(self):
         ring = os.path.join(DATA, "nets", "tower_ring_10x36.obj")
         vertices, edges = obj_sizes(ring)

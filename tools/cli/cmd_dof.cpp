@@ -4,14 +4,18 @@
 
 #include "mesh/mesh_topology.h"
 #include "mesh/polygon_mesh.h"
+#include "viz/spectrum_plot.h"
 #include "volume/dof.h"
 #include "volume/sparse_rank.h"
 
 #include <nlohmann/json.hpp>
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -33,6 +37,7 @@ struct DofArgs {
   bool json = false;
   bool cas = false;
   std::string method = "auto";
+  std::string plot; ///< PNG of the spectrum of the first experiment (and FILE_cas_*.png with --cas)
   int maxUnknowns = DofOptions{}.maxUnknowns;
 };
 
@@ -45,6 +50,26 @@ struct Row {
 
 bool isDisk(const MeshTopology& topo) {
   return topo.numComponents() == 1 && topo.eulerCharacteristic() == 1 && topo.boundaryLoops().size() == 1;
+}
+
+/// The --plot files: the layer experiment's, then (with --cas) the cyclidic and orthogonal CAS ones.
+std::vector<std::string> plotPaths(const DofArgs& args) {
+  if (args.plot.empty()) return {};
+  std::vector<std::string> paths{args.plot};
+  if (args.cas) {
+    std::string stem = args.plot;
+    if (stem.size() > 4 && stem.compare(stem.size() - 4, 4, ".png") == 0) stem.resize(stem.size() - 4);
+    paths.push_back(stem + "_cas_cyclidic.png");
+    paths.push_back(stem + "_cas_orthogonal.png");
+  }
+  return paths;
+}
+
+/// Refuses an output file in a folder that does not exist or cannot be written, before any work.
+void checkWritable(const std::string& path) {
+  const std::filesystem::path parent = std::filesystem::absolute(path).parent_path();
+  if (!std::filesystem::is_directory(parent) || access(parent.c_str(), W_OK) != 0)
+    throw OutputError(path, "its folder does not exist or is not writable");
 }
 
 /// Runs one experiment; one that is too large is skipped with one line (and recorded in `skipped`).
@@ -240,6 +265,9 @@ CommandRunner registerDof(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--max-unknowns", args->maxUnknowns, "Skip experiments with more unknowns than this")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000000));
+  sub->add_option("--plot", args->plot,
+                  "Write a PNG of the singular-value spectrum with the threshold and the gap marked (the layer "
+                  "experiment; with --cas also PLOT_cas_cyclidic.png and PLOT_cas_orthogonal.png)");
   sub->add_flag("--json", args->json, "Print one JSON object (dof, rank, unknowns, singular_values, ...)");
   return [args, &global]() {
     const auto t0 = std::chrono::steady_clock::now();
@@ -256,9 +284,17 @@ CommandRunner registerDof(CLI::App& app, const GlobalOptions& global) {
     options.method = args->method == "dense"    ? DofMethod::Dense
                      : args->method == "sparse" ? DofMethod::Sparse
                                                 : DofMethod::Auto;
+    const std::vector<std::string> plots = plotPaths(*args);
+    for (const std::string& path : plots) checkWritable(path);
     std::vector<std::string> skipped;
     const std::vector<Row> rows = runExperiments(mesh, *args, options, log, skipped);
     warnIfDoubtful(log, rows);
+    for (const Row& row : rows) {
+      const int i = row.result.what.rfind("layers", 0) == 0                 ? 0
+                    : row.result.what.find("cyclidic") != std::string::npos ? 1
+                                                                            : 2;
+      if (i < static_cast<int>(plots.size())) writeSpectrumPlot(plots[i], row.result);
+    }
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (args->json) {
       // The layer experiment's fields at the top level (as before), if it ran.
