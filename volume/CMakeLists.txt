@@ -13,4 +13,7 @@ target_link_libraries(dupin_volume PUBLIC dupin::core PRIVATE dupin_build_option
 set_source_files_properties(self_intersection.cpp PROPERTIES COMPILE_OPTIONS -frounding-math)
 # Its exact fallback number type (CGAL::Mpzf) calls GMP's low-level mpn functions.
 find_library(DUPIN_GMP_LIBRARY gmp REQUIRED)
+# LAPACK (dgesvd: the dense reference SVD of the degree-of-freedom experiments, dof.cpp).
+find_library(DUPIN_LAPACK_LIBRARY lapack REQUIRED)
+target_link_libraries(dupin_volume PRIVATE ${DUPIN_LAPACK_LIBRARY})
 target_link_libraries(dupin_volume PRIVATE ${DUPIN_GMP_LIBRARY})

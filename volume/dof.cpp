@@ -20,9 +20,67 @@
 #include <stdexcept>
 #include <type_traits>
 
+// LAPACK's SVD (Debian's liblapack): values by QR iteration (dgesvd), vectors by LAPACK's divide and
+// conquer (dgesdd, faster with vectors). Eigen 3.4's BDCSVD is not used: on a 3×2
+// cyclide grid at the cyclide's own CAS it returned the singular values 7.7e-8 and 4.9e-8 where
+// JacobiSVD and LAPACK find a double 0.595 and the kernel (docs/dof.md, "The dense reference").
+extern "C" void dgesvd_(const char* jobu, const char* jobvt, const int* m, const int* n, double* a, const int* lda,
+                        double* s, double* u, const int* ldu, double* vt, const int* ldvt, double* work,
+                        const int* lwork, int* info);
+extern "C" void dgesdd_(const char* jobz, const int* m, const int* n, double* a, const int* lda, double* s, double* u,
+                        const int* ldu, double* vt, const int* ldvt, double* work, const int* lwork, int* iwork,
+                        int* info);
+
 namespace dupin {
 
 namespace {
+
+/// Singular values (descending) and, on request, the thin U and the full V of a dense matrix.
+struct DenseSvd {
+  Eigen::VectorXd values;
+  Eigen::MatrixXd u; ///< m × min(m, n), with vectors
+  Eigen::MatrixXd v; ///< n × n, with vectors
+};
+
+DenseSvd denseSvd(const Eigen::MatrixXd& matrix, bool wantVectors) {
+  DenseSvd out;
+  const int m = static_cast<int>(matrix.rows()), n = static_cast<int>(matrix.cols()), k = std::min(m, n);
+  if (m == 0 || n == 0) {
+    out.v = Eigen::MatrixXd::Identity(n, n);
+    out.u.resize(m, 0);
+    return out;
+  }
+  Eigen::MatrixXd a = matrix; // column-major, overwritten
+  out.values.resize(k);
+  int info = 0, lwork = -1;
+  double query = 0.0;
+  if (!wantVectors) {
+    const char job = 'N';
+    double dummy = 0.0;
+    const int one = 1;
+    dgesvd_(&job, &job, &m, &n, a.data(), &m, out.values.data(), &dummy, &one, &dummy, &one, &query, &lwork, &info);
+    lwork = std::max(1, static_cast<int>(query));
+    std::vector<double> work(static_cast<size_t>(lwork));
+    dgesvd_(&job, &job, &m, &n, a.data(), &m, out.values.data(), &dummy, &one, &dummy, &one, work.data(), &lwork,
+            &info);
+  } else {
+    // 'S': thin U (m × k) and V^T (k × n), all of V when m >= n; 'A' otherwise, for the kernel.
+    const char job = m >= n ? 'S' : 'A';
+    const int uCols = job == 'S' ? k : m, vtRows = job == 'S' ? k : n;
+    Eigen::MatrixXd u(m, uCols), vt(vtRows, n);
+    std::vector<int> iwork(8 * static_cast<size_t>(k));
+    dgesdd_(&job, &m, &n, a.data(), &m, out.values.data(), u.data(), &m, vt.data(), &vtRows, &query, &lwork,
+            iwork.data(), &info);
+    lwork = std::max(1, static_cast<int>(query));
+    std::vector<double> work(static_cast<size_t>(lwork));
+    dgesdd_(&job, &m, &n, a.data(), &m, out.values.data(), u.data(), &m, vt.data(), &vtRows, work.data(), &lwork,
+            iwork.data(), &info);
+    out.u = u.leftCols(k);
+    out.v = vt.transpose();
+  }
+  if (info != 0) throw ComputationError("dense SVD: LAPACK failed (info " + std::to_string(info) + ")");
+  return out;
+}
 
 template <class T>
 using Vec3 = Eigen::Matrix<T, 3, 1>;
@@ -325,9 +383,10 @@ CyclidicCas baseCas(const PolygonMesh& mesh, const DofOptions& options, const st
   CasOptions cas;
   cas.tolerance = options.circularityTolerance;
   cas.buildPatches = false;
-  // A generic member of the 3-parameter family: on a net sampled from a cyclide the default start
-  // frame is the cyclide's own, a special point (the orthogonal-CAS count there is 7, not 3+m+n = 8, on a 3x2 grid).
-  cas.startFrames = StartFrameChoice::MeshNormals;
+  // MeshNormals: a generic member of the 3-parameter family (on a net sampled from a cyclide the
+  // flow-circle start frame is the cyclide's own). The count 7 instead of 3+m+n = 8 once measured
+  // there on a 3x2 grid was Eigen's BDCSVD, not the geometry (docs/dof.md, "The dense reference").
+  cas.startFrames = options.cyclideFrames ? StartFrameChoice::FlowCircles : StartFrameChoice::MeshNormals;
   return buildCyclidicCas(mesh, cas, file);
 }
 
@@ -368,14 +427,14 @@ double projectOntoConstraints(const ConstraintSystem& system, const DofOptions& 
   system.evaluate(&r, nullptr);
   double mu = -1.0;
   for (int steps = 0; steps < 30 && r.cwiseAbs().maxCoeff() > 1e-14; ++steps) {
-    std::optional<Eigen::BDCSVD<Eigen::MatrixXd>> svd;
+    std::optional<DenseSvd> svd;
     Eigen::VectorXd ur;
     double sigmaMax = 0.0;
     if (dense) {
       system.evaluate(&r, &jac);
-      svd.emplace(jac, Eigen::ComputeThinU | Eigen::ComputeThinV);
-      if (svd->singularValues().size() > 0) sigmaMax = svd->singularValues()[0];
-      ur = svd->matrixU().transpose() * r;
+      svd = denseSvd(jac, true);
+      if (svd->values.size() > 0) sigmaMax = svd->values[0];
+      ur = svd->u.transpose() * r;
     } else {
       system.evaluateSparse(&r, &sparse);
       sigmaMax = largestSingularValue(sparse);
@@ -388,8 +447,9 @@ double projectOntoConstraints(const ConstraintSystem& system, const DofOptions& 
     bool accepted = false;
     for (; mu < 1e10 * lambdaMax; mu *= 10.0) {
       if (dense) {
-        const Eigen::VectorXd& sigma = svd->singularValues();
-        xs = start - svd->matrixV() * (sigma.array() / (sigma.array().square() + mu)).matrix().cwiseProduct(ur);
+        const Eigen::VectorXd& sigma = svd->values;
+        xs = start -
+             svd->v.leftCols(sigma.size()) * (sigma.array() / (sigma.array().square() + mu)).matrix().cwiseProduct(ur);
       } else {
         xs = start + dampedStep(sparse, r, mu);
       }
@@ -420,11 +480,11 @@ Eigen::MatrixXd kernelBasis(const ConstraintSystem& system, const DofOptions& op
   if (useDense(options, n)) {
     Eigen::MatrixXd jac;
     system.evaluate(&r, &jac);
-    const Eigen::BDCSVD<Eigen::MatrixXd> svd(jac, Eigen::ComputeFullV);
-    const Eigen::VectorXd& sigma = svd.singularValues();
+    const DenseSvd svd = denseSvd(jac, true);
+    const Eigen::VectorXd& sigma = svd.values;
     int rank = 0;
     while (rank < sigma.size() && sigma[rank] > options.threshold * sigma[0]) ++rank;
-    return svd.matrixV().rightCols(n - rank);
+    return svd.v.rightCols(n - rank);
   }
   Eigen::SparseMatrix<double> sparse;
   system.evaluateSparse(&r, &sparse);
@@ -559,7 +619,7 @@ DofResult dofFromJacobian(const Eigen::MatrixXd& jacobian, double threshold) {
   result.equations = static_cast<int>(jacobian.rows());
   result.threshold = threshold;
   Eigen::VectorXd sv;
-  if (jacobian.size() > 0) sv = Eigen::BDCSVD<Eigen::MatrixXd>(jacobian).singularValues();
+  if (jacobian.size() > 0) sv = denseSvd(jacobian, false).values;
   result.singularValues.assign(sv.data(), sv.data() + sv.size());
   result.sigmaMax = sv.size() ? sv[0] : 0.0;
   rankFromSpectrum(result);

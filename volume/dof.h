@@ -13,7 +13,7 @@
 /// All experiments work in normalized coordinates (the base mesh translated to its centroid and
 /// scaled to bounding-box diagonal 1), so residuals, singular values and thresholds are unit-free.
 /// The Jacobians are exact (automatic differentiation of templated residuals) and sparse. Up to
-/// DofOptions::denseLimit unknowns all singular values come from a dense SVD (Eigen::BDCSVD, the
+/// DofOptions::denseLimit unknowns all singular values come from a dense SVD (LAPACK dgesvd, the
 /// reference); above it the smallest ones come from volume/sparse_rank.h (block inverse iteration on
 /// a shifted sparse Cholesky factorization of JᵀJ, Rayleigh–Ritz on J; docs/dof.md).
 #include "geometry/mobius.h"
@@ -77,6 +77,9 @@ struct DofOptions {
   /// are circles); then measure over the moved base.
   bool genericBase = false;
   unsigned seed = 1; ///< for the random steps
+  /// Measure at the cyclidic CAS whose start frame continues the flow lines as circles (on a net
+  /// sampled from a Dupin cyclide: the cyclide's own patches) instead of the mesh-normal start frame.
+  bool cyclideFrames = false;
 
   /// Empty if usable, otherwise a message naming the first bad option.
   std::string validate() const;

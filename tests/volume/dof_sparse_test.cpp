@@ -177,6 +177,25 @@ TEST(DofSparse, AgreesWithTheDenseSvdOnRingsFansAndCas) {
   expectAgreement([&](const DofOptions& o) { return cyclidicCasDof(ring(3, 11), o); }, "cyclidic CAS ring 3x11");
 }
 
+TEST(DofDenseReference, CyclideOwnFramesGiveThreePlusMPlusN) {
+  // At the cyclide's own CAS (flow-circle start frames on a cyclide net) the orthogonal-CAS count is
+  // 3 + m + n like elsewhere on the family of cyclidic CAS; Eigen 3.4's BDCSVD returned two spurious
+  // singular values near 5e-8 here (dropping a double 0.595), so the dense count once read 7 on 3x2.
+  for (auto [m, n] : std::vector<std::pair<int, int>>{{3, 2}, {2, 3}, {4, 2}, {5, 4}}) {
+    const PolygonMesh mesh = grid(CircularNetKind::Cyclide, m, n);
+    expectAgreement(
+        [&](const DofOptions& o) {
+          DofOptions own = o;
+          own.cyclideFrames = true;
+          return orthogonalCasDof(mesh, own);
+        },
+        "orthogonal CAS at the cyclide's frames " + std::to_string(m) + "x" + std::to_string(n));
+    DofOptions own;
+    own.cyclideFrames = true;
+    EXPECT_EQ(orthogonalCasDof(mesh, own).dof, 3 + m + n);
+  }
+}
+
 TEST(DofSparse, GenericPointsOnTheSparsePath) {
   // --generic and --generic-base walk along kernel directions and project back; on the sparse path
   // both come from sparse factorizations. The count must stay 3 + m + n (paper §5).
