@@ -14,22 +14,24 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <memory>
 #include <random>
 #include <stdexcept>
 #include <type_traits>
 
-// LAPACK's SVD (Debian's liblapack): values by QR iteration (dgesvd), vectors by LAPACK's divide and
+// LAPACK's SVD (Debian's liblapack; the trailing arguments are the lengths of the character
+// arguments, which gfortran-compiled Fortran expects): values by QR iteration (dgesvd), vectors by LAPACK's divide and
 // conquer (dgesdd, faster with vectors). Eigen 3.4's BDCSVD is not used: on a 3×2
 // cyclide grid at the cyclide's own CAS it returned the singular values 7.7e-8 and 4.9e-8 where
 // JacobiSVD and LAPACK find a double 0.595 and the kernel (docs/dof.md, "The dense reference").
 extern "C" void dgesvd_(const char* jobu, const char* jobvt, const int* m, const int* n, double* a, const int* lda,
                         double* s, double* u, const int* ldu, double* vt, const int* ldvt, double* work,
-                        const int* lwork, int* info);
+                        const int* lwork, int* info, std::size_t jobuLength, std::size_t jobvtLength);
 extern "C" void dgesdd_(const char* jobz, const int* m, const int* n, double* a, const int* lda, double* s, double* u,
                         const int* ldu, double* vt, const int* ldvt, double* work, const int* lwork, int* iwork,
-                        int* info);
+                        int* info, std::size_t jobzLength);
 
 namespace dupin {
 
@@ -58,11 +60,12 @@ DenseSvd denseSvd(const Eigen::MatrixXd& matrix, bool wantVectors) {
     const char job = 'N';
     double dummy = 0.0;
     const int one = 1;
-    dgesvd_(&job, &job, &m, &n, a.data(), &m, out.values.data(), &dummy, &one, &dummy, &one, &query, &lwork, &info);
+    dgesvd_(&job, &job, &m, &n, a.data(), &m, out.values.data(), &dummy, &one, &dummy, &one, &query, &lwork, &info, 1,
+            1);
     lwork = std::max(1, static_cast<int>(query));
     std::vector<double> work(static_cast<size_t>(lwork));
-    dgesvd_(&job, &job, &m, &n, a.data(), &m, out.values.data(), &dummy, &one, &dummy, &one, work.data(), &lwork,
-            &info);
+    dgesvd_(&job, &job, &m, &n, a.data(), &m, out.values.data(), &dummy, &one, &dummy, &one, work.data(), &lwork, &info,
+            1, 1);
   } else {
     // 'S': thin U (m × k) and V^T (k × n), all of V when m >= n; 'A' otherwise, for the kernel.
     const char job = m >= n ? 'S' : 'A';
@@ -70,11 +73,11 @@ DenseSvd denseSvd(const Eigen::MatrixXd& matrix, bool wantVectors) {
     Eigen::MatrixXd u(m, uCols), vt(vtRows, n);
     std::vector<int> iwork(8 * static_cast<size_t>(k));
     dgesdd_(&job, &m, &n, a.data(), &m, out.values.data(), u.data(), &m, vt.data(), &vtRows, &query, &lwork,
-            iwork.data(), &info);
+            iwork.data(), &info, 1);
     lwork = std::max(1, static_cast<int>(query));
     std::vector<double> work(static_cast<size_t>(lwork));
     dgesdd_(&job, &m, &n, a.data(), &m, out.values.data(), u.data(), &m, vt.data(), &vtRows, work.data(), &lwork,
-            iwork.data(), &info);
+            iwork.data(), &info, 1);
     out.u = u.leftCols(k);
     out.v = vt.transpose();
   }
