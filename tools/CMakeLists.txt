@@ -7,3 +7,4 @@ target_include_directories(dupin PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dupin PRIVATE dupin::core dupin::volume dupin::viz CLI11::CLI11 dupin_build_options)
 
 add_subdirectory(bench)
+target_sources(dupin PRIVATE cli/cmd_panels.cpp)

@@ -13,3 +13,4 @@ set_source_files_properties(self_intersection.cpp PROPERTIES COMPILE_OPTIONS -fr
 # Its exact fallback number type (CGAL::Mpzf) calls GMP's low-level mpn functions.
 find_library(DUPIN_GMP_LIBRARY gmp REQUIRED)
 target_link_libraries(dupin_volume PRIVATE ${DUPIN_GMP_LIBRARY})
+target_sources(dupin_volume PRIVATE volume_panels.cpp)

@@ -60,5 +60,6 @@ CommandRunner registerCircularize(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerNetwork(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerSurface(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerFit(CLI::App& app, const GlobalOptions& global);
+CommandRunner registerPanels(CLI::App& app, const GlobalOptions& global);
 
 } // namespace dupin::cli

@@ -70,6 +70,7 @@ int runDupin(int argc, char** argv) {
   add(registerCircularize);
   add(registerSurface);
   add(registerFit);
+  add(registerPanels);
 
   try {
     app.parse(argc, argv);
