@@ -6,3 +6,4 @@ target_link_libraries(dupin_write_level_set PRIVATE dupin::volume dupin_build_op
 add_test(NAME level_set_python COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_level_set.py
                                        $<TARGET_FILE:dupin_write_level_set>)
 set_tests_properties(level_set_python PROPERTIES LABELS dupin_test_volume TIMEOUT 300)
+dupin_add_test(dupin_test_volume_panels SOURCES volume_panels_test.cpp LIBS dupin::volume)
