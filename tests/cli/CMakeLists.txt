@@ -60,3 +60,10 @@ set_tests_properties(cli_torn_edges PROPERTIES LABELS cli TIMEOUT 300)
 add_test(NAME cli_quality COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_quality.py $<TARGET_FILE:dupin>
                                   ${PROJECT_SOURCE_DIR}/tests/data)
 set_tests_properties(cli_quality PROPERTIES LABELS cli TIMEOUT 300)
+# dupin panels (issue 16): planarity, the cutting sheet's lengths/overlaps/labels, panels.obj through VTK,
+# the gap against patches sampled in the test; bad input, an edited file and crossed quads refused.
+foreach(_panels_case PanelFiles Refusals CrossedQuads)
+  add_test(NAME cli_panels_${_panels_case} COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_panels.py
+                                                   $<TARGET_FILE:dupin> ${PROJECT_SOURCE_DIR}/tests/data ${_panels_case})
+  set_tests_properties(cli_panels_${_panels_case} PROPERTIES LABELS cli TIMEOUT 300)
+endforeach()
