@@ -39,7 +39,11 @@ std::vector<Panel> volumePanels(const VolumeStructure& volume, const PanelOption
       panel.face = f;
       panel.vertexIds = ids;
       if (k == 0) {
-        if (static_cast<int>(base.patches.size()) == nf) measurePanelGap(panel, base.patches[f], options);
+        // The CAS patches; a structure read from volume.json has none (its cells are what it keeps).
+        if (static_cast<int>(base.patches.size()) == nf)
+          measurePanelGap(panel, base.patches[f], options);
+        else
+          measurePanelGap(panel, buildFacePatch(base.mesh, topo, base.frames, base.labels, f), options);
       } else if (withCells) {
         measurePanelGap(panel, volume.cells[static_cast<size_t>(k - 1) * nf + f].face(5), options);
       } else {

@@ -13,7 +13,8 @@ namespace dupin {
 /// Planarity relative to the bounding-box diagonal of all the structure's vertices; the gap of a
 /// layer-k panel (k >= 1) is measured against the top face (s = 1) of the cell below it when the
 /// cells are built, else against the cyclide patch of the layer's frames (buildFacePatch); layer 0
-/// against the CAS patches. Vertex ids are those of the structure (k·N + v).
+/// against the CAS patches (built from the CAS frames when the structure holds none, as after
+/// readVolumeJson). Vertex ids are those of the structure (k·N + v).
 std::vector<Panel> volumePanels(const VolumeStructure& volume, const PanelOptions& options = {});
 
 } // namespace dupin

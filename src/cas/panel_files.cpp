@@ -176,7 +176,7 @@ void writePanelsObj(const std::string& path, const std::vector<Panel>& panels) {
 void writePanelsSvg(const std::string& path, const std::vector<Panel>& panels, const PanelSheet& sheet,
                     const std::string& units) {
   writeFileAtomically(path, [&](std::ostream& out) {
-    const double stroke = std::max(sheet.margin * 0.05, 1e-9 * sheet.width);
+    const double stroke = std::max(sheet.margin * 0.15, 1e-9 * sheet.width);
     out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
         << "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" << physical(sheet.width, units)
         << "\" height=\"" << physical(sheet.height, units) << "\" viewBox=\"0 0 " << exact(sheet.width) << ' '

@@ -27,7 +27,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 from command import run_command
-from geometry_oracles import patch_point
+from geometry_oracles import patch_point, vtk_bezier_hex_grid
 
 DUPIN = None
 DATA = None
@@ -269,6 +269,38 @@ class PanelFiles(unittest.TestCase):
                 self.assertLessEqual(sag, p["sag"] * (1 + 1e-9))
                 self.assertAlmostEqual(p["sag"], sag, delta=2e-3 * sag)
             self.assertEqual(doc["summary"]["max_gap"], max(p["gap"] for p in doc["panels"]))
+
+    def test_volume_gaps_match_the_cells_faces_evaluated_by_vtk(self):
+        """Layer k >= 1 against the top faces (s = 1) of the cells of layer k, layer 0 against the bottom
+        faces of layer 1 (the CAS patches), both evaluated by VTK's rational Bezier hexahedron."""
+        import vtk
+
+        source, out = self.cases["volume"]
+        faces, x, vol = structure_faces(source)
+        grid = vtk_bezier_hex_grid(vol["cells"])
+        cell_of = {(c["layer"], c["face"]): i for i, c in enumerate(vol["cells"])}
+        doc = load(os.path.join(out, "panels.json"))
+        n = 16
+        for p in doc["panels"]:
+            k, f = p["layer"], p["face"]
+            cell = grid.GetCell(cell_of[(max(k, 1), f)])
+            s = 1.0 if k >= 1 else 0.0
+            samples = []
+            for i in range(n + 1):
+                for j in range(n + 1):
+                    point = [0.0, 0.0, 0.0]
+                    cell.EvaluateLocation(vtk.reference(0), [i / n, j / n, s], point, [0.0] * 27)
+                    samples.append(point)
+            gap = float(quad_distances(faces[(k, f)], np.asarray(samples)).max())
+            self.assertGreater(gap, 0.0)
+            self.assertLessEqual(gap, p["gap"] * (1 + 1e-9), f"L{k} F{f}")
+            self.assertAlmostEqual(p["gap"], gap, delta=1e-2 * gap, msg=f"L{k} F{f}")
+        # Layer 0 of the structure is the CAS it was built on: the same gaps as its own panels.
+        cas_panels = load(os.path.join(self.cases["cyclide"][1], "panels.json"))["panels"]
+        for a, b in zip(cas_panels, doc["panels"]):
+            self.assertEqual(b["layer"], 0)
+            self.assertAlmostEqual(a["gap"], b["gap"], delta=1e-9 * a["gap"])
+
 
 class Refusals(unittest.TestCase):
     """Bad input, a hand-edited file and crossed quads: nothing written, the right exit code and message."""

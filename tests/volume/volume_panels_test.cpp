@@ -9,6 +9,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <string>
+
+#include <unistd.h>
 
 using namespace dupin;
 using Eigen::Vector3d;
@@ -67,5 +71,26 @@ TEST(VolumePanels, CellTopFacesAndLayerPatchesGiveTheSameGap) {
   for (size_t i = 0; i < withCells.size(); ++i) {
     EXPECT_NEAR(withCells[i].gap, withoutCells[i].gap, 1e-9 * withCells[i].gap);
     EXPECT_NEAR(withCells[i].sag, withoutCells[i].sag, 1e-9 * withCells[i].sag);
+  }
+}
+
+TEST(VolumePanels, AStructureReadFromVolumeJsonGivesTheSamePanels) {
+  // volume.json keeps the cells, not the CAS patches: layer 0 must still be measured against the
+  // CAS's cyclide patches (a missing patch once gave gap 0 there).
+  const VolumeStructure vol = sphereVolume(true);
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("dupin_volume_panels_" + std::to_string(::getpid()) + ".json"))
+          .string();
+  writeVolumeJson(path, vol);
+  const VolumeStructure read = readVolumeJson(path);
+  std::filesystem::remove(path);
+  const std::vector<Panel> a = volumePanels(vol), b = volumePanels(read);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    SCOPED_TRACE(panelLabel(a[i]));
+    EXPECT_GT(b[i].gap, 0.0);
+    EXPECT_NEAR(b[i].gap, a[i].gap, 1e-9 * a[i].gap);
+    EXPECT_NEAR(b[i].sag, a[i].sag, 1e-9 * a[i].sag);
+    for (int c = 0; c < 4; ++c) EXPECT_EQ(b[i].vertices[c], a[i].vertices[c]);
   }
 }

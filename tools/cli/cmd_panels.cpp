@@ -103,7 +103,7 @@ CommandRunner registerPanels(CLI::App& app, const GlobalOptions& global) {
     const std::vector<Panel>& panels = read.panels;
     const PanelSummary summary = summarizePanels(panels, read.diagonal);
     if (!global.quiet) {
-      std::printf("%d panels in %d layer%s (%s; lengths in mesh units, diagonal %s)\n", summary.numPanels,
+      std::printf("%d panels in %d layer%s (from a %s.json; bounding-box diagonal %s)\n", summary.numPanels,
                   summary.numLayers, summary.numLayers == 1 ? "" : "s", read.structure.c_str(),
                   formatLength(summary.diagonal, args->units).c_str());
       auto ref = [&](int i) { return i < 0 ? std::string("-") : panelLabel(panels[i]); };
@@ -116,8 +116,9 @@ CommandRunner registerPanels(CLI::App& app, const GlobalOptions& global) {
                       .c_str());
       std::printf("  %-26s %s .. %s\n", "edge lengths", formatLength(summary.minEdge, args->units).c_str(),
                   formatLength(summary.maxEdge, args->units).c_str());
-      std::printf("  %-26s %s .. %s, total %s (square units)\n", "areas", sci(summary.minArea).c_str(),
-                  sci(summary.maxArea).c_str(), sci(summary.totalArea).c_str());
+      const std::string squared = args->units.empty() ? " (square model units)" : " " + args->units + "^2";
+      std::printf("  %-26s %s .. %s, total %s%s\n", "areas", sci(summary.minArea).c_str(), sci(summary.maxArea).c_str(),
+                  sci(summary.totalArea).c_str(), squared.c_str());
       std::printf("  %-26s %s\n", "max circumradius", formatLength(summary.maxCircumradius, args->units).c_str());
     }
     refuseBadPanels(panels, args->maxPlanarity, args->allowCrossed, args->input);
