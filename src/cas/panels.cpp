@@ -337,7 +337,7 @@ PanelSheet layoutPanelSheet(const std::vector<Panel>& panels, const PanelSheetOp
     // Tallest first; heights equal to 1e-9 (symmetric nets) keep the face order.
     double tallest = 0.0;
     for (int p : ids) tallest = std::max(tallest, size[p].y());
-    auto heightKey = [&](int p) { return std::llround(size[p].y() / (1e-9 * tallest)); };
+    auto heightKey = [&](int p) { return tallest > 0.0 ? std::llround(size[p].y() / (1e-9 * tallest)) : 0LL; };
     std::stable_sort(ids.begin(), ids.end(), [&](int a, int b) { return heightKey(a) > heightKey(b); });
     double x = m, shelfTop = y, shelfHeight = 0.0;
     for (int p : ids) {

@@ -8,12 +8,14 @@
   (separating axes), every panel is labelled with its layer and face, the label inside its outline;
 - panels.obj: read by VTK's vtkOBJReader, one polygon of 4 points per panel, a group per layer, and
   the vertex coordinates (parsed here) exactly those of the structure;
-- the gap of every CAS panel against the patch sampled here (rational Bezier evaluated by
-  geometry_oracles.patch_point) and this file's own point-to-quad distance;
+- the gap of every CAS panel against the patch sampled here (the rational Bezier formula of
+  geometry_oracles.patch_point) and this file's own point-to-quad distance; the gap of every panel
+  of a volume.json against the cells' faces evaluated by VTK's rational Bezier hexahedron;
 - refusals: garbage and non-cyclidic JSON exit 2 with one line naming the file and nothing written;
   a hand-edited vertex makes its faces non-planar: exit 3 naming them and --max-planarity; crossed
   quads (tests/data/three_peaks_circular.obj) exit 3 naming --allow-crossed.
-Usage: test_panels.py DUPIN_EXECUTABLE DATA_DIR (DATA_DIR: tests/data)"""
+Usage: test_panels.py DUPIN_EXECUTABLE DATA_DIR [CLASS] (DATA_DIR: tests/data; CLASS: PanelFiles, Refusals,
+CrossedQuads)"""
 import json
 import math
 import os

@@ -72,7 +72,8 @@ CommandRunner registerPanels(CLI::App& app, const GlobalOptions& global) {
       "patch over the panel's plane (docs/panels.md).\n"
       "A panel whose corners are further than --max-planarity of the bounding-box diagonal from their\n"
       "best-fit plane (a general CAS, an edited file) or whose outline crosses itself is refused: exit 3,\n"
-      "naming the worst panels, nothing written.\n"
+      "naming the worst panels, nothing written. With --units the SVG's width and height are physical\n"
+      "(it prints at 1:1).\n"
       "Example: dupin generate dome -o dome.obj && dupin cas dome.obj -o out && dupin panels out/cas.json -o out");
   sub->add_option("input", args->input, "cas.json (dupin cas) or volume.json (dupin volume, dupin shell)")->required();
   sub->add_option("-o,--output", args->outdir, "Output folder (created if missing)")->required();
