@@ -34,6 +34,28 @@ inline std::vector<CircularNetSpec> oracleSpecs() {
   return specs;
 }
 
+/// A non-degenerate exact m x n circular grid (quarter turns in azimuth and tube angle, so that no
+/// face of a coarse grid degenerates to collinear points).
+inline PolygonMesh quarterGrid(CircularNetKind kind, int m, int n) {
+  CircularNetSpec spec;
+  spec.kind = kind;
+  spec.m = m;
+  spec.n = n;
+  spec.azimuth = ParameterRange::degrees(0, 90);
+  spec.torus.tube = ParameterRange::degrees(0, 90);
+  return generateCircularNet(spec);
+}
+
+/// A closed ring of m x n faces on a hyperboloid.
+inline PolygonMesh hyperboloidRing(int m, int n) {
+  CircularNetSpec spec;
+  spec.kind = CircularNetKind::Hyperboloid;
+  spec.closed = true;
+  spec.m = m;
+  spec.n = n;
+  return generateCircularNet(spec);
+}
+
 /// A regular k-gon split into k kites around its centre (k = 3: a valence-3 interior vertex,
 /// k = 5: valence 5). Each kite has right angles at the edge midpoints, so it is a circular quad.
 inline PolygonMesh kiteFan(int k, double radius = 2.0) {

@@ -21,22 +21,10 @@ using namespace dupin;
 namespace {
 
 PolygonMesh grid(CircularNetKind kind, int m, int n) {
-  CircularNetSpec spec;
-  spec.kind = kind;
-  spec.m = m;
-  spec.n = n;
-  spec.azimuth = ParameterRange::degrees(0, 90);
-  spec.torus.tube = ParameterRange::degrees(0, 90);
-  return generateCircularNet(spec);
+  return test::quarterGrid(kind, m, n);
 }
-
 PolygonMesh ring(int m, int n) {
-  CircularNetSpec spec;
-  spec.kind = CircularNetKind::Hyperboloid;
-  spec.closed = true;
-  spec.m = m;
-  spec.n = n;
-  return generateCircularNet(spec);
+  return test::hyperboloidRing(m, n);
 }
 
 /// J = Q1 diag(s) Q2 with block-diagonal random rotations Q1 (rows) and Q2 (columns) in 3×3

@@ -15,25 +15,11 @@ using namespace dupin;
 
 namespace {
 
-/// A non-degenerate exact m×n circular grid (quarter turns in azimuth and tube angle, so that no
-/// face of a coarse grid degenerates to collinear points).
 PolygonMesh grid(CircularNetKind kind, int m, int n) {
-  CircularNetSpec spec;
-  spec.kind = kind;
-  spec.m = m;
-  spec.n = n;
-  spec.azimuth = ParameterRange::degrees(0, 90);
-  spec.torus.tube = ParameterRange::degrees(0, 90);
-  return generateCircularNet(spec);
+  return test::quarterGrid(kind, m, n);
 }
-
 PolygonMesh ring(int m, int n) {
-  CircularNetSpec spec;
-  spec.kind = CircularNetKind::Hyperboloid;
-  spec.closed = true;
-  spec.m = m;
-  spec.n = n;
-  return generateCircularNet(spec);
+  return test::hyperboloidRing(m, n);
 }
 
 std::string label(const std::string& what, int m, int n) {
