@@ -39,6 +39,24 @@ def snapshot(folder):
     return out
 
 
+def vertical_lines(vol, n=4):
+    """(cell, i, j, bottom, top) for the vertical coordinate line at (u, v) = (i/n, j/n) of every
+    cell of a volume.json, its ends evaluated by VTK's own rational Bezier hexahedron."""
+    import vtk
+
+    grid = vtk_bezier_hex_grid(vol["cells"])
+    for cid, c in enumerate(vol["cells"]):
+        cell = grid.GetCell(cid)
+        for i in range(n + 1):
+            for j in range(n + 1):
+                ends = []
+                for s in (0.0, 1.0):
+                    x = [0.0, 0.0, 0.0]
+                    cell.EvaluateLocation(vtk.reference(0), [i / n, j / n, s], x, [0.0] * 27)
+                    ends.append(x)
+                yield c, i, j, ends[0], ends[1]
+
+
 def manifest(folder):
     with open(os.path.join(folder, MANIFEST)) as f:
         return sorted(entry["path"] for entry in json.load(f)["files"])
@@ -262,27 +280,15 @@ class VolumeNamesTheRealCause(unittest.TestCase):
         # control points by VTK's own evaluation, that the refusal was right. A wish it can follow
         # (a ring with 0.4 + 0.002 h) passes, and the same measurement finds every vertical chord
         # within 5 % of the wish at its cell's corners.
-        import vtk
-
         def worst_ratio(vol, layer, wish):
-            grid = vtk_bezier_hex_grid(vol["cells"])
             V = vol["vertices"]
             worst = 1.0
-            for cid, c in enumerate(vol["cells"]):
+            for c, _, _, bottom, top in vertical_lines(vol):
                 if c["layer"] != layer:
                     continue
                 targets = [wish(V[v]) for v in c["vertices"][:4]]
-                lo, hi = min(targets), max(targets)
-                cell = grid.GetCell(cid)
-                for i in range(5):
-                    for j in range(5):
-                        ends = []
-                        for s in (0.0, 1.0):
-                            x = [0.0, 0.0, 0.0]
-                            cell.EvaluateLocation(vtk.reference(0), [i / 4, j / 4, s], x, [0.0] * 27)
-                            ends.append(x)
-                        t = norm(sub(ends[1], ends[0]))
-                        worst = max(worst, lo / t, t / hi)
+                t = norm(sub(top, bottom))
+                worst = max(worst, min(targets) / t, t / max(targets))
             return worst
 
         def vertex_errors(vol, wish):
@@ -326,8 +332,6 @@ class VolumeNamesTheRealCause(unittest.TestCase):
         # now fits the cells' mid-edges and centres too. Measured here by VTK's own evaluation of the
         # written cells on a 5 x 5 grid of each cell's (u, v): the chord of every vertical line
         # against the wish where the line leaves the CAS.
-        import vtk
-
         design = os.path.join(self.tmp, "inside.json")
         with open(design, "w") as f:
             json.dump({"base": {"generate": {"kind": "dome", "rows": 3, "cols": 8, "closed": True}},
@@ -341,22 +345,13 @@ class VolumeNamesTheRealCause(unittest.TestCase):
         n = len(V) // (vol["num_layers"] + 1)
         zmin = min(x[2] for x in V[:n])
         wish = lambda x: 0.3 + 0.05 * (x[2] - zmin)
-        grid = vtk_bezier_hex_grid(vol["cells"])
         worst_inside = worst_corner = 0.0
-        for cid in range(len(vol["cells"])):
-            cell = grid.GetCell(cid)
-            for i in range(5):
-                for j in range(5):
-                    ends = []
-                    for s in (0.0, 1.0):
-                        x = [0.0, 0.0, 0.0]
-                        cell.EvaluateLocation(vtk.reference(0), [i / 4, j / 4, s], x, [0.0] * 27)
-                        ends.append(x)
-                    err = abs(norm(sub(ends[1], ends[0])) - wish(ends[0]))
-                    if i % 4 == 0 and j % 4 == 0:
-                        worst_corner = max(worst_corner, err)
-                    else:
-                        worst_inside = max(worst_inside, err)
+        for _, i, j, bottom, top in vertical_lines(vol):
+            err = abs(norm(sub(top, bottom)) - wish(bottom))
+            if i % 4 == 0 and j % 4 == 0:
+                worst_corner = max(worst_corner, err)
+            else:
+                worst_inside = max(worst_inside, err)
         self.assertLess(worst_corner, 2e-4)
         self.assertLess(worst_inside, 2e-4)
         self.assertLess(vol["solve"][0]["max_interior_thickness_error"], 2e-4)
