@@ -69,7 +69,7 @@ class CyclidicCas(unittest.TestCase):
     def build(self, name, *generate):
         net, out = os.path.join(self.tmp, name + ".obj"), os.path.join(self.tmp, name)
         run("generate", *generate, "-o", net)
-        run("cas", net, "-o", out)
+        self.cas_stdout = run("cas", net, "-o", out).stdout
         with open(os.path.join(out, "cas.json")) as f:
             doc = json.load(f)
         return doc, os.path.join(out, "cas.json"), os.path.join(out, "cas_nodes.vtu")
@@ -98,6 +98,16 @@ class CyclidicCas(unittest.TestCase):
         self.assertEqual(count, len(doc["vertices"]))
         for x in (lo, hi, mean):
             self.assertAlmostEqual(x, -1 / r, delta=1e-5 / r)  # printed with 6 digits
+        # dupin cas's own summary shows the range too (3 significant digits), and the patches'
+        # orthogonality at rounding level
+        m = re.search(r"mean curvature H\s+(\S+) \.\. (\S+)\s+mean (\S+) over (\d+) nodes", self.cas_stdout)
+        self.assertIsNotNone(m, self.cas_stdout)
+        for x in m.groups()[:3]:
+            self.assertAlmostEqual(float(x), -1 / r, delta=1e-3 / r)
+        self.assertEqual(int(m.group(4)), len(doc["vertices"]))
+        m = re.search(r"patches: orthogonality\s+(\S+)", self.cas_stdout)
+        self.assertIsNotNone(m, self.cas_stdout)
+        self.assertLess(float(m.group(1)), 1e-9)
 
     def test_torus(self):
         big, small = 10.0, 4.0

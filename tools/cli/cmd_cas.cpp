@@ -4,6 +4,7 @@
 #include "cli/cas_quality_cli.h"
 
 #include "cas/cas_json.h"
+#include "cas/mean_curvature.h"
 #include "common/error.h"
 #include "common/output_folder.h"
 #include "mesh/polygon_mesh.h"
@@ -32,7 +33,7 @@ struct CasArgs {
 };
 
 void printMetrics(const GlobalOptions& g, const CasMetrics& m, const HolonomyReport& h, const CasQuality& q,
-                  const CasQualityLimits& limits) {
+                  const CasQualityLimits& limits, const MeanCurvatureSummary& H) {
   if (g.quiet) return;
   std::ostringstream t;
   auto row = [&](const std::string& k, const std::string& v, const std::string& note = "") {
@@ -55,6 +56,14 @@ void printMetrics(const GlobalOptions& g, const CasMetrics& m, const HolonomyRep
       std::to_string(h.singular.size()) + " vertices, " + std::to_string(h.labelSeamEdges) + " seam edges");
   row("normal deviation (deg)", sci(m.maxNormalDeviationDeg), "mean " + sci(m.meanNormalDeviationDeg));
   row("patches: purity", sci(m.maxPatchPurity), std::to_string(m.numUmbilicPatches) + " umbilic (sphere/plane)");
+  row("patches: orthogonality", sci(m.maxPatchOrthogonalityError),
+      "max |cos(f_u, f_v)|" + (m.numUmbilicRootsNotFound
+                                   ? "; " + std::to_string(m.numUmbilicRootsNotFound) + " umbilic scales not found"
+                                   : std::string()));
+  if (H.defined > 0)
+    row("mean curvature H", sci(H.min) + " .. " + sci(H.max),
+        "mean " + sci(H.mean) + " over " + std::to_string(H.defined) + " nodes" +
+            (H.undefined ? " (" + std::to_string(H.undefined) + " undefined)" : std::string()));
   row("torn edges", std::to_string(m.numTornEdges),
       m.numTornEdges ? "patches meet in two curves (side mismatch " + sci(m.maxPatchSideMismatch) + ")" : "");
   for (const TableRow& r : casQualityRows(q, limits)) row(r.key, r.value, r.note);
@@ -117,7 +126,7 @@ CommandRunner registerCas(CLI::App& app, const GlobalOptions& global) {
     }
     const CyclidicCas cas = buildCyclidicCas(mesh, options, args->input, log);
     const CasQuality quality = measureCasQuality(cas, reference.get(), qualityOptions);
-    printMetrics(global, cas.metrics, cas.holonomy, quality, args->limits);
+    printMetrics(global, cas.metrics, cas.holonomy, quality, args->limits, summarizeMeanCurvature(meanCurvature(cas)));
     enforceCasQuality(quality, args->limits, "the cyclidic CAS of " + args->input, QualityHintStyle::CommandLine, log);
     if (cas.metrics.numTornEdges > 0) {
       if (!args->allowTornEdges && !args->limits.accept) refuseTornEdges(cas, args->input);
