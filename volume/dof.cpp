@@ -115,60 +115,18 @@ public:
 
   /// Residuals and (if `jacobian`) the dense Jacobian at the current values.
   void evaluate(Eigen::VectorXd* residuals, Eigen::MatrixXd* jacobian) const {
-    residuals->setZero(equations_);
     if (jacobian) jacobian->setZero(equations_, unknowns_);
-    int row = 0;
-    std::vector<std::vector<double>> blocks;
-    std::vector<double*> pointers;
-    for (const Term& t : terms_) {
-      const int nr = t.cost->num_residuals();
-      const auto& sizes = t.cost->parameter_block_sizes();
-      blocks.assign(sizes.size(), {});
-      pointers.assign(sizes.size(), nullptr);
-      for (size_t b = 0; b < sizes.size(); ++b) {
-        if (t.columns[b] < 0 || !jacobian) continue;
-        blocks[b].assign(static_cast<size_t>(nr) * sizes[b], 0.0);
-        pointers[b] = blocks[b].data();
-      }
-      if (!t.cost->Evaluate(t.values.data(), residuals->data() + row, jacobian ? pointers.data() : nullptr))
-        throw std::logic_error("ConstraintSystem: a residual could not be evaluated");
-      for (size_t b = 0; b < sizes.size() && jacobian; ++b) {
-        if (!pointers[b]) continue;
-        for (int i = 0; i < nr; ++i)
-          for (int j = 0; j < sizes[b]; ++j) (*jacobian)(row + i, t.columns[b] + j) = blocks[b][i * sizes[b] + j];
-      }
-      row += nr;
-    }
+    evaluateTerms(residuals, jacobian != nullptr, [&](int row, int column, double value) {
+      (*jacobian)(row, column) += value; // sums a node used twice by one term
+    });
   }
 
   /// Residuals and the sparse Jacobian (column-major) at the current values.
   void evaluateSparse(Eigen::VectorXd* residuals, Eigen::SparseMatrix<double>* jacobian) const {
-    residuals->setZero(equations_);
     std::vector<Eigen::Triplet<double>> entries;
-    int row = 0;
-    std::vector<std::vector<double>> blocks;
-    std::vector<double*> pointers;
-    for (const Term& t : terms_) {
-      const int nr = t.cost->num_residuals();
-      const auto& sizes = t.cost->parameter_block_sizes();
-      blocks.assign(sizes.size(), {});
-      pointers.assign(sizes.size(), nullptr);
-      for (size_t b = 0; b < sizes.size(); ++b) {
-        if (t.columns[b] < 0) continue;
-        blocks[b].assign(static_cast<size_t>(nr) * sizes[b], 0.0);
-        pointers[b] = blocks[b].data();
-      }
-      if (!t.cost->Evaluate(t.values.data(), residuals->data() + row, pointers.data()))
-        throw std::logic_error("ConstraintSystem: a residual could not be evaluated");
-      for (size_t b = 0; b < sizes.size(); ++b) {
-        if (!pointers[b]) continue;
-        for (int i = 0; i < nr; ++i)
-          for (int j = 0; j < sizes[b]; ++j)
-            if (blocks[b][i * sizes[b] + j] != 0.0)
-              entries.emplace_back(row + i, t.columns[b] + j, blocks[b][i * sizes[b] + j]);
-      }
-      row += nr;
-    }
+    evaluateTerms(residuals, true, [&](int row, int column, double value) {
+      if (value != 0.0) entries.emplace_back(row, column, value);
+    });
     jacobian->resize(equations_, unknowns_);
     jacobian->setFromTriplets(entries.begin(), entries.end()); // sums duplicates (a node used twice)
   }
@@ -180,6 +138,35 @@ public:
   }
 
 private:
+  /// Evaluates every term at the current values into `residuals`; with `wantJacobian`, hands each
+  /// Jacobian entry to sink(row, column, value) (entries of a column used twice come twice).
+  template <class Sink>
+  void evaluateTerms(Eigen::VectorXd* residuals, bool wantJacobian, Sink&& sink) const {
+    residuals->setZero(equations_);
+    int row = 0;
+    std::vector<std::vector<double>> blocks;
+    std::vector<double*> pointers;
+    for (const Term& t : terms_) {
+      const int nr = t.cost->num_residuals();
+      const auto& sizes = t.cost->parameter_block_sizes();
+      blocks.assign(sizes.size(), {});
+      pointers.assign(sizes.size(), nullptr);
+      for (size_t b = 0; b < sizes.size(); ++b) {
+        if (t.columns[b] < 0 || !wantJacobian) continue;
+        blocks[b].assign(static_cast<size_t>(nr) * sizes[b], 0.0);
+        pointers[b] = blocks[b].data();
+      }
+      if (!t.cost->Evaluate(t.values.data(), residuals->data() + row, wantJacobian ? pointers.data() : nullptr))
+        throw std::logic_error("ConstraintSystem: a residual could not be evaluated");
+      for (size_t b = 0; b < sizes.size() && wantJacobian; ++b) {
+        if (!pointers[b]) continue;
+        for (int i = 0; i < nr; ++i)
+          for (int j = 0; j < sizes[b]; ++j) sink(row + i, t.columns[b] + j, blocks[b][i * sizes[b] + j]);
+      }
+      row += nr;
+    }
+  }
+
   struct Term {
     std::unique_ptr<ceres::CostFunction> cost;
     std::vector<const double*> values;
