@@ -186,8 +186,8 @@ TEST(LayerSolver, GridFitReportsItsOwnCircularityHonestly) {
   const double diag = box.diagonal().norm();
   double worst = 0;
   for (const auto& f : base.faces)
-    worst = std::max(worst, test::maxDistanceFromCircle(std::vector<Vector3d>{r.layer[f[0]], r.layer[f[1]],
-                                                                               r.layer[f[2]], r.layer[f[3]]}));
+    worst = std::max(worst, test::maxDistanceFromCircle(
+                                std::vector<Vector3d>{r.layer[f[0]], r.layer[f[1]], r.layer[f[2]], r.layer[f[3]]}));
   for (const auto& [v, w] : edges)
     worst = std::max(worst, test::maxDistanceFromCircle(
                                 std::vector<Vector3d>{base.vertices[v], base.vertices[w], r.layer[w], r.layer[v]}));
