@@ -31,6 +31,36 @@ TEST(CyclidicCas, ExactNetsGiveExactStructures) {
   }
 }
 
+TEST(CyclidicCas, PatchCornersMeetTheNodeFramesAtRightAngles) {
+  // s_pl and s_ang are measured on the arc tangents, which are frame columns by construction. Here
+  // the tangents come from the patches instead (their Bernstein form, built from corners and three
+  // tangents only): at every corner of every patch both boundary curves must lie in that node's
+  // tangent plane (the frame propagated there, not the one the patch was built from) and meet at
+  // 90 degrees, and the patch normal must be the node's normal.
+  for (const CircularNetSpec& spec : test::oracleSpecs()) {
+    const PolygonMesh mesh = generateCircularNet(spec);
+    const CyclidicCas cas = buildCyclidicCas(mesh, CasOptions{});
+    SCOPED_TRACE(toString(spec.kind));
+    double worstPlane = 0, worstAngle = 0, worstNormal = 0;
+    for (int f = 0; f < cas.mesh.numFaces(); ++f) {
+      const std::vector<int>& face = cas.mesh.faces[f];
+      const double corners[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+      for (int k = 0; k < 4; ++k) {
+        Vector3d x, fu, fv;
+        cas.patches[f].evaluate(corners[k][0], corners[k][1], &x, &fu, &fv);
+        const Vector3d n = cas.frames[face[k]].col(2);
+        worstPlane = std::max({worstPlane, std::abs(fu.normalized().dot(n)), std::abs(fv.normalized().dot(n))});
+        worstAngle = std::max(worstAngle, std::abs(fu.normalized().dot(fv.normalized())));
+        worstNormal = std::max(worstNormal, (fu.cross(fv).normalized().cross(n)).norm());
+        EXPECT_LE((x - cas.mesh.vertices[face[k]]).norm(), 1e-12 * cas.metrics.diagonal);
+      }
+    }
+    EXPECT_LE(worstPlane, 1e-10);
+    EXPECT_LE(worstAngle, 1e-10);
+    EXPECT_LE(worstNormal, 1e-10);
+  }
+}
+
 TEST(CyclidicCas, PatchesJoinTheArcsAndEachOther) {
   // Patch boundaries are the CAS arcs; neighbouring patches meet with the same normal.
   CircularNetSpec spec;
