@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
 #include <unordered_map>
 
 namespace dupin {
@@ -42,7 +43,8 @@ int sideOfHalfedge(const PolygonMesh& mesh, const MeshTopology& topo, int h) {
   const auto& fv = mesh.faces[topo.face(h)];
   for (int q = 0; q < 4; ++q)
     if (fv[q] == topo.origin(h) && fv[(q + 1) % 4] == topo.target(h)) return q;
-  throw InputError("", "CAS face " + std::to_string(topo.face(h)) + " is not a quad consistent with its halfedges");
+  throw std::logic_error("tessellation: CAS face " + std::to_string(topo.face(h)) +
+                         " is not a quad consistent with its halfedges");
 }
 
 /// 2 R sin^2(sweep / 4k) = R (1 - cos(sweep / 2k)): the chord error of k equal pieces of `arc`.

@@ -1,6 +1,27 @@
 #pragma once
-/// Typed exceptions for bad input and I/O. Library code throws these; only the CLI turns them
-/// into a message and exit code 2.
+/// dupin's error taxonomy: the one place that says what each failure throws and what the CLI makes
+/// of it (tools/cli/main.cpp; exit codes in tools/cli/cli_common.h). Library code never exits or
+/// prints; it throws one of these and the CLI prints one line.
+///
+/// | thrown                         | means                                                              | CLI   |
+/// |--------------------------------|--------------------------------------------------------------------|-------|
+/// | InputError(file, reason)       | the user's data or options are unusable: unreadable or malformed   | 2     |
+/// |                                | file, a mesh breaking a requirement, a bad value in a design JSON; |       |
+/// |                                | `file` names it ("<arguments>" for command-line options, "" when   |       |
+/// |                                | the library does not know the file: the caller adds it, withFile)  |       |
+/// | OutputError(file, reason)      | an output could not be written (folder, disk)                      | 2     |
+/// | ComputationError(message)      | a result would break what the command promises (a wild CAS, a      | 3     |
+/// |                                | folded cell, an unconverged fit): refused, the message names the   |       |
+/// |                                | worst elements and the flag that relaxes the limit                 |       |
+/// | std::invalid_argument          | a caller broke a documented precondition of a library function     | 1     |
+/// |                                | (options struct out of range, mismatched sizes). The CLI checks    |       |
+/// |                                | user options before calling (CLI11 checks, or InputError with      |       |
+/// |                                | "<arguments>"), so reaching main with one is a bug of the CLI.     |       |
+/// | std::logic_error, std::domain_error | an internal invariant failed (a bug), or a degenerate case a  | 1     |
+/// |                                | geometric primitive cannot handle (miquelPoint, inversions)        |       |
+///
+/// Control flow never depends on the text of a message: results carry flags (e.g.
+/// LayerSolveResult::slid) and the message is for people.
 #include <stdexcept>
 #include <string>
 
