@@ -8,3 +8,16 @@ target_link_libraries(dupin PRIVATE dupin::core dupin::volume dupin::viz CLI11::
 
 add_subdirectory(bench)
 target_sources(dupin PRIVATE cli/cmd_panels.cpp)
+# dupin sweep (docs/sweep.md): the Snakemake workflow's files, embedded into the program.
+set(_dupin_sweep_files ${CMAKE_CURRENT_SOURCE_DIR}/sweep/Snakefile ${CMAKE_CURRENT_SOURCE_DIR}/sweep/run_case.py
+                       ${CMAKE_CURRENT_SOURCE_DIR}/sweep/collect.py)
+string(REPLACE ";" "|" _dupin_sweep_inputs "${_dupin_sweep_files}")
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/sweep_files.h
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/generated/sweep_files.h "-DINPUTS=${_dupin_sweep_inputs}"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/sweep/embed.cmake
+  DEPENDS ${_dupin_sweep_files} ${CMAKE_CURRENT_SOURCE_DIR}/sweep/embed.cmake
+  COMMENT "Embedding the sweep workflow files"
+  VERBATIM)
+target_sources(dupin PRIVATE cli/cmd_sweep.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/sweep_files.h)
+target_include_directories(dupin PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -1,0 +1,16 @@
+# Writes OUTPUT, a C++ header holding the files of the sweep workflow (Snakefile, run_case.py,
+# collect.py) as raw string literals, so that `dupin sweep` needs no installed data files.
+# cmake -DOUTPUT=... -DINPUTS="a|b|c" -P embed.cmake (| separates the files: a ; would split the command)
+string(REPLACE "|" ";" INPUTS "${INPUTS}")
+set(text "#pragma once\n// Generated from tools/sweep by tools/sweep/embed.cmake: do not edit.\n")
+string(APPEND text "namespace dupin::cli::sweep_files {\n")
+foreach(input IN LISTS INPUTS)
+  get_filename_component(name "${input}" NAME)
+  string(MAKE_C_IDENTIFIER "${name}" id)
+  file(READ "${input}" content)
+  string(APPEND text "inline constexpr const char* k_${id} = R\"dupin_sweep(${content})dupin_sweep\";\n")
+endforeach()
+string(APPEND text "} // namespace dupin::cli::sweep_files\n")
+file(WRITE "${OUTPUT}.tmp" "${text}")
+file(COPY_FILE "${OUTPUT}.tmp" "${OUTPUT}" ONLY_IF_DIFFERENT)
+file(REMOVE "${OUTPUT}.tmp")
