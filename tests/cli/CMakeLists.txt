@@ -78,7 +78,7 @@ foreach(_panels_case PanelFiles Refusals CrossedQuads)
 endforeach()
 # dupin sweep (issue 18): a study through snakemake, results.csv against separate single runs, a failed
 # case as a row, reruns that execute nothing, bad manifests and foreign folders refused.
-foreach(_sweep_case Study FailedCase DofGrids Refusals)
+foreach(_sweep_case Study FailedCase DofGrids Refusals BundledManifests)
   add_test(NAME cli_sweep_${_sweep_case} COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep.py
                                                  $<TARGET_FILE:dupin> ${PROJECT_SOURCE_DIR}/data ${_sweep_case})
   set_tests_properties(cli_sweep_${_sweep_case} PROPERTIES LABELS cli TIMEOUT 600)

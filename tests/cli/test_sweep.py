@@ -13,7 +13,7 @@
 - refusals: bad manifests exit 2 naming the field, without creating the folder; a non-empty folder
   that is no sweep, or a sweep of another manifest, is refused (exit 2) and its files kept; a
   snakemake that fails (a profile that does not exist) gives exit 3.
-Usage: test_sweep.py DUPIN_EXECUTABLE DATA_DIR [CLASS] (CLASS: Study, FailedCase, DofGrids, Refusals)"""
+Usage: test_sweep.py DUPIN_EXECUTABLE DATA_DIR [CLASS] (CLASS: Study, FailedCase, DofGrids, Refusals, BundledManifests)"""
 import copy
 import csv
 import json
@@ -215,6 +215,38 @@ class Refusals(SweepCase):
         p = run("sweep", good, "-o", os.path.join(self.tmp, "noprofile"), "--profile",
                 os.path.join(self.tmp, "no-such-profile"), expect=3)
         self.assertIn("snakemake exited", p.stderr)
+
+
+class BundledManifests(SweepCase):
+    def test_every_bundled_manifest_is_valid(self):
+        """data/sweeps/**.json manifests (those with a "command"): --no-run writes the workflow with one
+        case.json per combination of values (counted here from the manifest)."""
+        found = 0
+        for root, _, files in os.walk(os.path.join(DATA, "sweeps")):
+            for name in sorted(files):
+                with open(os.path.join(root, name)) as f:
+                    doc = json.load(f)
+                if "command" not in doc:
+                    continue  # a base design
+                found += 1
+                count = 1
+                for p in doc["parameters"]:
+                    if "values" in p:
+                        count *= len(p["values"])
+                    else:
+                        r = p["range"]
+                        count *= int(math.floor((r["to"] - r["from"]) / r["step"] + 1e-9)) + 1
+                out = os.path.join(self.tmp, "bundled_" + name)
+                p = run("sweep", os.path.join(root, name), "-o", out, "--no-run")
+                self.assertIn(f"{count} cases", p.stdout)
+                self.assertEqual(len(os.listdir(os.path.join(out, "cases"))), count, name)
+                for case in os.listdir(os.path.join(out, "cases")):
+                    with open(os.path.join(out, "cases", case, "case.json")) as f:
+                        c = json.load(f)
+                    self.assertEqual(set(c["parameters"]), {p["name"] for p in doc["parameters"]})
+                    if c["command"] == "dof" and "file" in c["spec"]["mesh"]:
+                        self.assertTrue(os.path.isfile(c["spec"]["mesh"]["file"]), c["spec"]["mesh"]["file"])
+        self.assertGreaterEqual(found, 7)
 
 
 if __name__ == "__main__":

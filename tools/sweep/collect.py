@@ -14,7 +14,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-FIRST = ["case", "status", "exit_code", "message", "seconds"]
+FIRST = ["case", "status", "exit_code", "message", "seconds", "command"]
 
 
 def cell(value):
@@ -58,7 +58,8 @@ def main():
         w.writerow(header)
         for r in rows:
             values = {"case": r["case"], "status": "ok" if r["exit_code"] == 0 else "failed",
-                      "exit_code": r["exit_code"], "message": r["message"], "seconds": r["seconds"]}
+                      "exit_code": r["exit_code"], "message": r["message"], "seconds": r["seconds"],
+                      "command": r.get("command", "")}
             values.update({n: r["parameters"].get(n) for n in names})
             values.update(r["metrics"])
             w.writerow([cell(values.get(h)) for h in header])

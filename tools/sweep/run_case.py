@@ -7,6 +7,7 @@ Usage: python3 run_case.py CASE.json RESULT.json THREADS   (written by `dupin sw
 """
 import json
 import os
+import shlex
 import subprocess
 import sys
 import time
@@ -45,8 +46,17 @@ def error_message(stderr):
     return lines[-1] if lines else ""
 
 
+COMMANDS = []
+
+
 def run(command, folder, name):
-    """Runs command, keeps its output in folder/name.stdout.txt / name.stderr.txt."""
+    """Runs command, keeps its output in folder/name.stdout.txt / name.stderr.txt; the command line
+    is kept for results.csv with `dupin` for the program and file names relative to the case folder."""
+    shown = ["dupin" if i == 0 else os.path.relpath(a, folder) if a.startswith(folder + os.sep) else a
+             for i, a in enumerate(command)]
+    if len(shown) > 2 and shown[1] == "--threads":
+        del shown[1:3]
+    COMMANDS.append(shlex.join(shown))
     t0 = time.monotonic()
     p = subprocess.run(command, capture_output=True, text=True)
     seconds = time.monotonic() - t0
@@ -174,6 +184,7 @@ def main():
                 result["metrics"] = dof_metrics(doc)
         files = {"dof.json": os.path.join(folder, "dof.json")}
     result["seconds"] = time.monotonic() - t0
+    result["command"] = " && ".join(COMMANDS)
     if result["exit_code"] == 0:
         for column, where in case.get("collect", {}).items():
             name, _, pointer = where.partition("#")
