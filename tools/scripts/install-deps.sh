@@ -7,7 +7,7 @@ packages=(
   libeigen3-dev libvtk9-dev libtet1.5-dev libopenvdb-dev libceres-dev libcgal-dev libsuitesparse-dev
   libtbb-dev libgtest-dev libbenchmark-dev nlohmann-json3-dev libcli11-dev libspectra-dev liblapack-dev
   libocct-data-exchange-dev libocct-modeling-algorithms-dev libocct-modeling-data-dev libocct-foundation-dev
-  snakemake python3-gmsh
+  snakemake python3-gmsh python3-matplotlib
   xvfb xauth python3 python3-vtk9 python3-openvdb python3-numpy python3-scipy paraview
 )
 # ParaView's Python modules (paraview.simple, for pvbatch in the pvpython_render test): Debian's
