@@ -8,6 +8,7 @@ import json
 import math
 import os
 import sys
+import textwrap
 
 import matplotlib
 
@@ -80,16 +81,19 @@ def main():
             xv = r["parameters"].get(x) if x != "case" else r["case"]
             yv = r["seconds"] if y == "seconds" else r["metrics"].get(y)
             series.setdefault(label, []).append((xv, number(yv), r["exit_code"]))
+        failures = []
         for label, points in series.items():
             numeric = all(number(p[0]) is not None for p in points)
             points.sort(key=lambda p: number(p[0]) if numeric else str(p[0]))
             ok = [(p[0] if numeric else str(p[0]), p[1]) for p in points if p[1] is not None and p[2] == 0]
             if ok:
                 ax.plot([p[0] for p in ok], [p[1] for p in ok], marker="o", label=label or None)
-            bad = [p[0] if numeric else str(p[0]) for p in points if p[2] != 0]
-            if bad:
-                lo = ax.get_ylim()[0]
-                ax.plot(bad, [lo] * len(bad), "rx", markersize=9)
+            failures += [p[0] if numeric else str(p[0]) for p in points if p[2] != 0]
+        values = [v for pts in series.values() for _, v, code in pts if v is not None and code == 0]
+        if values and min(values) > 0 and max(values) / min(values) > 1e3:
+            ax.set_yscale("log")  # gaps, errors: many decades
+        if failures:  # failed cases as red crosses on the bottom edge
+            ax.plot(failures, [ax.get_ylim()[0]] * len(failures), "rx", markersize=9, clip_on=False)
         ax.set_xlabel(x)
         ax.set_ylabel(y)
         ax.grid(True, alpha=0.3)
@@ -97,7 +101,7 @@ def main():
             ax.legend(fontsize=7)
     title = config.get("name") or "dupin sweep"
     title += f": {len(rows)} cases, {len(failed)} failed" + (" (red x)" if failed else "")
-    fig.suptitle(title, fontsize=10)
+    fig.suptitle("\n".join(textwrap.wrap(title, 90)), fontsize=10)
     fig.tight_layout()
     tmp = f"{png_path}.tmp{os.getpid()}.png"
     fig.savefig(tmp, dpi=100)
