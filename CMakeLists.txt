@@ -19,6 +19,7 @@ if(CCACHE_PROGRAM)
 endif()
 
 include(cmake/DupinDependencies.cmake)
+include(cmake/DupinModules.cmake)
 
 # Warnings and sanitizers are set per target through this interface library, never globally.
 add_library(dupin_build_options INTERFACE)

@@ -23,6 +23,7 @@ add_subdirectory(cas)
 add_subdirectory(volume)
 add_subdirectory(viz)
 add_subdirectory(cli)
+add_subdirectory(layering)
 if(NOT DUPIN_FUZZ) # the fuzz build adds tests/fuzz itself, with libFuzzer binaries instead of replays
   add_subdirectory(fuzz)
 endif()

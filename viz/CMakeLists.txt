@@ -2,7 +2,7 @@
 add_library(dupin_viz cas_vtk.cpp vtk_util.cpp volume_vtk.cpp render.cpp tets_vtk.cpp paraview_script.cpp
                       isosurface_vtk.cpp spectrum_plot.cpp)
 add_library(dupin::viz ALIAS dupin_viz)
-target_include_directories(dupin_viz PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+dupin_module_view(dupin_viz viz ${CMAKE_CURRENT_SOURCE_DIR})
 # X11: render.cpp checks that a display can be opened before VTK's GLX window would abort.
 target_link_libraries(dupin_viz PUBLIC dupin::core dupin::volume PRIVATE dupin_build_options ${VTK_LIBRARIES} X11::X11)
 vtk_module_autoinit(TARGETS dupin_viz MODULES ${VTK_LIBRARIES})

@@ -4,7 +4,7 @@ add_library(dupin_volume miquel.cpp library_info.cpp cyclidic_cell.cpp grid_layo
                          constrained_layer.cpp volume_structure.cpp volume_json.cpp design.cpp dof.cpp sparse_rank.cpp
                          tessellation.cpp self_intersection.cpp level_set.cpp tet_mesh.cpp)
 add_library(dupin::volume ALIAS dupin_volume)
-target_include_directories(dupin_volume PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+dupin_module_view(dupin_volume volume ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dupin_volume PUBLIC dupin::core PRIVATE dupin_build_options dupin_ext::openvdb dupin_ext::tetgen
                                           dupin_ext::cholmod dupin_ext::spectra
                                           Ceres::ceres)

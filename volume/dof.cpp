@@ -1,4 +1,5 @@
 #include "volume/dof.h"
+#include "volume/grid_layout.h"
 
 #include "cas/cyclidic_cas.h"
 #include "common/error.h"
@@ -44,19 +45,17 @@ struct DenseSvd {
   Eigen::MatrixXd v; ///< n × n, with vectors
 };
 
-DenseSvd denseSvd(const Eigen::MatrixXd& matrix, bool wantVectors) {
-  DenseSvd out;
+/// LAPACK's SVD of `matrix`: dgesvd (values only, by QR iteration) or dgesdd (divide and conquer,
+/// with vectors when asked). Returns LAPACK's info (0 = success; > 0: the iteration did not
+/// converge, which happens on some inputs with some BLAS builds, e.g. OpenBLAS under
+/// OMP_NUM_THREADS=1).
+int lapackSvd(const Eigen::MatrixXd& matrix, bool wantVectors, bool divideAndConquer, DenseSvd& out) {
   const int m = static_cast<int>(matrix.rows()), n = static_cast<int>(matrix.cols()), k = std::min(m, n);
-  if (m == 0 || n == 0) {
-    out.v = Eigen::MatrixXd::Identity(n, n);
-    out.u.resize(m, 0);
-    return out;
-  }
   Eigen::MatrixXd a = matrix; // column-major, overwritten
   out.values.resize(k);
   int info = 0, lwork = -1;
   double query = 0.0;
-  if (!wantVectors) {
+  if (!wantVectors && !divideAndConquer) {
     const char job = 'N';
     double dummy = 0.0;
     const int one = 1;
@@ -66,22 +65,48 @@ DenseSvd denseSvd(const Eigen::MatrixXd& matrix, bool wantVectors) {
     std::vector<double> work(static_cast<size_t>(lwork));
     dgesvd_(&job, &job, &m, &n, a.data(), &m, out.values.data(), &dummy, &one, &dummy, &one, work.data(), &lwork, &info,
             1, 1);
-  } else {
-    // 'S': thin U (m × k) and V^T (k × n), all of V when m >= n; 'A' otherwise, for the kernel.
-    const char job = m >= n ? 'S' : 'A';
-    const int uCols = job == 'S' ? k : m, vtRows = job == 'S' ? k : n;
-    Eigen::MatrixXd u(m, uCols), vt(vtRows, n);
-    std::vector<int> iwork(8 * static_cast<size_t>(k));
-    dgesdd_(&job, &m, &n, a.data(), &m, out.values.data(), u.data(), &m, vt.data(), &vtRows, &query, &lwork,
-            iwork.data(), &info, 1);
-    lwork = std::max(1, static_cast<int>(query));
-    std::vector<double> work(static_cast<size_t>(lwork));
-    dgesdd_(&job, &m, &n, a.data(), &m, out.values.data(), u.data(), &m, vt.data(), &vtRows, work.data(), &lwork,
-            iwork.data(), &info, 1);
+    return info;
+  }
+  // 'S': thin U (m × k) and V^T (k × n), all of V when m >= n; 'A' otherwise, for the kernel; 'N': values.
+  const char job = !wantVectors ? 'N' : (m >= n ? 'S' : 'A');
+  const int uCols = job == 'S' ? k : (job == 'A' ? m : 1), vtRows = job == 'S' ? k : (job == 'A' ? n : 1);
+  Eigen::MatrixXd u(job == 'N' ? 1 : m, uCols), vt(vtRows, job == 'N' ? 1 : n);
+  const int ldu = static_cast<int>(u.rows());
+  std::vector<int> iwork(8 * static_cast<size_t>(k));
+  dgesdd_(&job, &m, &n, a.data(), &m, out.values.data(), u.data(), &ldu, vt.data(), &vtRows, &query, &lwork,
+          iwork.data(), &info, 1);
+  lwork = std::max(1, static_cast<int>(query));
+  std::vector<double> work(static_cast<size_t>(lwork));
+  dgesdd_(&job, &m, &n, a.data(), &m, out.values.data(), u.data(), &ldu, vt.data(), &vtRows, work.data(), &lwork,
+          iwork.data(), &info, 1);
+  if (wantVectors && info == 0) {
     out.u = u.leftCols(k);
     out.v = vt.transpose();
   }
-  if (info != 0) throw ComputationError("dense SVD: LAPACK failed (info " + std::to_string(info) + ")");
+  return info;
+}
+
+DenseSvd denseSvd(const Eigen::MatrixXd& matrix, bool wantVectors) {
+  DenseSvd out;
+  const int m = static_cast<int>(matrix.rows()), n = static_cast<int>(matrix.cols());
+  if (m == 0 || n == 0) {
+    out.v = Eigen::MatrixXd::Identity(n, n);
+    out.u.resize(m, 0);
+    return out;
+  }
+  if (!matrix.allFinite()) throw ComputationError("dense SVD: the Jacobian has non-finite entries");
+  // LAPACK first (QR iteration for values, divide and conquer for vectors), then the other LAPACK
+  // algorithm, then Eigen's one-sided Jacobi SVD (slow, always converges): three correct SVDs, tried
+  // in order of speed when one does not converge.
+  if (lapackSvd(matrix, wantVectors, wantVectors, out) == 0) return out;
+  if (!wantVectors && lapackSvd(matrix, false, true, out) == 0) return out;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> jacobi(matrix, wantVectors ? (Eigen::ComputeThinU | Eigen::ComputeFullV)
+                                                                     : static_cast<unsigned>(0));
+  out.values = jacobi.singularValues();
+  if (wantVectors) {
+    out.u = jacobi.matrixU();
+    out.v = jacobi.matrixV();
+  }
   return out;
 }
 
@@ -196,7 +221,7 @@ struct ConcyclicResidual {
     const Vec3<T>& d = q[drop];
     const Vec3<T> normal = (b - a).cross(c - a);
     r[0] = (d - a).dot(normal) / sqrtT(normal.squaredNorm());
-    const Vec3<T> o = detail::circumcentre<T>(a, b, c);
+    const Vec3<T> o = circumcentreT<T>(a, b, c);
     r[1] = sqrtT((d - o).squaredNorm()) - sqrtT((a - o).squaredNorm());
     return true;
   }
@@ -488,14 +513,16 @@ Eigen::MatrixXd kernelBasis(const ConstraintSystem& system, const DofOptions& op
 /// steps along random kernel directions of the Jacobian (rank from `threshold`), scaled so that
 /// the largest coordinate change is `size`, each followed by projectOntoConstraints(). A step whose
 /// projection does not reach the set (residual above 1e-12) is retried at half the size.
-void walkOnConstraints(const ConstraintSystem& system, const DofOptions& options, double size, unsigned seed,
-                       double* x) {
+/// Returns how many of the three steps moved (0: the point is where it started).
+int walkOnConstraints(const ConstraintSystem& system, const DofOptions& options, double size, unsigned seed,
+                      double* x) {
   const int n = system.unknowns();
+  int moved = 0;
   std::mt19937_64 gen(seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   for (int step = 0; step < 3; ++step) {
     const Eigen::MatrixXd kernel = kernelBasis(system, options);
-    if (kernel.cols() == 0) return; // an isolated point: nowhere to go
+    if (kernel.cols() == 0) return moved; // an isolated point: nowhere to go
     Eigen::VectorXd g(kernel.cols());
     for (int i = 0; i < g.size(); ++i) g[i] = normal(gen);
     Eigen::VectorXd direction = kernel * g;
@@ -503,10 +530,14 @@ void walkOnConstraints(const ConstraintSystem& system, const DofOptions& options
     const Eigen::VectorXd start = Eigen::Map<Eigen::VectorXd>(x, n);
     for (double length = size; length > 1e-3 * size; length *= 0.5) {
       Eigen::Map<Eigen::VectorXd>(x, n) = start + length * direction;
-      if (projectOntoConstraints(system, options, x) <= 1e-12) break;
+      if (projectOntoConstraints(system, options, x) <= 1e-12) {
+        ++moved;
+        break;
+      }
       Eigen::Map<Eigen::VectorXd>(x, n) = start;
     }
   }
+  return moved;
 }
 
 DofResult measure(const ConstraintSystem& system, const DofOptions& options, const std::string& what, int kernelHint) {
@@ -680,23 +711,27 @@ DofResult layerDof(const PolygonMesh& base, int layers, const DofOptions& option
         addConcyclicQuad(system, coords, {node(k, f[0]), node(k, f[1]), node(k, f[2]), node(k, f[3])}, firstUnknown);
     }
   };
+  int baseWalked = -1;
   if (options.genericBase) {
     // Walk the whole 3D net (base and layers) along the set of 3D circular nets.
     ConstraintSystem whole(3 * n * (layers + 1));
     buildSystem(whole, 0);
     if (whole.maxResidual() > 1e-12) projectOntoConstraints(whole, options, coords.data());
     const double step = options.genericStep > 0.0 ? options.genericStep : 0.05;
-    walkOnConstraints(whole, options, step * edge, options.seed + 1, coords.data());
+    baseWalked = walkOnConstraints(whole, options, step * edge, options.seed + 1, coords.data());
   }
   ConstraintSystem system(3 * n * layers);
   buildSystem(system, n);
   // The offsets are exact wherever the CAS normals close up; project otherwise (the residual is reported).
   if (system.maxResidual() > 1e-12) projectOntoConstraints(system, options, coords.data() + 3 * n);
+  int walked = -1;
   if (options.genericStep > 0.0)
-    walkOnConstraints(system, options, options.genericStep * edge, options.seed, coords.data() + 3 * n);
+    walked = walkOnConstraints(system, options, options.genericStep * edge, options.seed, coords.data() + 3 * n);
   // Each cell has 3 Miquel redundancies if nothing else degenerates (speeds up the sparse path only).
   const int miquel = layers * (3 * n - 2 * topo.numEdges() + topo.numFaces());
-  return measure(system, options, what, std::max(miquel, 0));
+  DofResult result = measure(system, options, what, std::max(miquel, 0));
+  result.walkSteps = walked < 0 ? baseWalked : (baseWalked < 0 ? walked : std::min(walked, baseWalked));
+  return result;
 }
 
 DofResult cyclidicCasDof(const PolygonMesh& mesh, const DofOptions& options, const std::string& file) {
@@ -724,8 +759,12 @@ DofResult cyclidicCasDof(const PolygonMesh& mesh, const DofOptions& options, con
     system.add(new ceres::AutoDiffCostFunction<FrameTransportResidual, 3, 3, 3>(functor),
                {&omega[3 * v], &omega[3 * w]}, {3 * v, 3 * w});
   }
-  if (options.genericStep > 0.0) walkOnConstraints(system, options, options.genericStep, options.seed, omega.data());
-  return measure(system, options, what, 3);
+  const int walked = options.genericStep > 0.0
+                         ? walkOnConstraints(system, options, options.genericStep, options.seed, omega.data())
+                         : -1;
+  DofResult result = measure(system, options, what, 3);
+  result.walkSteps = walked;
+  return result;
 }
 
 DofResult orthogonalCasDof(const PolygonMesh& mesh, const DofOptions& options, const std::string& file) {
@@ -782,30 +821,21 @@ DofResult orthogonalCasDof(const PolygonMesh& mesh, const DofOptions& options, c
                  {&s[2 * fan[0]], &s[2 * fan[1]], &s[2 * fan[j]]}, {2 * fan[0], 2 * fan[1], 2 * fan[j]});
     }
   }
-  if (options.genericStep > 0.0) walkOnConstraints(system, options, options.genericStep, options.seed, s.data());
-  return measure(system, options, what, 4);
+  const int walked =
+      options.genericStep > 0.0 ? walkOnConstraints(system, options, options.genericStep, options.seed, s.data()) : -1;
+  DofResult result = measure(system, options, what, 4);
+  result.walkSteps = walked;
+  return result;
 }
 
-std::optional<GridShape> detectGrid(const PolygonMesh& input) {
+std::optional<GridShape> gridShape(const PolygonMesh& input) {
   PolygonMesh mesh = input;
   try {
     validateQuads(mesh, "");
     if (!orientFacesConsistently(mesh)) return std::nullopt;
-    const MeshTopology topo(mesh);
-    if (topo.numComponents() != 1 || topo.eulerCharacteristic() != 1 || !topo.singularQuadVertices().empty())
-      return std::nullopt;
-    const auto loops = topo.boundaryLoops();
-    if (loops.size() != 1) return std::nullopt;
-    const auto& loop = loops[0];
-    std::vector<int> corners;
-    for (size_t i = 0; i < loop.size(); ++i)
-      if (topo.valence(loop[i]) == 2) corners.push_back(static_cast<int>(i));
-    if (corners.size() != 4) return std::nullopt;
-    const int size = static_cast<int>(loop.size());
-    int side[4];
-    for (int i = 0; i < 4; ++i) side[i] = ((corners[(i + 1) % 4] - corners[i]) % size + size) % size;
-    if (side[0] != side[2] || side[1] != side[3]) return std::nullopt;
-    return GridShape{std::min(side[0], side[1]), std::max(side[0], side[1])};
+    const std::optional<GridLayout> grid = detectGrid(MeshTopology(mesh));
+    if (!grid) return std::nullopt;
+    return GridShape{std::min(grid->m, grid->n), std::max(grid->m, grid->n)};
   } catch (const InputError&) {
     return std::nullopt;
   }

@@ -116,6 +116,10 @@ struct DofResult {
   int iterations = 0;    ///< sparse path: block inverse iterations
   bool converged = true; ///< sparse path: false if the iteration stopped before converging
   double seconds = 0.0;  ///< time of the rank computation (Jacobian evaluation excluded)
+  /// With genericStep > 0: how many of the three random steps towards a generic point moved (each
+  /// is halved up to 10 times until its projection back onto the set converges). 0 means the count
+  /// was measured at the start point after all; -1: no walk was asked for.
+  int walkSteps = -1;
 
   /// sigma_k (1-based) where known: zero beyond min(equations, unknowns), NaN where not computed.
   double sigma(int k) const;
@@ -172,14 +176,14 @@ DofResult cyclidicCasDof(const PolygonMesh& mesh, const DofOptions& options = {}
 /// (consecutive edges of a valence-k ≠ 4 vertex cannot all be orthogonal in one tangent plane).
 DofResult orthogonalCasDof(const PolygonMesh& mesh, const DofOptions& options = {}, const std::string& file = "");
 
-/// Face counts of a topological rectangle: a disk-like quad mesh without singular vertices whose
-/// boundary has exactly four corners of valence 2 and whose opposite sides have equal lengths; m
-/// and n (m <= n) are the numbers of boundary edges of two adjacent sides.
+/// Face counts of a topological rectangle (detectGrid() of volume/grid_layout.h): m <= n faces
+/// along its two directions.
 struct GridShape {
   int m = 0, n = 0;
 };
 
-/// The grid shape of `mesh`, or std::nullopt if it is not a manifold topological rectangle.
-std::optional<GridShape> detectGrid(const PolygonMesh& mesh);
+/// The grid shape of `mesh` (validated as quads and oriented, then detectGrid()), or std::nullopt if
+/// it is not a manifold topological rectangle.
+std::optional<GridShape> gridShape(const PolygonMesh& mesh);
 
 } // namespace dupin

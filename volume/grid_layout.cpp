@@ -3,13 +3,6 @@
 namespace dupin {
 
 namespace {
-int fanPosition(const MeshTopology& topo, int v, int h) {
-  const auto& fan = topo.fan(v);
-  for (size_t i = 0; i < fan.size(); ++i)
-    if (fan[i] == h) return static_cast<int>(i);
-  return -1;
-}
-
 /// Vertices of the straight line starting with halfedge h.
 std::vector<int> walk(const MeshTopology& topo, int h) {
   std::vector<int> line{topo.origin(h)};
@@ -24,7 +17,7 @@ std::vector<int> walk(const MeshTopology& topo, int h) {
 int straightContinuation(const MeshTopology& topo, int h) {
   const int w = topo.target(h);
   const auto& fan = topo.fan(w);
-  const int pos = fanPosition(topo, w, topo.twin(h));
+  const int pos = topo.fanPosition(w, topo.twin(h));
   if (pos < 0) return -1;
   if (!topo.isBoundaryVertex(w)) return fan.size() == 4 ? fan[(pos + 2) % 4] : -1;
   if (fan.size() == 3 && (pos == 0 || pos == 2)) return fan[2 - pos];

@@ -25,7 +25,7 @@ using V3 = Eigen::Matrix<T, 3, 1>;
 /// about (b - a) x (q - a)); s = 0 gives b.
 template <class T>
 V3<T> pointOnCircle(const V3<T>& a, const V3<T>& b, const V3<T>& q, const T& s) {
-  const V3<T> c = detail::circumcentre<T>(a, b, q);
+  const V3<T> c = circumcentreT<T>(a, b, q);
   const V3<T> rb = b - c;
   const T radius = rb.norm();
   const V3<T> nu = (b - a).cross(q - a).normalized();
@@ -38,7 +38,7 @@ V3<T> pointOnCircle(const V3<T>& a, const V3<T>& b, const V3<T>& q, const T& s) 
 
 double angleOnCircle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& q,
                      const Eigen::Vector3d& x) {
-  const Eigen::Vector3d c = detail::circumcentre<double>(a, b, q);
+  const Eigen::Vector3d c = circumcentreT<double>(a, b, q);
   const Eigen::Vector3d u = (b - c).normalized();
   const Eigen::Vector3d nu = (b - a).cross(q - a).normalized();
   const Eigen::Vector3d w = nu.cross(u);

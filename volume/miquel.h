@@ -1,5 +1,7 @@
 #pragma once
 /// Miquel closure of a combinatorial cube of circles (GEOMETRY.md, "3D cyclidic structures").
+#include "geometry/circle.h"
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -9,15 +11,6 @@
 namespace dupin {
 
 namespace detail {
-/// Circumcentre of three points (any scalar type: double or ceres::Jet).
-template <class T>
-Eigen::Matrix<T, 3, 1> circumcentre(const Eigen::Matrix<T, 3, 1>& a, const Eigen::Matrix<T, 3, 1>& b,
-                                    const Eigen::Matrix<T, 3, 1>& c) {
-  const Eigen::Matrix<T, 3, 1> u = b - a, v = c - a;
-  const Eigen::Matrix<T, 3, 1> w = u.cross(v);
-  return a + (u.squaredNorm() * v - v.squaredNorm() * u).cross(w) / (T(2) * w.squaredNorm());
-}
-
 template <class T>
 Eigen::Matrix<T, 3, 1> invertUnitSphere(const Eigen::Matrix<T, 3, 1>& x) {
   return x / x.squaredNorm();
@@ -39,8 +32,8 @@ Eigen::Matrix<T, 3, 1> miquelPointT(const Eigen::Matrix<T, 3, 1>& p000, const Ei
   const V q100 = detail::invertUnitSphere<T>(p100 - p000), q010 = detail::invertUnitSphere<T>(p010 - p000);
   const V q110 = detail::invertUnitSphere<T>(p110 - p000), q101 = detail::invertUnitSphere<T>(p101 - p000);
   const V q011 = detail::invertUnitSphere<T>(p011 - p000);
-  const V c1 = detail::circumcentre<T>(q100, q110, q101);
-  const V c2 = detail::circumcentre<T>(q010, q110, q011);
+  const V c1 = circumcentreT<T>(q100, q110, q101);
+  const V c2 = circumcentreT<T>(q010, q110, q011);
   const V axis = c2 - c1;
   const V foot = c1 + ((q110 - c1).dot(axis) / axis.squaredNorm()) * axis;
   const V q111 = T(2) * foot - q110;

@@ -21,10 +21,9 @@ bool isRegularQuadVertex(const MeshTopology& topo, int v) {
 }
 
 int fanPosition(const MeshTopology& topo, int v, int h) {
-  const auto& fan = topo.fan(v);
-  for (size_t i = 0; i < fan.size(); ++i)
-    if (fan[i] == h) return static_cast<int>(i);
-  throw std::logic_error("fanPosition: halfedge not in fan");
+  const int pos = topo.fanPosition(v, h);
+  if (pos < 0) throw std::logic_error("fanPosition: halfedge not in fan");
+  return pos;
 }
 
 /// Labels the fan of v so that fan position `pos` gets `label` and the others follow ccw.

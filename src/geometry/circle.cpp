@@ -23,9 +23,8 @@ std::optional<Circle> circumcircle(const Eigen::Vector3d& a, const Eigen::Vector
   // and indistinguishable from the line at these scales; treat it as the straight limit.
   if (!(longest2 > 0.0) || w2 <= 1e-20 * longest2 * longest2) return std::nullopt;
   Circle circle;
-  const Eigen::Vector3d offset = (u.squaredNorm() * v - v.squaredNorm() * u).cross(w) / (2.0 * w2);
-  circle.centre = a + offset;
-  circle.radius = offset.norm();
+  circle.centre = circumcentreT<double>(a, b, c);
+  circle.radius = (circle.centre - a).norm();
   circle.normal = w / std::sqrt(w2);
   return circle;
 }

@@ -1,6 +1,7 @@
 #pragma once
 /// Circles through points, concyclicity of four points, and the curvature expressions of the paper.
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <optional>
 
@@ -14,6 +15,17 @@ struct Circle {
   /// Euclidean distance from a point to the circle (as a curve in space).
   double distance(const Eigen::Vector3d& p) const;
 };
+
+/// Centre of the circle through three points, a + ((|u|^2 v - |v|^2 u) x w) / (2 |w|^2) with u = b - a,
+/// v = c - a, w = u x v; any scalar type (double or ceres::Jet, for exact derivatives). No check:
+/// collinear points give non-finite values (circumcircle() checks).
+template <class T>
+Eigen::Matrix<T, 3, 1> circumcentreT(const Eigen::Matrix<T, 3, 1>& a, const Eigen::Matrix<T, 3, 1>& b,
+                                     const Eigen::Matrix<T, 3, 1>& c) {
+  const Eigen::Matrix<T, 3, 1> u = b - a, v = c - a;
+  const Eigen::Matrix<T, 3, 1> w = u.cross(v);
+  return a + (u.squaredNorm() * v - v.squaredNorm() * u).cross(w) / (T(2) * w.squaredNorm());
+}
 
 /// The circle through three points; std::nullopt when they are (nearly) collinear — twice the
 /// triangle's area below 1e-10 times its longest edge squared, where a fitted circle would be

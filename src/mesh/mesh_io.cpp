@@ -3,6 +3,7 @@
 
 #include "common/atomic_file.h"
 #include "common/error.h"
+#include "common/format.h"
 
 #include <algorithm>
 #include <array>
@@ -177,11 +178,6 @@ std::string outOfRange(size_t face, long long index, size_t numVertices) {
 
 std::string tooFewVertices(size_t face, long long count) {
   return "face " + std::to_string(face) + " has " + std::to_string(count) + " vertices, at least 3 are required";
-}
-
-std::string lowerCase(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
 }
 
 std::string extensionOf(const std::string& path) {

@@ -238,4 +238,11 @@ PolygonMesh dualMesh(const PolygonMesh& mesh, const std::string& file) {
   return compact;
 }
 
+int MeshTopology::fanPosition(int v, int h) const {
+  const auto& fan = fan_[v];
+  for (size_t i = 0; i < fan.size(); ++i)
+    if (fan[i] == h) return static_cast<int>(i);
+  return -1;
+}
+
 } // namespace dupin

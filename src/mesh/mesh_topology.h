@@ -47,6 +47,8 @@ public:
   /// with the outgoing boundary-edge halfedge that has a face and ends with the one whose face is -1.
   const std::vector<int>& fan(int v) const { return fan_[v]; }
   int valence(int v) const { return static_cast<int>(fan_[v].size()); }
+  /// Position of the outgoing halfedge h in fan(v), or -1 if h does not leave v.
+  int fanPosition(int v, int h) const;
   bool isBoundaryVertex(int v) const { return boundaryVertex_[v]; }
   bool isBoundaryEdge(int e) const { return face_[2 * e] < 0 || face_[2 * e + 1] < 0; }
 

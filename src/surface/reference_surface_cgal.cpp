@@ -6,6 +6,7 @@
 #include "surface/reference_surface.h"
 
 #include "common/error.h"
+#include "common/format.h"
 #include "mesh/vertex_normals.h"
 
 #include <CGAL/AABB_segment_primitive.h>
@@ -256,12 +257,6 @@ BoundaryPoint TriangleMeshSurface::closestBoundaryPoint(const Eigen::Vector3d& x
 }
 
 // --- STL ---
-
-std::string lowerCase(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
 
 /// Builds the mesh of an STL triangle soup, merging corners with identical coordinates and
 /// dropping triangles that collapse to a segment or point.

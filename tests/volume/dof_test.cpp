@@ -208,14 +208,14 @@ TEST(DofInput, IsRefusedWhenBad) {
 
 TEST(DofDetectGrid, FindsTopologicalRectanglesOnly) {
   for (auto [m, n] : kSizes) {
-    const auto shape = detectGrid(grid(CircularNetKind::Dome, m, n));
+    const auto shape = gridShape(grid(CircularNetKind::Dome, m, n));
     ASSERT_TRUE(shape.has_value()) << label("grid", m, n);
     EXPECT_EQ(shape->m, std::min(m, n));
     EXPECT_EQ(shape->n, std::max(m, n));
   }
-  EXPECT_FALSE(detectGrid(ring(3, 12)).has_value());
-  EXPECT_FALSE(detectGrid(test::kiteFan(5)).has_value());
-  const auto fourKites = detectGrid(test::kiteFan(4)); // four kites around a valence-4 vertex: a 2x2 grid
+  EXPECT_FALSE(gridShape(ring(3, 12)).has_value());
+  EXPECT_FALSE(gridShape(test::kiteFan(5)).has_value());
+  const auto fourKites = gridShape(test::kiteFan(4)); // four kites around a valence-4 vertex: a 2x2 grid
   ASSERT_TRUE(fourKites.has_value());
   EXPECT_EQ(fourKites->m, 2);
   EXPECT_EQ(fourKites->n, 2);

@@ -89,7 +89,7 @@ std::vector<Row> runExperiments(const PolygonMesh& mesh, const DofArgs& args, co
   PolygonMesh oriented = mesh;
   orientFacesConsistently(oriented);
   const MeshTopology topo(oriented, args.input);
-  const std::optional<GridShape> grid = detectGrid(mesh);
+  const std::optional<GridShape> grid = gridShape(mesh);
   const std::string mn = grid ? ", m=" + std::to_string(grid->m) + " n=" + std::to_string(grid->n) : "";
   const int layers = args.layers;
   auto times = [&](const std::string& formula) {
@@ -169,6 +169,8 @@ nlohmann::json toJson(const Row& row) {
   j["iterations"] = row.result.iterations;
   j["converged"] = row.result.converged;
   j["seconds"] = row.result.seconds;
+  // null: no walk asked for; 0: the walk to a generic point did not move (measured at the start)
+  j["walk_steps"] = row.result.walkSteps < 0 ? nlohmann::json(nullptr) : nlohmann::json(row.result.walkSteps);
   return j;
 }
 
@@ -209,6 +211,11 @@ void warnIfDoubtful(const LogFn& log, const std::vector<Row>& rows) {
       logMessage(log, LogLevel::Warning,
                  r.what + ": the evaluation point is off the constraint set by " + sci(r.residual) +
                      "; the count is not reliable");
+    if (r.walkSteps == 0)
+      logMessage(log, LogLevel::Warning,
+                 r.what + ": the walk to a generic point did not move (no step projected back onto the constraint "
+                          "set, down to 1/1000 of the step): this is the count at the start point; try a smaller "
+                          "--generic or another --seed");
     if (!r.converged)
       logMessage(log, LogLevel::Warning,
                  r.what + ": the sparse iteration stopped before the singular values near the gap converged");
