@@ -127,6 +127,23 @@ class Dof(unittest.TestCase):
         self.assertEqual(len(out["experiments"]), 3)
         self.assertEqual(out["skipped"], [])
 
+    def test_dense_svd_converges_on_the_generic_ring(self):
+        # A generic 2x12 ring (--generic-base): n = 12 by the closing-condition count of
+        # tests/volume/dof_test.cpp (ClosedRingOfRevolution). With OMP_NUM_THREADS=1 (as Snakemake
+        # sets it for its jobs) LAPACK's dgesvd did not converge there and the command exited 3;
+        # the dense path must still count it, and agree with the sparse one.
+        with tempfile.TemporaryDirectory() as tmp:
+            ring = os.path.join(tmp, "ring.obj")
+            run("generate", "hyperboloid", "--closed", "--rows", 2, "--cols", 12, "-o", ring)
+            env = dict(os.environ, OMP_NUM_THREADS="1")
+            for method in ("dense", "sparse"):
+                p = run_command(DUPIN, "dof", ring, "--generic-base", "--method", method, "--json", env=env)
+                out = json.loads(p.stdout)  # one experiment: the object itself
+                self.assertEqual(out["dof"], 12, method)
+                self.assertGreater(out["gap"], 1e6, method)
+                # the walk to a generic base moved (walk_steps counts the steps that projected back)
+                self.assertGreater(out["walk_steps"], 0, method)
+
 
 if __name__ == "__main__":
     DUPIN, DATA = sys.argv[1], sys.argv[2]
