@@ -3,3 +3,4 @@ target_sources(dupin_core PRIVATE circularity.cpp circularize.cpp frame_field.cp
 target_sources(dupin_core PRIVATE mean_curvature.cpp)
 target_sources(dupin_core PRIVATE cas_quality.cpp)
 target_sources(dupin_core PRIVATE panels.cpp panel_files.cpp)
+target_sources(dupin_core PRIVATE strips.cpp strip_files.cpp)
