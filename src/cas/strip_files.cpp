@@ -226,8 +226,11 @@ void writeStripsSvg(const std::string& path, const StripModel& model) {
         for (int side = 0; side < 2; ++side) {
           const Eigen::Vector2d& end = side == 0 ? ru.left : ru.right;
           if (!std::isfinite(end.x())) continue;
+          // The face whose seam ends here: of the edge starting at the node (ending, for the last).
+          const StripEdge& se = model.edges[strip.edges[std::min(r, strip.edges.size() - 1)]];
           out << "<line class=\"ruling\" data-node=\"" << node << "\" data-index=\"" << r << "\" data-side=\""
-              << (side == 0 ? "left" : "right") << "\"" << coord(ru.node, "x1", "y1") << coord(end, "x2", "y2")
+              << (side == 0 ? "left" : "right") << "\" data-face=\"" << (side == 0 ? se.leftFace : se.rightFace)
+              << "\"" << coord(ru.node, "x1", "y1") << coord(end, "x2", "y2")
               << "/>\n";
         }
       }

@@ -609,7 +609,7 @@ StripModel buildStripModel(const CyclidicCas& cas, const StripOptions& options, 
       m.maxLengthError = std::max(m.maxLengthError, dev.maxLengthError), m.worstLengthStrip = static_cast<int>(sidx);
     model.developments.push_back(std::move(dev));
   }
-  logMessage(log, LogLevel::Info,
+  logMessage(log, LogLevel::Debug,
              std::to_string(model.strips.size()) + " strips, " + std::to_string(model.edges.size()) + " cones, " +
                  std::to_string(model.seams.size()) + " seams");
   return model;

@@ -76,3 +76,10 @@ foreach(_panels_case PanelFiles Refusals CrossedQuads)
                                                    $<TARGET_FILE:dupin> ${PROJECT_SOURCE_DIR}/tests/data ${_panels_case})
   set_tests_properties(cli_panels_${_panels_case} PROPERTIES LABELS cli TIMEOUT 300)
 endforeach()
+# dupin strips (issue 16, developable strip model): cones tangent to the patches, G1 nodes, planar conic
+# seams, strips.vtu through VTK, developed lengths in strips_flat.svg; bad input (exit 2) and an edited file (exit 3).
+foreach(_strips_case StripFiles Refusals)
+  add_test(NAME cli_strips_${_strips_case} COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_strips.py
+                                                   $<TARGET_FILE:dupin> ${_strips_case})
+  set_tests_properties(cli_strips_${_strips_case} PROPERTIES LABELS cli TIMEOUT 300)
+endforeach()
