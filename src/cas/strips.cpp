@@ -144,11 +144,18 @@ Eigen::Vector2d developLocal(const TangentCone& cone, const Eigen::Vector3d& sta
                              const Eigen::Vector3d& x) {
   switch (cone.type) {
   case ConeType::Cone: {
-    const Eigen::Vector3d q0 = perpendicular(start - cone.apex, cone.axis).normalized();
-    const Eigen::Vector3d w = x - cone.apex, q = perpendicular(w, cone.axis);
+    // Polar coordinates (ρ, θ sin ψ) around the developed apex, written relative to the start's
+    // image (ρ0, 0) so that nothing cancels when the apex is far (a nearly cylindrical cone).
+    const double psi = cone.halfAngle, r = cone.radius;
+    const double apexDistance = r / std::tan(psi), rho0 = r / std::sin(psi);
+    const Eigen::Vector3d q0 = perpendicular(start - cone.point, cone.axis).normalized();
+    const Eigen::Vector3d y = x - cone.point, q = perpendicular(y, cone.axis);
+    const double h = y.dot(cone.axis), rr = q.norm();
     const double theta = std::atan2(cone.axis.dot(q0.cross(q)), q0.dot(q));
-    const double rho = w.norm(), phi = theta * std::sin(cone.halfAngle);
-    return {rho * std::cos(phi), rho * std::sin(phi)};
+    const double rho = std::hypot(apexDistance + h, rr);
+    const double drho = (2.0 * apexDistance * h + h * h + (rr - r) * (rr + r)) / (rho + rho0);
+    const double phi = theta * std::sin(psi), half = std::sin(0.5 * phi);
+    return {drho * std::cos(phi) - 2.0 * rho0 * half * half, rho * std::sin(phi)};
   }
   case ConeType::Cylinder: {
     const Eigen::Vector3d q0 = perpendicular(start - cone.point, cone.axis).normalized();
@@ -261,11 +268,10 @@ std::string toString(ConeType type) {
 Eigen::Vector3d TangentCone::normalAt(const Eigen::Vector3d& x) const {
   switch (type) {
   case ConeType::Cone: {
-    const Eigen::Vector3d w = x - apex;
-    const Eigen::Vector3d radial = perpendicular(w, axis);
-    if (w.norm() == 0.0 || radial.norm() == 0.0) return Eigen::Vector3d::Zero();
-    const Eigen::Vector3d r = radial.normalized(), u = w.normalized();
-    return (r - r.dot(u) * u).normalized();
+    // In the frame of the edge circle (centre `point` on the axis): stable however far the apex is.
+    const Eigen::Vector3d radial = perpendicular(x - point, axis);
+    if (radial.norm() == 0.0) return Eigen::Vector3d::Zero();
+    return (std::cos(halfAngle) * radial.normalized() - std::sin(halfAngle) * axis).normalized();
   }
   case ConeType::Cylinder: {
     const Eigen::Vector3d radial = perpendicular(x - point, axis);
@@ -279,12 +285,11 @@ Eigen::Vector3d TangentCone::normalAt(const Eigen::Vector3d& x) const {
 double TangentCone::distance(const Eigen::Vector3d& x) const {
   switch (type) {
   case ConeType::Cone: {
-    const Eigen::Vector3d w = x - apex;
-    const double len = w.norm();
-    if (len == 0.0) return 0.0;
-    double angle = std::acos(std::clamp(w.dot(axis) / len, -1.0, 1.0));
-    if (angle > M_PI / 2) angle = M_PI - angle;
-    return len * std::abs(std::sin(angle - halfAngle));
+    // Axial coordinate h from the circle's centre, radial distance rr: the ruling through the circle
+    // is rr − radius = h tan(halfAngle) in the (h, rr) half-plane.
+    const Eigen::Vector3d y = x - point;
+    const double h = y.dot(axis), rr = perpendicular(y, axis).norm();
+    return std::abs((rr - radius) * std::cos(halfAngle) - h * std::sin(halfAngle));
   }
   case ConeType::Cylinder:
     return std::abs(perpendicular(x - point, axis).norm() - radius);
@@ -316,10 +321,14 @@ TangentCone tangentConeAlongArc(const CircularArc& arc, const Eigen::Vector3d& n
     cone.axis = a;
     cone.point = arc.start();
   } else {
+    // The rulings −β ρ + α a meet the axis at c + (r α / β) a; half-angle atan(|β| / |α|).
     cone.type = ConeType::Cone;
-    cone.apex = c + (r * alpha / beta) * a;
-    cone.axis = (c - cone.apex).normalized();
-    cone.halfAngle = std::acos(std::clamp((arc.start() - cone.apex).normalized().dot(cone.axis), -1.0, 1.0));
+    const double s = (alpha / beta) > 0 ? 1.0 : -1.0;
+    cone.axis = -s * a;
+    cone.point = c;
+    cone.radius = r;
+    cone.halfAngle = std::atan2(std::abs(beta), std::abs(alpha));
+    cone.apex = c - (r * std::abs(alpha) / std::abs(beta)) * cone.axis;
   }
   return cone;
 }

@@ -36,7 +36,9 @@ std::string toString(ConeType type);
 /// A right circular cone, a cylinder of revolution or a plane (the tangent developable along a
 /// principal circle of a cyclide).
 ///  - Cone: `apex`, unit `axis` (pointing from the apex towards the edge's circle), `halfAngle`
-///    (radians, in (0, π/2): angle between every ruling and the axis).
+///    (radians, in (0, π/2): angle between every ruling and the axis); also the edge's circle on it,
+///    centre `point` (on the axis) and `radius`, by which the measures stay exact when the apex is
+///    very far (a nearly cylindrical cone).
 ///  - Cylinder: unit `axis`, `point` on the axis (the edge circle's centre), `radius`.
 ///  - Plane: unit normal `axis` and a `point` of the plane.
 struct TangentCone {

@@ -32,17 +32,17 @@ Vector3d coneNormal(const TangentCone& c, const Vector3d& x) {
   return ruling.cross(side).normalized();
 }
 
-/// Distance-like residual of x from the surface: for a cone, |angle(x − apex, axis) − halfAngle|
-/// times the distance from the apex.
+/// Distance of x from the surface (for a cone: from the nappe the axis points into).
 double offSurface(const TangentCone& c, const Vector3d& x) {
   if (c.type == ConeType::Plane) return std::abs((x - c.point).dot(c.axis));
   if (c.type == ConeType::Cylinder) {
     const Vector3d d = x - c.point;
     return std::abs((d - d.dot(c.axis) * c.axis).norm() - c.radius);
   }
+  // Axial and radial coordinates from the apex; the ruling is radial = axial · tan(halfAngle).
   const Vector3d w = x - c.apex;
-  const double angle = std::acos(std::clamp(w.normalized().dot(c.axis), -1.0, 1.0));
-  return w.norm() * std::abs(std::sin(angle - c.halfAngle));
+  const double h = w.dot(c.axis), r = (w - h * c.axis).norm();
+  return std::abs(r * std::cos(c.halfAngle) - h * std::sin(c.halfAngle));
 }
 
 /// Point of a rational biquadratic patch from its homogeneous control points.
@@ -92,6 +92,14 @@ std::pair<double, double> planeAndConicResidual(const std::vector<Vector3d>& pts
 std::vector<CyclidicCas> structures() {
   std::vector<CyclidicCas> out;
   for (const CircularNetSpec& spec : test::oracleSpecs()) out.push_back(buildCyclidicCas(generateCircularNet(spec), {}));
+  // A parallel just above the equator of a sphere: a tangent cone of half-angle 1e-7 rad whose apex
+  // lies 1e7 radii away (the measures and the development must not lose digits to it).
+  CircularNetSpec nearCylinder;
+  nearCylinder.kind = CircularNetKind::Sphere;
+  nearCylinder.m = 3;
+  nearCylinder.n = 4;
+  nearCylinder.sphere.polar = {0.5, M_PI / 2 - 1e-7};
+  out.push_back(buildCyclidicCas(generateCircularNet(nearCylinder), {}));
   return out;
 }
 } // namespace
@@ -212,7 +220,8 @@ TEST_P(StripsOnNets, ConesTangentG1SeamsPlanarConicsDevelopmentsIsometric) {
   EXPECT_GT(cylinders + planes, 0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Families, StripsOnNets, ::testing::Values(StripFamily::U, StripFamily::V));
+INSTANTIATE_TEST_SUITE_P(Families, StripsOnNets, ::testing::Values(StripFamily::U, StripFamily::V),
+                         [](const ::testing::TestParamInfo<StripFamily>& info) { return toString(info.param); });
 
 TEST(Strips, TangentConeOfAParallelOfASphere) {
   // The parallel at polar angle θ of the unit sphere: tangent cone with apex on the axis at

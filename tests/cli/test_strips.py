@@ -94,9 +94,11 @@ def off_cone(e, x):
     if e["type"] == "cylinder":
         d = x - np.asarray(e["axis_point"])
         return abs(np.linalg.norm(d - d.dot(axis) * axis) - e["radius"])
+    # Axial and radial coordinates from the apex; the ruling is radial = axial * tan(half_angle).
     w = x - np.asarray(e["apex"])
-    angle = math.acos(max(-1.0, min(1.0, w.dot(axis) / np.linalg.norm(w))))
-    return np.linalg.norm(w) * abs(math.sin(angle - e["half_angle"]))
+    h = w.dot(axis)
+    r = np.linalg.norm(w - h * axis)
+    return abs(r * math.cos(e["half_angle"]) - h * math.sin(e["half_angle"]))
 
 
 def conic(seam, t):
