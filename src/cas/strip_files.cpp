@@ -57,15 +57,21 @@ nlohmann::json stripsToJson(const StripModel& model, const std::string& source) 
   doc["strips"] = strips;
   nlohmann::json edges = nlohmann::json::array();
   for (const StripEdge& e : model.edges) {
-    nlohmann::json j = {{"edge", e.edge},           {"strip", e.strip},
-                        {"from", e.from},           {"to", e.to},
-                        {"left_face", e.leftFace},  {"right_face", e.rightFace},
-                        {"type", toString(e.cone.type)}, {"normal_at_from", vec(e.normal)}};
+    nlohmann::json j = {{"edge", e.edge},
+                        {"strip", e.strip},
+                        {"from", e.from},
+                        {"to", e.to},
+                        {"left_face", e.leftFace},
+                        {"right_face", e.rightFace},
+                        {"type", toString(e.cone.type)},
+                        {"normal_at_from", vec(e.normal)}};
     if (e.cone.type == ConeType::Cone) {
       j["apex"] = vec(e.cone.apex);
       j["axis"] = vec(e.cone.axis);
       j["half_angle"] = e.cone.halfAngle;
       j["half_angle_deg"] = e.cone.halfAngle * 180.0 / M_PI;
+      j["circle_centre"] = vec(e.cone.point);
+      j["circle_radius"] = e.cone.radius;
     } else if (e.cone.type == ConeType::Cylinder) {
       j["axis"] = vec(e.cone.axis);
       j["axis_point"] = vec(e.cone.point);
@@ -90,8 +96,11 @@ nlohmann::json stripsToJson(const StripModel& model, const std::string& source) 
                      {"homogeneous", hom},
                      {"control_points", cart},
                      {"weights", {s.homogeneous[0].w(), s.homogeneous[1].w(), s.homogeneous[2].w()}},
-                     {"plane", {{"point", vec(s.planePoint)}, {"normal", vec(s.planeNormal)},
-                                {"x_axis", vec(s.xAxis)}, {"y_axis", vec(s.yAxis)}}},
+                     {"plane",
+                      {{"point", vec(s.planePoint)},
+                       {"normal", vec(s.planeNormal)},
+                       {"x_axis", vec(s.xAxis)},
+                       {"y_axis", vec(s.yAxis)}}},
                      {"conic_coefficients", s.coefficients},
                      {"samples", samples},
                      {"plane_residual", s.planeResidual},
@@ -197,16 +206,16 @@ void writeStripsSvg(const std::string& path, const StripModel& model) {
           for (size_t k = d.seams[i][1].size(); k-- > 0;) addPoint(d.seams[i][1][k]);
         else
           addPoint(d.arcs[i].end), addPoint(d.arcs[i].start);
-      out << "<path class=\"outline\" fill=\"#dde8f4\" stroke-width=\"" << exact(0.5 * stroke) << "\" d=\""
-          << outline << " Z\"/>\n";
+      out << "<path class=\"outline\" fill=\"#dde8f4\" stroke-width=\"" << exact(0.5 * stroke) << "\" d=\"" << outline
+          << " Z\"/>\n";
       for (size_t i = 0; i < d.arcs.size(); ++i) {
         const auto& a = d.arcs[i];
         const int edge = model.edges[strip.edges[i]].edge;
         out << "<path class=\"flow\" data-edge=\"" << edge << "\" d=\"M" << px(a.start);
         if (a.radius > 0)
           // y is mirrored: a counter-clockwise sweep becomes clockwise (sweep-flag 0).
-          out << " A" << exact(a.radius) << ',' << exact(a.radius) << " 0 " << (std::abs(a.sweep) > M_PI ? 1 : 0)
-              << ',' << (a.sweep > 0 ? 0 : 1) << ' ' << px(a.end);
+          out << " A" << exact(a.radius) << ',' << exact(a.radius) << " 0 " << (std::abs(a.sweep) > M_PI ? 1 : 0) << ','
+              << (a.sweep > 0 ? 0 : 1) << ' ' << px(a.end);
         else
           out << " L" << px(a.end);
         out << "\"/>\n";
@@ -229,9 +238,8 @@ void writeStripsSvg(const std::string& path, const StripModel& model) {
           // The face whose seam ends here: of the edge starting at the node (ending, for the last).
           const StripEdge& se = model.edges[strip.edges[std::min(r, strip.edges.size() - 1)]];
           out << "<line class=\"ruling\" data-node=\"" << node << "\" data-index=\"" << r << "\" data-side=\""
-              << (side == 0 ? "left" : "right") << "\" data-face=\"" << (side == 0 ? se.leftFace : se.rightFace)
-              << "\"" << coord(ru.node, "x1", "y1") << coord(end, "x2", "y2")
-              << "/>\n";
+              << (side == 0 ? "left" : "right") << "\" data-face=\"" << (side == 0 ? se.leftFace : se.rightFace) << "\""
+              << coord(ru.node, "x1", "y1") << coord(end, "x2", "y2") << "/>\n";
         }
       }
       const Eigen::Vector2d label = d.arcs.front().start;

@@ -228,8 +228,8 @@ void fitSeam(StripSeam& seam, double diagonal) {
     worst = std::max(worst, g > 0 ? std::abs(value) / g : std::abs(value));
   }
   seam.conicResidual = worst * scale / (diagonal > 0 ? diagonal : 1.0);
-  std::array<double, 6> k = {q(0) / (scale * scale), q(1) / (scale * scale), q(2) / (scale * scale), q(3) / scale,
-                             q(4) / scale,           q(5)};
+  std::array<double, 6> k = {q(0) / (scale * scale), q(1) / (scale * scale), q(2) / (scale * scale),
+                             q(3) / scale,           q(4) / scale,           q(5)};
   double norm = 0.0;
   for (double v : k) norm += v * v;
   norm = std::sqrt(norm);
@@ -385,8 +385,8 @@ StripModel buildStripModel(const CyclidicCas& cas, const StripOptions& options, 
       se.leftFace = topo.face(h);
       se.rightFace = topo.face(topo.twin(h));
       const CasEdge& ce = cas.edges[se.edge];
-      const CircularArc arc = ce.v == se.from ? CircularArc(pos[ce.v], pos[ce.w], ce.avw)
-                                              : CircularArc(pos[ce.w], pos[ce.v], ce.awv);
+      const CircularArc arc =
+          ce.v == se.from ? CircularArc(pos[ce.v], pos[ce.w], ce.avw) : CircularArc(pos[ce.w], pos[ce.v], ce.awv);
       se.normal = cas.frames[se.from].col(2);
       se.cone = tangentConeAlongArc(arc, se.normal);
       const int index = static_cast<int>(model.edges.size());
@@ -403,8 +403,8 @@ StripModel buildStripModel(const CyclidicCas& cas, const StripOptions& options, 
         piece.stripEdge = index;
         piece.face = f;
         piece.side = side == 0 ? +1 : -1;
-        piece.patch.name = "strip" + std::to_string(sid) + "_edge" + std::to_string(se.edge) + "_face" +
-                           std::to_string(f);
+        piece.patch.name =
+            "strip" + std::to_string(sid) + "_edge" + std::to_string(se.edge) + "_face" + std::to_string(f);
         for (int i = 0; i < 3; ++i) {
           const int mm = forward ? i : 2 - i;
           const auto [ei, ej] = sideIndex(k, mm, 0);
@@ -514,7 +514,8 @@ StripModel buildStripModel(const CyclidicCas& cas, const StripOptions& options, 
     for (int s = 0; s <= options.seamSamples; ++s) seam.samples.push_back(seam.point(double(s) / options.seamSamples));
     fitSeam(seam, model.diagonal);
     const double res = std::max(seam.planeResidual, seam.conicResidual);
-    if (res > m.maxSeamResidual || m.worstSeamFace < 0) m.maxSeamResidual = std::max(m.maxSeamResidual, res), m.worstSeamFace = f;
+    if (res > m.maxSeamResidual || m.worstSeamFace < 0)
+      m.maxSeamResidual = std::max(m.maxSeamResidual, res), m.worstSeamFace = f;
     model.seams.push_back(std::move(seam));
   }
 
@@ -525,14 +526,12 @@ StripModel buildStripModel(const CyclidicCas& cas, const StripOptions& options, 
     const Strip& strip = model.strips[sidx];
     StripDevelopment dev;
     Eigen::Vector2d placeAt(0, 0), placeDir(0, 1); // the node and its left ruling's direction
-    auto record = [&](double err) {
-      dev.maxLengthError = std::max(dev.maxLengthError, err);
-    };
+    auto record = [&](double err) { dev.maxLengthError = std::max(dev.maxLengthError, err); };
     for (size_t i = 0; i < strip.edges.size(); ++i) {
       const StripEdge& se = model.edges[strip.edges[i]];
       const CasEdge& ce = cas.edges[se.edge];
-      const CircularArc arc = ce.v == se.from ? CircularArc(pos[ce.v], pos[ce.w], ce.avw)
-                                              : CircularArc(pos[ce.w], pos[ce.v], ce.awv);
+      const CircularArc arc =
+          ce.v == se.from ? CircularArc(pos[ce.v], pos[ce.w], ce.avw) : CircularArc(pos[ce.w], pos[ce.v], ce.awv);
       const Eigen::Vector3d v = pos[se.from], w = pos[se.to];
       const Eigen::Vector3d leftV = cas.frames[se.from].col(2).cross(arc.startTangent()).normalized();
       const Eigen::Vector3d leftW = cas.frames[se.to].col(2).cross(arc.tangentAt(1.0)).normalized();
@@ -549,9 +548,7 @@ StripModel buildStripModel(const CyclidicCas& cas, const StripOptions& options, 
       const Eigen::Vector2d p0 = oriented(v), d0 = (oriented(v + step * leftV) - p0).normalized();
       const double rot = signedAngle(d0, placeDir);
       const Eigen::Matrix2d rotation = Eigen::Rotation2Dd(rot).toRotationMatrix();
-      auto place = [&](const Eigen::Vector3d& x) -> Eigen::Vector2d {
-        return placeAt + rotation * (oriented(x) - p0);
-      };
+      auto place = [&](const Eigen::Vector3d& x) -> Eigen::Vector2d { return placeAt + rotation * (oriented(x) - p0); };
       // The flow-line arc.
       StripDevelopment::Arc a;
       a.start = place(v);
@@ -634,21 +631,22 @@ void refuseBadStrips(const StripModel& model, const StripTolerances& tol, const 
   };
   const double tangency = std::max(m.maxTangencyError, m.maxConeResidual);
   if (tangency > tol.tangency)
-    throw ComputationError(file + ": a tangent cone departs from its patch by " + formatShort(tangency) + " (at " +
-                           edgeName(m.maxTangencyError >= m.maxConeResidual ? m.worstTangencyEdge
-                                                                            : m.worstConeResidualEdge) +
-                           "; limit " + formatShort(tol.tangency) + ", --max-tangency-error)");
+    throw ComputationError(
+        file + ": a tangent cone departs from its patch by " + formatShort(tangency) + " (at " +
+        edgeName(m.maxTangencyError >= m.maxConeResidual ? m.worstTangencyEdge : m.worstConeResidualEdge) + "; limit " +
+        formatShort(tol.tangency) + ", --max-tangency-error)");
   if (m.maxG1Error > tol.g1)
-    throw ComputationError(file + ": consecutive cones are not G1 at a node: " + formatShort(m.maxG1Error) + " (before " +
-                           edgeName(m.worstG1Edge) + "; limit " + formatShort(tol.g1) + ", --max-g1-error)");
+    throw ComputationError(file + ": consecutive cones are not G1 at a node: " + formatShort(m.maxG1Error) +
+                           " (before " + edgeName(m.worstG1Edge) + "; limit " + formatShort(tol.g1) +
+                           ", --max-g1-error)");
   if (m.maxSeamResidual > tol.seam)
     throw ComputationError(file + ": the seam in face " + std::to_string(m.worstSeamFace) +
                            " is not a planar conic to " + formatShort(m.maxSeamResidual) + " of the diagonal (limit " +
                            formatShort(tol.seam) + ", --max-seam-residual)");
   if (m.maxLengthError > tol.length)
     throw ComputationError(file + ": the development of strip " + std::to_string(m.worstLengthStrip) +
-                           " changes lengths by " + formatShort(m.maxLengthError) + " (relative; limit " + formatShort(tol.length) +
-                           ", --max-length-error)");
+                           " changes lengths by " + formatShort(m.maxLengthError) + " (relative; limit " +
+                           formatShort(tol.length) + ", --max-length-error)");
 }
 
 std::vector<NamedBezierPatch> stripPatches(const StripModel& model) {

@@ -77,13 +77,13 @@ struct NamedBezierPatch {
 
 /// One edge of the family with its tangent cone, oriented along its flow line (from -> to).
 struct StripEdge {
-  int edge = -1;            ///< MeshTopology edge index
-  int strip = -1;           ///< index into StripModel::strips
-  int from = -1, to = -1;   ///< vertices in flow direction
-  int leftFace = -1;        ///< face left of from -> to (on the side of n × tangent), -1 on the boundary
-  int rightFace = -1;       ///< face right of it, -1 on the boundary
+  int edge = -1;          ///< MeshTopology edge index
+  int strip = -1;         ///< index into StripModel::strips
+  int from = -1, to = -1; ///< vertices in flow direction
+  int leftFace = -1;      ///< face left of from -> to (on the side of n × tangent), -1 on the boundary
+  int rightFace = -1;     ///< face right of it, -1 on the boundary
   TangentCone cone;
-  Eigen::Vector3d normal;   ///< the frame normal at `from` the cone was built from
+  Eigen::Vector3d normal; ///< the frame normal at `from` the cone was built from
 };
 
 /// The part of one edge's cone inside one face: from the edge (v = 0) to the face's seam conic
@@ -91,22 +91,22 @@ struct StripEdge {
 struct StripPiece {
   int stripEdge = -1; ///< index into StripModel::edges
   int face = -1;
-  int side = +1;      ///< +1: the face is left of the edge, -1: right
+  int side = +1; ///< +1: the face is left of the edge, -1: right
   NamedBezierPatch patch;
 };
 
 /// The seam in face `face`: the conic where the cones of its two family edges meet.
 struct StripSeam {
   int face = -1;
-  std::array<int, 2> stripEdges{{-1, -1}}; ///< the two StripModel::edges bounding the face
+  std::array<int, 2> stripEdges{{-1, -1}};    ///< the two StripModel::edges bounding the face
   std::array<Eigen::Vector4d, 3> homogeneous; ///< rational quadratic Bézier (W·X, W)
   Eigen::Vector3d planePoint = Eigen::Vector3d::Zero(), planeNormal = Eigen::Vector3d::UnitZ();
   /// Plane frame (x, y axes) and the implicit conic a x² + b xy + c y² + d x + e y + f = 0 in it
   /// (unit coefficient vector), fitted to the samples.
   Eigen::Vector3d xAxis = Eigen::Vector3d::UnitX(), yAxis = Eigen::Vector3d::UnitY();
   std::array<double, 6> coefficients{};
-  std::string type;                   ///< "ellipse", "parabola", "hyperbola" or "line"
-  std::vector<Eigen::Vector3d> samples; ///< at parameters k / N, k = 0..N, first stripEdges[0]'s node
+  std::string type;                                ///< "ellipse", "parabola", "hyperbola" or "line"
+  std::vector<Eigen::Vector3d> samples;            ///< at parameters k / N, k = 0..N, first stripEdges[0]'s node
   double planeResidual = 0.0, conicResidual = 0.0; ///< relative to the diagonal
   Eigen::Vector3d point(double t) const;
 };
@@ -149,8 +149,8 @@ struct StripMetrics {
   int worstTangencyEdge = -1;    ///< StripModel::edges index
   double maxConeResidual = 0.0;  ///< piece samples' distance from their cone / diagonal
   int worstConeResidualEdge = -1;
-  double maxG1Error = 0.0; ///< sin of the angle between consecutive cones' normals on the node's ruling
-  int worstG1Edge = -1;    ///< the second edge of the worst pair
+  double maxG1Error = 0.0;      ///< sin of the angle between consecutive cones' normals on the node's ruling
+  int worstG1Edge = -1;         ///< the second edge of the worst pair
   double maxSeamResidual = 0.0; ///< plane and conic fit of the seams / diagonal
   int worstSeamFace = -1;
   double maxLengthError = 0.0; ///< relative, of the developments

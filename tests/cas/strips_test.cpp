@@ -91,7 +91,8 @@ std::pair<double, double> planeAndConicResidual(const std::vector<Vector3d>& pts
 
 std::vector<CyclidicCas> structures() {
   std::vector<CyclidicCas> out;
-  for (const CircularNetSpec& spec : test::oracleSpecs()) out.push_back(buildCyclidicCas(generateCircularNet(spec), {}));
+  for (const CircularNetSpec& spec : test::oracleSpecs())
+    out.push_back(buildCyclidicCas(generateCircularNet(spec), {}));
   // A parallel just above the equator of a sphere: a tangent cone of half-angle 1e-7 rad whose apex
   // lies 1e7 radii away (the measures and the development must not lose digits to it).
   CircularNetSpec nearCylinder;
@@ -234,12 +235,12 @@ TEST(Strips, TangentConeOfAParallelOfASphere) {
   EXPECT_NEAR((c.apex - Vector3d(0, 0, 1 / std::cos(theta))).norm(), 0.0, 1e-14);
   EXPECT_NEAR(c.halfAngle, M_PI / 2 - theta, 1e-14);
   // The equator: cylinder of radius 1; a meridian of a torus tube through the crown would be a plane.
-  const TangentCone eq = tangentConeAlongArc(CircularArc(Vector3d(1, 0, 0), Vector3d(0, 1, 0), Vector3d(0, 1, 0)),
-                                             Vector3d(1, 0, 0));
+  const TangentCone eq =
+      tangentConeAlongArc(CircularArc(Vector3d(1, 0, 0), Vector3d(0, 1, 0), Vector3d(0, 1, 0)), Vector3d(1, 0, 0));
   EXPECT_EQ(eq.type, ConeType::Cylinder);
   EXPECT_NEAR(eq.radius, 1.0, 1e-15);
-  const TangentCone top = tangentConeAlongArc(CircularArc(Vector3d(1, 0, 0), Vector3d(0, 1, 0), Vector3d(0, 1, 0)),
-                                              Vector3d(0, 0, 1));
+  const TangentCone top =
+      tangentConeAlongArc(CircularArc(Vector3d(1, 0, 0), Vector3d(0, 1, 0), Vector3d(0, 1, 0)), Vector3d(0, 0, 1));
   EXPECT_EQ(top.type, ConeType::Plane);
 }
 

@@ -18,7 +18,7 @@ namespace {
 struct StripsArgs {
   std::string input, outdir, family = "u";
   StripTolerances tolerances;
-  int samples = 16;
+  int samples = 16, seamSamples = 128;
   bool force = false;
 };
 
@@ -91,6 +91,12 @@ CommandRunner registerStrips(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--samples", args->samples, "Samples per edge for the tangency measure")
       ->capture_default_str()
       ->check(CLI::Range(1, 1024));
+  sub->add_option("--seam-samples", args->seamSamples,
+                  "Points per seam in strips_flat.svg and its length measure, minus one (a multiple of 4; the "
+                  "lengths are extrapolated from 1/1, 1/2 and 1/4 of them)")
+      ->capture_default_str()
+      ->check(CLI::Range(4, 4096))
+      ->check([](const std::string& s) { return std::stoi(s) % 4 == 0 ? std::string() : "not a multiple of 4"; });
   addForceOption(sub, args->force);
   return [args, &global]() {
     const auto t0 = std::chrono::steady_clock::now();
@@ -99,6 +105,7 @@ CommandRunner registerStrips(CLI::App& app, const GlobalOptions& global) {
     StripOptions options;
     options.family = stripFamilyFromString(args->family);
     options.samples = args->samples;
+    options.seamSamples = args->seamSamples;
     const StripModel model = buildStripModel(cas, options, args->input, terminalLogger(global));
     const StripMetrics& m = model.metrics;
     if (!global.quiet) {
