@@ -30,11 +30,17 @@ std::vector<int> edgeFamilies(const MeshTopology& topo, const std::string& file)
   const int ne = topo.numEdges();
   std::vector<int> parent(ne), parity(ne, 0);
   for (int e = 0; e < ne; ++e) parent[e] = e;
-  std::function<int(int)> find = [&](int x) {
-    if (parent[x] == x) return x;
-    const int root = find(parent[x]);
-    parity[x] ^= parity[parent[x]];
-    parent[x] = root;
+  // Iterative find with path compression; parity[x] is x's parity relative to parent[x].
+  auto find = [&](int x) {
+    int root = x, acc = 0;
+    while (parent[root] != root) acc ^= parity[root], root = parent[root];
+    while (parent[x] != root) {
+      const int next = parent[x], p = parity[x];
+      parent[x] = root;
+      parity[x] = acc;
+      acc ^= p;
+      x = next;
+    }
     return root;
   };
   auto unite = [&](int a, int b, int p) {
@@ -351,6 +357,8 @@ StripModel buildStripModel(const CyclidicCas& cas, const StripOptions& options, 
                            const LogFn& log) {
   if (cas.patches.size() != cas.mesh.faces.size())
     throw InputError(file, "the structure has no cyclide patches (strips need a cyclidic CAS with patches)");
+  if (cas.mesh.faces.empty() || cas.mesh.vertices.empty())
+    throw InputError(file, "the structure has no faces (strips need a cyclidic CAS with patches)");
   if (options.seamSamples < 4 || options.seamSamples % 4 != 0)
     throw std::invalid_argument("StripOptions::seamSamples must be a positive multiple of 4");
   const MeshTopology topo(cas.mesh, file);
@@ -498,8 +506,9 @@ StripModel buildStripModel(const CyclidicCas& cas, const StripOptions& options, 
       const int h = topo.findHalfedge(face[side], face[(side + 1) % 4]);
       if (family[topo.edge(h)] == wanted) k = side;
     }
+    if (k < 0) throw ComputationError(file + ": face " + std::to_string(f) + " has no edge of the family");
     for (int s = 0; s < 2; ++s) {
-      const int side = k + 2 * s;
+      const int side = (k + 2 * s) % 4;
       const int h = topo.findHalfedge(face[side], face[(side + 1) % 4]);
       seam.stripEdges[s] = stripEdgeOfEdge[topo.edge(h)];
     }
