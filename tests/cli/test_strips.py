@@ -279,6 +279,7 @@ class StripFiles(unittest.TestCase):
             doc = load(os.path.join(out, "strips.json"))
             d = diagonal(cas["vertices"])
             edges = {e["edge"]: e for e in doc["edges"]}
+            seams = {s["face"]: s for s in doc["seams"]}
             reader = vtk.vtkXMLUnstructuredGridReader()
             reader.SetFileName(os.path.join(out, "strips.vtu"))
             reader.Update()
@@ -299,9 +300,12 @@ class StripFiles(unittest.TestCase):
                         cell.EvaluateLocation(vtk.reference(0), [i / 4, j / 4, 0.0], point, [0.0] * 9)
                         pts.append(point)
                         self.assertLessEqual(off_cone(e, point), 1e-9 * d, f"{name} {family} cell {c}")
-                for v in (e["from"], e["to"]):
-                    self.assertLessEqual(min(np.linalg.norm(np.subtract(p, cas["vertices"][v])) for p in pts),
-                                         1e-9 * d)
+                # Two corners at the edge's ends, the other two at the ends of its face's seam, and the
+                # seam's points on the piece's boundary.
+                seam = seams[int(cd.GetArray("face").GetValue(c))]
+                targets = [cas["vertices"][v] for v in (e["from"], e["to"])] + [conic(seam, t) for t in (0, 0.5, 1)]
+                for x in targets:
+                    self.assertLessEqual(min(np.linalg.norm(np.subtract(p, x)) for p in pts), 1e-9 * d)
 
     def test_developments_keep_lengths(self):
         closed = False
