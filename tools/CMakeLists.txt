@@ -21,3 +21,4 @@ add_custom_command(
   VERBATIM)
 target_sources(dupin PRIVATE cli/cmd_sweep.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/sweep_files.h)
 target_include_directories(dupin PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_sources(dupin PRIVATE cli/cmd_strips.cpp)

@@ -62,5 +62,6 @@ CommandRunner registerSurface(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerFit(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerPanels(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerSweep(CLI::App& app, const GlobalOptions& global);
+CommandRunner registerStrips(CLI::App& app, const GlobalOptions& global);
 
 } // namespace dupin::cli

@@ -72,6 +72,7 @@ int runDupin(int argc, char** argv) {
   add(registerFit);
   add(registerPanels);
   add(registerSweep);
+  add(registerStrips);
 
   try {
     app.parse(argc, argv);
