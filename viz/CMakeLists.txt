@@ -1,6 +1,7 @@
 # dupin_viz: the only code that includes VTK (VTK files, renders).
 add_library(dupin_viz cas_vtk.cpp vtk_util.cpp volume_vtk.cpp render.cpp tets_vtk.cpp paraview_script.cpp
                       isosurface_vtk.cpp spectrum_plot.cpp)
+target_sources(dupin_viz PRIVATE image_strip.cpp)
 add_library(dupin::viz ALIAS dupin_viz)
 target_include_directories(dupin_viz PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 # X11: render.cpp checks that a display can be opened before VTK's GLX window would abort.

@@ -416,6 +416,13 @@ vtkSmartPointer<vtkScalarsToColors> colourMap(vtkDataArray* array, double range[
 
 RenderScene::RenderScene() : data_(newData()) {}
 RenderScene::RenderScene(std::shared_ptr<const Data> data) : data_(data ? std::move(data) : newData()) {}
+RenderScene retitled(const RenderScene& scene, const std::string& title, const std::vector<std::string>& notes) {
+  auto d = std::make_shared<RenderScene::Data>(scene.data());
+  d->title = title;
+  d->notes = notes;
+  return RenderScene(d);
+}
+
 const std::string& RenderScene::title() const {
   return data_->title;
 }

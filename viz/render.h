@@ -90,6 +90,9 @@ RenderScene meshScene(const PolygonMesh& mesh, const std::string& path);
 /// Throws InputError if the file cannot be read.
 RenderScene fileScene(const std::string& path, int subdivisionLevel = 3);
 
+/// The same scene with another title and notes (e.g. one panel of a picture strip).
+RenderScene retitled(const RenderScene& scene, const std::string& title, const std::vector<std::string>& notes);
+
 /// Renders `scene` offscreen and writes a PNG (atomically: temporary file, then rename).
 /// Camera: a 3/4 view from the scene's preferred direction fitting the bounds. Needs an X display
 /// (Debian's VTK renders through GLX and aborts the process without one): throws ComputationError

@@ -32,7 +32,7 @@ std::string GeneralCasOptions::validate() const {
   if (threads < 0) return "threads must be >= 0";
   if (cgIterations < 1 || directLimit < 0) return "cgIterations must be >= 1 and directLimit >= 0";
   if (!(goals.plDeg >= 0 && goals.cons >= 0 && goals.ang >= 0)) return "goals must be >= 0 (0: the type's default)";
-  return "";
+  return meanCurvature.validate();
 }
 
 GeneralCasGoals defaultGoals(CasType type) {
@@ -57,6 +57,7 @@ std::vector<std::string> GeneralCas::missedGoals() const {
   check("s_pl", m.sPlDeg, goals.plDeg, " deg");
   check("s_cons", m.sCons, goals.cons, "");
   check("s_ang", m.sAng, goals.ang, "");
+  for (const std::string& h : missedMeanCurvatureGoals(*this)) out.push_back(h);
   if (!foldedFaces.empty()) {
     std::string list = std::to_string(foldedFaces.size()) + " folded faces (a tangle):";
     for (size_t i = 0; i < foldedFaces.size() && i < 10; ++i) list += " " + std::to_string(foldedFaces[i]);
@@ -378,6 +379,7 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
     if (projected.norm() > 1e-6 * d.norm()) d = projected;
     Eigen::Map<Vec3>(pb.ah(h)) = d.normalized();
   }
+  if (options.meanCurvature.warmStart) warmStartEdgeVectors(*options.meanCurvature.warmStart, topo, pb.a);
 
   // Terms.
   const double alpha = angleDeg * M_PI / 180.0;
@@ -464,11 +466,11 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(po);
   ceres::SphereManifold<3> sphere;
-  for (int v = 0; v < nv; ++v) {
+  for (int v = 0; v < nv && !options.meanCurvature.boundaryOnly; ++v) {
     problem.AddResidualBlock(detail::makeProximityCost(&reference, origin3, diagonal, &proximity, 1.0, false).release(),
                              nullptr, pb.xv(v));
   }
-  if (reference.hasBoundary())
+  if (reference.hasBoundary() && !options.meanCurvature.boundaryOnly)
     for (int v : pb.boundary)
       problem.AddResidualBlock(
           detail::makeProximityCost(&reference, origin3, diagonal, &proximity, 1.0, true).release(), nullptr, pb.xv(v));
@@ -496,6 +498,16 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
     problem.AddResidualBlock(new LaplacianTerm(options.fairnessWeight, static_cast<int>(t.size()) - 1), nullptr,
                              blocks);
   }
+  if (options.meanCurvature.boundaryOnly)
+    pb.boundary = addBoundaryOnlyTerms(problem, topo, reference, origin, diagonal, pb.x.data(), &constraint,
+                                       options.meanCurvature, pb.boundary);
+  const MeanCurvatureTerms hTerms =
+      addMeanCurvatureTerms(problem, topo, regular, type == CasType::Hex, initial.latticeVertex, surfaceNormal,
+                            pb.x.data(), pb.a.data(), diagonal, &constraint, options.meanCurvature);
+  if (options.meanCurvature.enabled)
+    goals.meanCurvature = options.meanCurvature.goal > 0 ? options.meanCurvature.goal
+                                                         : MeanCurvatureFitOptions::kDefaultRelativeGoal / diagonal;
+  if (options.meanCurvature.boundaryOnly) goals.boundaryDistance = kBoundaryOnlyGoal;
   for (int h = 0; h < topo.numHalfedges(); ++h) problem.SetManifold(pb.ah(h), &sphere);
 
   // Metrics of the current state.
@@ -546,6 +558,12 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
     for (const auto& t : pb.angles)
       m.sAng = std::max(
           m.sAng, std::abs(Eigen::Map<const Vec3>(pb.ah(t.h1)).dot(Eigen::Map<const Vec3>(pb.ah(t.h2))) - t.cosine));
+    if (options.meanCurvature.enabled) {
+      m.sH = hTerms.maxDeviation(pb.x.data(), pb.a.data(), topo, &m.worstHNode) / diagonal;
+      m.meanCurvatureNodes = static_cast<int>(hTerms.nodes.size());
+    }
+    if (options.meanCurvature.boundaryOnly)
+      m.sProxBoundary = maxBoundaryDistance(reference, pb.x.data(), origin, diagonal, pb.boundary);
     if (!full) return;
     for (const auto& t : pb.secondDiff) {
       const Vec3 r = Eigen::Map<const Vec3>(pb.xv(t[0])) - 2 * Eigen::Map<const Vec3>(pb.xv(t[1])) +
@@ -593,7 +611,8 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
   GeneralCasMetrics probe;
   GoalCallback goalCallback([&] {
     measure(probe, false);
-    return probe.sPlDeg <= goals.plDeg && probe.sCons <= goals.cons && probe.sAng <= goals.ang;
+    return probe.sPlDeg <= goals.plDeg && probe.sCons <= goals.cons && probe.sAng <= goals.ang &&
+           !(probe.sH > goals.meanCurvature) && !(probe.sProxBoundary > goals.boundaryDistance);
   });
   so.update_state_every_iteration = true;
   so.callbacks.push_back(&goalCallback);
@@ -640,13 +659,17 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
       r.metrics = metrics;
       roundsOut->push_back(r);
     }
-    if (metrics.sPlDeg <= goals.plDeg && metrics.sCons <= goals.cons && metrics.sAng <= goals.ang) {
+    if (metrics.sPlDeg <= goals.plDeg && metrics.sCons <= goals.cons && metrics.sAng <= goals.ang &&
+        !(metrics.sH > goals.meanCurvature) && !(metrics.sProxBoundary > goals.boundaryDistance)) {
       ++round;
       break;
     }
     // Stalled: the worst residual/goal ratio gained less than a factor 2 over the last three rounds
     // (from the fifth on: the first rounds at low weight may not move at all).
-    excess.push_back(std::max({metrics.sPlDeg / goals.plDeg, metrics.sCons / goals.cons, metrics.sAng / goals.ang}));
+    excess.push_back(std::max({metrics.sPlDeg / goals.plDeg, metrics.sCons / goals.cons, metrics.sAng / goals.ang,
+                               options.meanCurvature.enabled ? metrics.sH / goals.meanCurvature : 0.0,
+                               options.meanCurvature.boundaryOnly ? metrics.sProxBoundary / goals.boundaryDistance
+                                                                  : 0.0}));
     const size_t r = excess.size();
     if (r >= 5 && !(excess[r - 4] >= 2 * excess[r - 1])) {
       metrics.stalled = true;
@@ -668,6 +691,8 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
     cas.edges.push_back(edge);
   }
   cas.goals = goals;
+  if (options.meanCurvature.enabled) cas.targetMeanCurvature = options.meanCurvature.target;
+  metrics.sProxBoundary = maxBoundaryDistance(reference, cas.mesh.vertices, pb.boundary);
   cas.foldedFaces = foldedFaces(cas.mesh, reference);
   metrics.foldedFaces = static_cast<int>(cas.foldedFaces.size());
   metrics.iterations = iterations;
@@ -738,6 +763,7 @@ nlohmann::json generalCasToJson(const GeneralCas& cas, const std::string& source
                     {"rounds", m.rounds},
                     {"converged", cas.converged()}};
   doc["goals"] = {{"s_pl_deg", cas.goals.plDeg}, {"s_cons", cas.goals.cons}, {"s_ang", cas.goals.ang}};
+  addMeanCurvatureFitJson(doc, cas);
   return doc;
 }
 

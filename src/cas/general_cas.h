@@ -16,12 +16,14 @@
 /// round (paper §2.1 and Figure 23, which starts at 1). Lengths are normalized by Φ's bounding-box
 /// diagonal inside.
 #include "cas/lattice.h"
+#include "cas/mean_curvature_fit.h"
 #include "common/log.h"
 #include "geometry/circular_arc.h"
 #include "mesh/polygon_mesh.h"
 
 #include <Eigen/Core>
 
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -38,6 +40,8 @@ class ReferenceSurface;
 /// dimensionless; see GeneralCasMetrics).
 struct GeneralCasGoals {
   double plDeg = 0, cons = 0, ang = 0;
+  double meanCurvature = 0; ///< max |H_v − H| in 1 / mesh units; 0: no mean-curvature term (mean_curvature_fit.h)
+  double boundaryDistance = 0; ///< s_prox_boundary with --boundary-only; 0: none
 };
 
 /// The documented goals per type (docs/benchmarks.md, "General CAS"): quad s_pl 1e-5°, s_cons
@@ -69,6 +73,7 @@ struct GeneralCasOptions {
   /// one is not converged (GeneralCas::converged()). A goal of 0 means the type's default
   /// (defaultGoals()).
   GeneralCasGoals goals;
+  MeanCurvatureFitOptions meanCurvature; ///< --mean-curvature, --boundary-only (mean_curvature_fit.h)
   std::string validate() const;
 };
 
@@ -83,6 +88,11 @@ struct GeneralCasMetrics {
   int singularVertices = 0; ///< interior vertices of another valence than the type's (angles 360°/k)
   int foldedFaces = 0;      ///< faces folded over or self-crossing (foldedFaces())
   bool stalled = false;     ///< stopped early: two rounds without progress toward the goals
+  /// With a mean-curvature target: max |H_v − H| (1 / mesh units) over the f_H nodes and the node
+  /// where it is reached; max distance of the ∂Φ vertices to ∂Φ relative to the diagonal.
+  double sH = std::numeric_limits<double>::quiet_NaN();
+  int worstHNode = -1, meanCurvatureNodes = 0;
+  double sProxBoundary = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// A general CAS: vertices, polygon faces, a normal per node and the edge vectors of every arc.
@@ -99,6 +109,7 @@ struct GeneralCas {
   std::vector<char> onBoundary; ///< vertex on ∂Φ
   GeneralCasMetrics metrics;
   GeneralCasGoals goals;        ///< the goals the optimization had (defaults filled in)
+  double targetMeanCurvature = std::numeric_limits<double>::quiet_NaN(); ///< H of f_H, NaN without
   std::vector<int> foldedFaces; ///< faces folded over or self-crossing, worst first (foldedFaces())
   /// The arcs: through v and w, tangent to a_vw at v.
   std::vector<CircularArc> arcs() const;

@@ -2,6 +2,7 @@
 // circular arc structure on a reference surface (paper §2.1).
 #include "cli/cas_quality_cli.h"
 #include "cli/cli_common.h"
+#include "cli/fit_mean_curvature.h"
 
 #include "cas/cas_json.h"
 #include "cas/cas_quality.h"
@@ -53,6 +54,7 @@ struct FitArgs {
   double smoothing = NetworkOptions{}.smoothingRings;
   CasQualityLimits limits; ///< the quality gate of the fitted CAS (cas_quality.h)
   double minCoverage = kMinCoverage;
+  MeanCurvatureArgs meanCurvature; ///< --mean-curvature, --boundary-only (fit_mean_curvature.h)
 };
 
 std::string column(double x) {
@@ -265,12 +267,14 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
                   "Cyclidic: refuse a fit whose network covers less than this fraction of the surface's area")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
+  addMeanCurvatureOptions(sub, args->meanCurvature);
   sub->add_flag("--no-png", args->noPng, "Skip the picture");
   addForceOption(sub, args->force);
   return [args, &global, sub]() {
     if (args->type == "cyclidic") {
       for (const char* name : {"--angle", "--parameterization", "--solver", "--constraint-weight", "--goal-pl",
-                               "--goal-cons", "--goal-ang"})
+                               "--goal-cons", "--goal-ang", "--mean-curvature", "--boundary-only", "--goal-h",
+                               "--hex-regularization"})
         if (sub->count(name) > 0)
           throw InputError("<arguments>", std::string(name) + " applies to --type quad, hex and tri only");
       return runCyclidicFit(*args, global);
@@ -366,6 +370,9 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
                      : args->solver == "cg"     ? GeneralCasOptions::Solver::ConjugateGradients
                                                 : GeneralCasOptions::Solver::Auto;
     options.goals = args->goals;
+    if (args->meanCurvature.active())
+      return runMeanCurvatureFit(args->meanCurvature, {args->input, type, args->angle, args->accept, args->noPng, initSeconds},
+                                 initial, *reference, options, folder, global, log);
     const GeneralCas cas = fitGeneralCas(initial, type, args->angle, *reference, options, log);
     const GeneralCasMetrics& m = cas.metrics;
     elapsed("optimization");
