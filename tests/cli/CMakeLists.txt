@@ -76,3 +76,8 @@ foreach(_panels_case PanelFiles Refusals CrossedQuads)
                                                    $<TARGET_FILE:dupin> ${PROJECT_SOURCE_DIR}/tests/data ${_panels_case})
   set_tests_properties(cli_panels_${_panels_case} PROPERTIES LABELS cli TIMEOUT 300)
 endforeach()
+# dupin fit --mean-curvature / --boundary-only / the soap-film sequence, judged by H_v recomputed from
+# cas.json; the Meusnier spheres of a CAS and of its image under --invert (issue 17, paper §2.3).
+add_test(NAME cli_fit_mean_curvature COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_fit_mean_curvature.py
+                                             $<TARGET_FILE:dupin>)
+set_tests_properties(cli_fit_mean_curvature PROPERTIES LABELS cli TIMEOUT 300)
