@@ -666,10 +666,10 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
     }
     // Stalled: the worst residual/goal ratio gained less than a factor 2 over the last three rounds
     // (from the fifth on: the first rounds at low weight may not move at all).
-    excess.push_back(std::max({metrics.sPlDeg / goals.plDeg, metrics.sCons / goals.cons, metrics.sAng / goals.ang,
-                               options.meanCurvature.enabled ? metrics.sH / goals.meanCurvature : 0.0,
-                               options.meanCurvature.boundaryOnly ? metrics.sProxBoundary / goals.boundaryDistance
-                                                                  : 0.0}));
+    excess.push_back(
+        std::max({metrics.sPlDeg / goals.plDeg, metrics.sCons / goals.cons, metrics.sAng / goals.ang,
+                  options.meanCurvature.enabled ? metrics.sH / goals.meanCurvature : 0.0,
+                  options.meanCurvature.boundaryOnly ? metrics.sProxBoundary / goals.boundaryDistance : 0.0}));
     const size_t r = excess.size();
     if (r >= 5 && !(excess[r - 4] >= 2 * excess[r - 1])) {
       metrics.stalled = true;

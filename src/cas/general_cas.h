@@ -40,7 +40,7 @@ class ReferenceSurface;
 /// dimensionless; see GeneralCasMetrics).
 struct GeneralCasGoals {
   double plDeg = 0, cons = 0, ang = 0;
-  double meanCurvature = 0; ///< max |H_v − H| in 1 / mesh units; 0: no mean-curvature term (mean_curvature_fit.h)
+  double meanCurvature = 0;    ///< max |H_v − H| in 1 / mesh units; 0: no mean-curvature term (mean_curvature_fit.h)
   double boundaryDistance = 0; ///< s_prox_boundary with --boundary-only; 0: none
 };
 
@@ -108,7 +108,7 @@ struct GeneralCas {
   std::vector<Edge> edges;
   std::vector<char> onBoundary; ///< vertex on ∂Φ
   GeneralCasMetrics metrics;
-  GeneralCasGoals goals;        ///< the goals the optimization had (defaults filled in)
+  GeneralCasGoals goals; ///< the goals the optimization had (defaults filled in)
   double targetMeanCurvature = std::numeric_limits<double>::quiet_NaN(); ///< H of f_H, NaN without
   std::vector<int> foldedFaces; ///< faces folded over or self-crossing, worst first (foldedFaces())
   /// The arcs: through v and w, tangent to a_vw at v.

@@ -272,9 +272,9 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
   addForceOption(sub, args->force);
   return [args, &global, sub]() {
     if (args->type == "cyclidic") {
-      for (const char* name : {"--angle", "--parameterization", "--solver", "--constraint-weight", "--goal-pl",
-                               "--goal-cons", "--goal-ang", "--mean-curvature", "--boundary-only", "--goal-h",
-                               "--hex-regularization"})
+      for (const char* name :
+           {"--angle", "--parameterization", "--solver", "--constraint-weight", "--goal-pl", "--goal-cons",
+            "--goal-ang", "--mean-curvature", "--boundary-only", "--goal-h", "--hex-regularization"})
         if (sub->count(name) > 0)
           throw InputError("<arguments>", std::string(name) + " applies to --type quad, hex and tri only");
       return runCyclidicFit(*args, global);
@@ -371,8 +371,9 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
                                                 : GeneralCasOptions::Solver::Auto;
     options.goals = args->goals;
     if (args->meanCurvature.active())
-      return runMeanCurvatureFit(args->meanCurvature, {args->input, type, args->angle, args->accept, args->noPng, initSeconds},
-                                 initial, *reference, options, folder, global, log);
+      return runMeanCurvatureFit(args->meanCurvature,
+                                 {args->input, type, args->angle, args->accept, args->noPng, initSeconds}, initial,
+                                 *reference, options, folder, global, log);
     const GeneralCas cas = fitGeneralCas(initial, type, args->angle, *reference, options, log);
     const GeneralCasMetrics& m = cas.metrics;
     elapsed("optimization");
