@@ -165,6 +165,34 @@ class SoapFilm(unittest.TestCase):
         self.assertEqual(row["H"], 0.3)
         self.assertLessEqual(row["max_mean_curvature_deviation"], row["goal_mean_curvature_deviation"])
 
+    def test_cap_stays_a_cap_of_radius_one_over_h(self):
+        # Analytic oracle: the constant-mean-curvature disk spanning the unit circle with H = 0.5 is the
+        # spherical cap of radius 2. Started on that cap (the reference, whose interior is then free),
+        # the film must stay on a sphere of radius 1/H through the circle. (From a flat start the
+        # goals are met by a different, non-spherical CAS: docs/mean-curvature.md, "Known limitation".)
+        import numpy
+        cap = os.path.join(self.tmp, "cap.obj")
+        with open(self.disk) as f, open(cap, "w") as g:
+            for line in f:
+                if line.startswith("v "):
+                    x, y, _ = map(float, line.split()[1:])
+                    line = "v %.17g %.17g %.17g\n" % (x, y, 2 - math.sqrt(4 - x * x - y * y))
+                g.write(line)
+        out = os.path.join(self.tmp, "cap")
+        run("fit", cap, "--type", "hex", "--count", "120", "--boundary-only", "--mean-curvature", "0.5", "--no-png",
+            "-o", out)
+        with open(os.path.join(out, "cas.json")) as f:
+            doc = json.load(f)
+        p = numpy.array(doc["vertices"])
+        # Algebraic sphere fit |p|^2 = 2 c.p + k, then the geometric deviation.
+        sol = numpy.linalg.lstsq(numpy.c_[2 * p, numpy.ones(len(p))], (p ** 2).sum(1), rcond=None)[0]
+        centre, radius = sol[:3], math.sqrt(sol[3] + sol[:3] @ sol[:3])
+        deviation = numpy.abs(numpy.linalg.norm(p - centre, axis=1) - radius).max()
+        print(f"cap: fitted sphere radius {radius:.4f} (1/H = 2), centre {centre}, max deviation {deviation:.4f}")
+        self.assertLess(abs(radius - 2.0), 0.1)
+        self.assertLess(deviation, 0.03)
+        self.assertGreater(centre[2], 1.8)  # on the side of the normals (+z): H n is the curvature vector
+
     def test_sequence_one_folder_per_value(self):
         out = os.path.join(self.tmp, "sequence")
         stdout = run("fit", self.disk, "--type", "hex", "--count", "120", "--boundary-only", "--mean-curvature",
