@@ -144,6 +144,7 @@ int runMeanCurvatureFit(const MeanCurvatureArgs& args, const MeanCurvatureRun& r
       throw InputError("<arguments>", "--mean-curvature on a quad CAS needs --angle 90 (Definition 4: the mean "
                                       "curvature of a right-angled CAS)");
   }
+  if (values.empty() && args.goal > 0) throw InputError("<arguments>", "--goal-h needs --mean-curvature");
   if (args.boundaryOnly && !reference.hasBoundary())
     throw InputError(run.input, "--boundary-only: the surface has no boundary");
   options.meanCurvature.boundaryOnly = args.boundaryOnly;

@@ -20,7 +20,7 @@ struct MeanCurvatureArgs {
   double goal = 0;           ///< --goal-h (1 / mesh units); 0: 1e-4 / diagonal
   double regularization = MeanCurvatureFitOptions{}.regularizationWeight; ///< --hex-regularization
   /// Whether the fit goes through runMeanCurvatureFit().
-  bool active() const { return !values.empty() || boundaryOnly; }
+  bool active() const { return !values.empty() || boundaryOnly || goal > 0; }
 };
 
 /// Registers --mean-curvature, --boundary-only, --goal-h and --hex-regularization on `sub`.
