@@ -22,3 +22,4 @@ add_custom_command(
 target_sources(dupin PRIVATE cli/cmd_sweep.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/sweep_files.h)
 target_include_directories(dupin PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_sources(dupin PRIVATE cli/cmd_strips.cpp)
+target_sources(dupin PRIVATE cli/fit_mean_curvature.cpp)
