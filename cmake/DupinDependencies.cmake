@@ -58,3 +58,19 @@ if(DUPIN_BUILD_TESTS)
   find_package(GTest REQUIRED CONFIG)
 endif()
 find_package(benchmark QUIET CONFIG)
+
+# OpenCASCADE 7.6 (Debian libocct-*-dev): STEP export (viz/step_export.cpp, docs/step.md). Its CMake
+# config works, but it declares exact-version compatibility (find_package(OpenCASCADE 7.6) rejects
+# 7.6.3), so the version is checked here; only the toolkits the exporter needs are linked, through
+# one interface target.
+find_package(OpenCASCADE REQUIRED CONFIG)
+if(OpenCASCADE_VERSION VERSION_LESS 7.6)
+  message(FATAL_ERROR "OpenCASCADE ${OpenCASCADE_VERSION} found; dupin needs 7.6 or later")
+endif()
+if(NOT TARGET dupin_ext::occt)
+  add_library(dupin_ext::occt INTERFACE IMPORTED)
+  set_target_properties(dupin_ext::occt PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${OpenCASCADE_INCLUDE_DIR}")
+  target_link_libraries(dupin_ext::occt INTERFACE TKXDESTEP TKXCAF TKLCAF TKCAF TKSTEP TKXSBase TKBRep
+                                                  TKTopAlgo TKShHealing TKGeomAlgo TKGeomBase TKG3d TKG2d TKMath
+                                                  TKernel)
+endif()

@@ -6,3 +6,9 @@ target_include_directories(dupin_viz PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 # X11: render.cpp checks that a display can be opened before VTK's GLX window would abort.
 target_link_libraries(dupin_viz PUBLIC dupin::core dupin::volume PRIVATE dupin_build_options ${VTK_LIBRARIES} X11::X11)
 vtk_module_autoinit(TARGETS dupin_viz MODULES ${VTK_LIBRARIES})
+
+# dupin_step: the only code that includes OpenCASCADE (STEP export, docs/step.md).
+add_library(dupin_step step_export.cpp)
+add_library(dupin::step ALIAS dupin_step)
+target_include_directories(dupin_step PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(dupin_step PUBLIC dupin::core dupin::volume PRIVATE dupin_build_options dupin_ext::occt)

@@ -61,5 +61,6 @@ CommandRunner registerNetwork(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerSurface(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerFit(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerPanels(CLI::App& app, const GlobalOptions& global);
+CommandRunner registerExport(CLI::App& app, const GlobalOptions& global);
 
 } // namespace dupin::cli

@@ -71,6 +71,7 @@ int runDupin(int argc, char** argv) {
   add(registerSurface);
   add(registerFit);
   add(registerPanels);
+  add(registerExport);
 
   try {
     app.parse(argc, argv);
