@@ -217,7 +217,7 @@ StepModel stepModelFromVolume(const VolumeStructure& vol, const StepContents& co
       for (int f = 0; f < nf; ++f) {
         const CyclidicCell& cell = vol.cells[k * nf + f];
         NamedCell c;
-        c.name = layerName(k + 1) + " face " + std::to_string(f);
+        c.name = layerName(k + 1) + " cell " + std::to_string(f);
         for (int s = 0; s < 6; ++s) c.faces[s] = RationalBiquadratic::fromCyclide(cell.face(s));
         g.items.push_back(std::move(c));
       }
@@ -282,8 +282,10 @@ private:
   Message_SequenceOfPrinters saved_;
 };
 
-/// Degree 2 x 2 B-spline with one span and positive weights, knots [0, 1].
-Handle(Geom_BSplineSurface) bsplineOf(const RationalBiquadratic& p) {
+/// Degree 2 x 2 B-spline with one span and positive weights over knots [u0, u1] x [v0, v1]: the
+/// parameters of a piece are those of the whole patch.
+Handle(Geom_BSplineSurface) bsplineOf(const PositivePiece& piece) {
+  const RationalBiquadratic& p = piece.patch;
   TColgp_Array2OfPnt poles(1, 3, 1, 3);
   TColStd_Array2OfReal weights(1, 3, 1, 3);
   for (int j = 0; j < 3; ++j)
@@ -292,13 +294,15 @@ Handle(Geom_BSplineSurface) bsplineOf(const RationalBiquadratic& p) {
       poles(i + 1, j + 1) = toPnt(c.head<3>() / c[3]);
       weights(i + 1, j + 1) = c[3];
     }
-  TColStd_Array1OfReal knots(1, 2);
-  knots(1) = 0.0;
-  knots(2) = 1.0;
+  TColStd_Array1OfReal uKnots(1, 2), vKnots(1, 2);
+  uKnots(1) = piece.u0;
+  uKnots(2) = piece.u1;
+  vKnots(1) = piece.v0;
+  vKnots(2) = piece.v1;
   TColStd_Array1OfInteger mults(1, 2);
   mults(1) = 3;
   mults(2) = 3;
-  return new Geom_BSplineSurface(poles, weights, knots, knots, mults, mults, 2, 2);
+  return new Geom_BSplineSurface(poles, weights, uKnots, vKnots, mults, mults, 2, 2);
 }
 
 struct FaceStats {
@@ -319,7 +323,7 @@ std::vector<TopoDS_Face> facesOf(const RationalBiquadratic& patch, double tolera
       hi = std::max(hi, c[3]);
     }
     stats->minRatio = std::min(stats->minRatio, lo / hi);
-    BRepBuilderAPI_MakeFace make(bsplineOf(piece.patch), tolerance);
+    BRepBuilderAPI_MakeFace make(bsplineOf(piece), tolerance);
     if (!make.IsDone()) throw ComputationError("OpenCASCADE could not make a face of a patch");
     out.push_back(make.Face());
     ++stats->faces;
@@ -365,6 +369,16 @@ TopoDS_Solid solidOf(const NamedCell& cell, double sewTolerance, bool check, Fac
   return solid;
 }
 
+/// The unit in metres (OpenCASCADE's document unit).
+double unitInMetres(const std::string& units) {
+  if (units == "cm") return 0.01;
+  if (units == "mm") return 0.001;
+  if (units == "km") return 1000.0;
+  if (units == "ft") return 0.3048;
+  if (units == "in") return 0.0254;
+  return 1.0;
+}
+
 const char* stepUnit(const std::string& units) {
   if (units == "cm") return "CM";
   if (units == "mm") return "MM";
@@ -388,6 +402,9 @@ StepExportSummary writeStep(const std::string& path, const StepModel& model, con
 
   Handle(TDocStd_Document) doc;
   XCAFApp_Application::GetApplication()->NewDocument("MDTV-XCAF", doc);
+  // Coordinates are in the model's unit: the document's unit and the file's are the same, so
+  // nothing is scaled.
+  XCAFDoc_DocumentTool::SetLengthUnit(doc, unitInMetres(options.units));
   Handle(XCAFDoc_ShapeTool) shapes = XCAFDoc_DocumentTool::ShapeTool(doc->Main());
   // One assembly per group; one named part per element.
   auto addGroup = [&](const std::string& name, const std::vector<std::pair<std::string, TopoDS_Shape>>& parts) {

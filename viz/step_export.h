@@ -5,7 +5,8 @@
 /// Patches become rational B-spline surfaces of degree 2 x 2 with one Bézier span and positive
 /// weights (STEP and most CAD kernels refuse weights <= 0); a patch whose weights have mixed signs
 /// is split by de Casteljau in homogeneous coordinates until every piece has weights of one sign
-/// (then negated if negative): the same surface, the same parametrization. Cells become closed
+/// (then negated if negative): the same surface, the same parametrization (a piece over
+/// [u0, u1] x [v0, v1] of the patch has exactly these knots). Cells become closed
 /// solids bounded by their six faces (sewn, checked with BRepCheck_Analyzer); arcs trimmed circles
 /// or straight lines. Every group (a layer) is a named assembly; every element a named part.
 #include "cas/cyclidic_cas.h"
@@ -91,7 +92,7 @@ struct StepModel {
 /// (parts "layer 0 edge E"). `contents.cells` is ignored (a CAS has no cells).
 StepModel stepModelFromCas(const CyclidicCas& cas, const StepContents& contents);
 /// The model of a 3D structure: per vertex layer k "layer k patches" / "layer k arcs", per cell layer
-/// L = 1 .. numLayers "layer L cells" (parts "layer L face F") and "layer L vertical arcs" (parts
+/// L = 1 .. numLayers "layer L cells" (parts "layer L cell F", F the CAS face below) and "layer L vertical arcs" (parts
 /// "layer L vertex V"). Needs the cells (InputError otherwise).
 StepModel stepModelFromVolume(const VolumeStructure& volume, const StepContents& contents);
 
