@@ -369,16 +369,6 @@ TopoDS_Solid solidOf(const NamedCell& cell, double sewTolerance, bool check, Fac
   return solid;
 }
 
-/// The unit in metres (OpenCASCADE's document unit).
-double unitInMetres(const std::string& units) {
-  if (units == "cm") return 0.01;
-  if (units == "mm") return 0.001;
-  if (units == "km") return 1000.0;
-  if (units == "ft") return 0.3048;
-  if (units == "in") return 0.0254;
-  return 1.0;
-}
-
 const char* stepUnit(const std::string& units) {
   if (units == "cm") return "CM";
   if (units == "mm") return "MM";
@@ -402,9 +392,6 @@ StepExportSummary writeStep(const std::string& path, const StepModel& model, con
 
   Handle(TDocStd_Document) doc;
   XCAFApp_Application::GetApplication()->NewDocument("MDTV-XCAF", doc);
-  // Coordinates are in the model's unit: the document's unit and the file's are the same, so
-  // nothing is scaled.
-  XCAFDoc_DocumentTool::SetLengthUnit(doc, unitInMetres(options.units));
   Handle(XCAFDoc_ShapeTool) shapes = XCAFDoc_DocumentTool::ShapeTool(doc->Main());
   // One assembly per group; one named part per element.
   auto addGroup = [&](const std::string& name, const std::vector<std::pair<std::string, TopoDS_Shape>>& parts) {
@@ -469,10 +456,14 @@ StepExportSummary writeStep(const std::string& path, const StepModel& model, con
     throw ComputationError(std::string("OpenCASCADE failed building the STEP model: ") + e.GetMessageString());
   }
 
+  STEPCAFControl_Writer writer; // initializes the STEP statics: set them after
   Interface_Static::SetCVal("write.step.unit", stepUnit(options.units));
-  Interface_Static::SetCVal("xstep.cascade.unit", stepUnit(options.units));
+  // Coordinates are written as they are, tagged with the model's unit. OpenCASCADE 7.6 does that
+  // when the document has no length unit and the session unit is its default (mm); any other
+  // combination scales the coordinates (checked: a document or session unit of m multiplies them by
+  // 1000 in a file tagged m). The session unit is global: reset it here.
+  Interface_Static::SetCVal("xstep.cascade.unit", "MM");
   Interface_Static::SetCVal("write.step.product.name", options.productName.c_str());
-  STEPCAFControl_Writer writer;
   writer.SetNameMode(true);
   writer.SetColorMode(false);
   writer.SetLayerMode(false);
