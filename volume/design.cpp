@@ -718,7 +718,7 @@ Design designFromJson(const json& doc, const std::string& path, bool requireBase
   }
   if (doc.contains("outputs")) {
     const json& o = doc["outputs"];
-    allowOnly(o, {"cas", "vtk", "vdb", "tets", "png"}, path, "outputs");
+    allowOnly(o, {"cas", "vtk", "vdb", "tets", "png", "step"}, path, "outputs");
     auto section = [&](const char* name, bool& enabled, const std::set<std::string>& keys) -> const json* {
       if (!o.contains(name)) return nullptr;
       const json& s = o[name];
@@ -751,6 +751,17 @@ Design designFromJson(const json& doc, const std::string& path, bool requireBase
       }
       if (s->contains("max_volume"))
         d.outputs.tetMaxVolume = number((*s)["max_volume"], path, "outputs.tets.max_volume");
+    }
+    if (const json* s = section("step", d.outputs.step, {"what"}); s && s->contains("what")) {
+      const json& w = (*s)["what"];
+      if (!w.is_array() || w.empty())
+        bad(path, "outputs.step.what", "expected a list of \"patches\", \"cells\", \"arcs\"");
+      d.outputs.stepWhat.clear();
+      for (const json& e : w) {
+        if (!e.is_string() || (e != "patches" && e != "cells" && e != "arcs"))
+          bad(path, "outputs.step.what", "expected a list of \"patches\", \"cells\", \"arcs\"");
+        d.outputs.stepWhat.push_back(e.get<std::string>());
+      }
     }
     if (const json* s = section("png", d.outputs.png, {"size"}))
       if (s->contains("size")) {

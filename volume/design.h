@@ -126,6 +126,9 @@ struct Design {
     double tetMaxVolume = 0.0;
     bool png = true;
     int pngWidth = 1600, pngHeight = 1000;
+    bool step = false; ///< shell.step (docs/step.md)
+    /// "outputs.step.what": what shell.step holds, a subset of {"patches", "cells", "arcs"}.
+    std::vector<std::string> stepWhat{"cells"};
   } outputs;
 };
 

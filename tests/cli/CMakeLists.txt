@@ -76,3 +76,6 @@ foreach(_panels_case PanelFiles Refusals CrossedQuads)
                                                    $<TARGET_FILE:dupin> ${PROJECT_SOURCE_DIR}/tests/data ${_panels_case})
   set_tests_properties(cli_panels_${_panels_case} PROPERTIES LABELS cli TIMEOUT 300)
 endforeach()
+# dupin export --step and outputs.step (issue 16), read back by gmsh's own STEP reader (python3-gmsh).
+add_test(NAME cli_step COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_step.py $<TARGET_FILE:dupin>)
+set_tests_properties(cli_step PROPERTIES LABELS cli TIMEOUT 300)

@@ -5,6 +5,7 @@
 #include "viz/isosurface_vtk.h"
 #include "viz/paraview_script.h"
 #include "viz/render.h"
+#include "viz/step_export.h"
 #include "viz/tets_vtk.h"
 #include "viz/volume_vtk.h"
 #include "volume/level_set.h"
@@ -73,6 +74,24 @@ ShellOutputReport writeShellOutputs(const std::string& outdir, const Design& des
       o.height = design.outputs.pngHeight;
       renderToPng(outdir + "/shell.png", volumeScene(vol, design.name.empty() ? design.file : design.name), o);
       rep.files.push_back(outdir + "/shell.png");
+    });
+  }
+  if (design.outputs.step) {
+    timed("STEP", [&] {
+      StepContents what;
+      what.patches = what.cells = what.arcs = false;
+      for (const std::string& w : design.outputs.stepWhat) {
+        what.patches |= w == "patches";
+        what.cells |= w == "cells";
+        what.arcs |= w == "arcs";
+      }
+      StepExportOptions o;
+      o.units = design.units;
+      const StepExportSummary s = writeStep(outdir + "/shell.step", stepModelFromVolume(vol, what), o, log);
+      rep.files.push_back(outdir + "/shell.step");
+      rep.summary.push_back("STEP: " + std::to_string(s.numCells) + " solids, " + std::to_string(s.numPatches) +
+                            " patches, " + std::to_string(s.numArcs) + " arcs (" + std::to_string(s.numSplitPatches) +
+                            " patches split for positive weights)");
     });
   }
   if (design.outputs.vtk) rep.files.push_back(writeParaViewScript(outdir + "/open_in_paraview.py", rep.files));
