@@ -13,6 +13,8 @@
 #include <BRepLib.hxx>
 #include <BRep_Builder.hxx>
 #include <GC_MakeSegment.hxx>
+#include <Geom2d_Line.hxx>
+#include <Geom_BSplineCurve.hxx>
 #include <Geom_BSplineSurface.hxx>
 #include <Geom_Circle.hxx>
 #include <Geom_TrimmedCurve.hxx>
@@ -27,6 +29,7 @@
 #include <TColStd_Array1OfInteger.hxx>
 #include <TColStd_Array1OfReal.hxx>
 #include <TColStd_Array2OfReal.hxx>
+#include <TColgp_Array1OfPnt.hxx>
 #include <TColgp_Array2OfPnt.hxx>
 #include <TDataStd_Name.hxx>
 #include <TDocStd_Document.hxx>
@@ -38,10 +41,14 @@
 #include <TopoDS_Shape.hxx>
 #include <TopoDS_Shell.hxx>
 #include <TopoDS_Solid.hxx>
+#include <TopoDS_Vertex.hxx>
+#include <TopoDS_Wire.hxx>
 #include <XCAFApp_Application.hxx>
 #include <XCAFDoc_DocumentTool.hxx>
 #include <XCAFDoc_ShapeTool.hxx>
 #include <gp_Ax2.hxx>
+#include <gp_Dir2d.hxx>
+#include <gp_Pnt2d.hxx>
 
 #include <algorithm>
 #include <chrono>
@@ -310,10 +317,8 @@ struct FaceStats {
   double minRatio = 1.0;
 };
 
-/// The faces of one patch (several when it had to be split for positive weights).
-std::vector<TopoDS_Face> facesOf(const RationalBiquadratic& patch, double tolerance, FaceStats* stats) {
-  const std::vector<PositivePiece> pieces = positiveWeightPieces(patch);
-  std::vector<TopoDS_Face> out;
+/// Counts the pieces of a patch into the statistics.
+void countPieces(const RationalBiquadratic& patch, const std::vector<PositivePiece>& pieces, FaceStats* stats) {
   if (pieces.size() > 1) ++stats->split;
   if (pieces.size() == 1 && pieces[0].patch.h[0][3] * patch.h[0][3] < 0) ++stats->negated;
   for (const PositivePiece& piece : pieces) {
@@ -323,12 +328,26 @@ std::vector<TopoDS_Face> facesOf(const RationalBiquadratic& patch, double tolera
       hi = std::max(hi, c[3]);
     }
     stats->minRatio = std::min(stats->minRatio, lo / hi);
+    ++stats->faces;
+  }
+}
+
+/// One face per positive-weight piece.
+std::vector<TopoDS_Face> facesOf(const std::vector<PositivePiece>& pieces, double tolerance) {
+  std::vector<TopoDS_Face> out;
+  for (const PositivePiece& piece : pieces) {
     BRepBuilderAPI_MakeFace make(bsplineOf(piece), tolerance);
     if (!make.IsDone()) throw ComputationError("OpenCASCADE could not make a face of a patch");
     out.push_back(make.Face());
-    ++stats->faces;
   }
   return out;
+}
+
+/// The faces of one patch (several when it had to be split for positive weights).
+std::vector<TopoDS_Face> facesOf(const RationalBiquadratic& patch, double tolerance, FaceStats* stats) {
+  const std::vector<PositivePiece> pieces = positiveWeightPieces(patch);
+  countPieces(patch, pieces, stats);
+  return facesOf(pieces, tolerance);
 }
 
 TopoDS_Edge edgeOf(const CircularArc& arc) {
@@ -344,11 +363,140 @@ TopoDS_Edge edgeOf(const CircularArc& arc) {
   return BRepBuilderAPI_MakeEdge(trimmed).Edge();
 }
 
-/// The closed solid of a cell: its faces sewn into a shell, oriented outward.
+/// Degree 2 B-spline curve with one span over [0, 1] from three homogeneous control points.
+Handle(Geom_BSplineCurve) bsplineCurveOf(const Eigen::Vector4d& a, const Eigen::Vector4d& b, const Eigen::Vector4d& c) {
+  TColgp_Array1OfPnt poles(1, 3);
+  TColStd_Array1OfReal weights(1, 3);
+  const Eigen::Vector4d* h[3] = {&a, &b, &c};
+  for (int i = 0; i < 3; ++i) {
+    poles(i + 1) = toPnt(h[i]->head<3>() / (*h[i])[3]);
+    weights(i + 1) = (*h[i])[3];
+  }
+  TColStd_Array1OfReal knots(1, 2);
+  knots(1) = 0.0;
+  knots(2) = 1.0;
+  TColStd_Array1OfInteger mults(1, 2);
+  mults(1) = 3;
+  mults(2) = 3;
+  return new Geom_BSplineCurve(poles, weights, knots, mults, 2);
+}
+
+/// The closed solid of a cell built with shared topology (no sewing): 8 vertices, 12 edges with
+/// their exact rational quadratic curves and the parameter lines of the faces as pcurves, 6 faces.
+/// Face f fixes cell coordinate r = f / 2 at f % 2; its parameters (p, q) are the other two cell
+/// coordinates in order (CyclidicCell::face). Returns false (nothing built) when a face needs to be
+/// split for positive weights; the caller then sews.
+bool solidWithSharedEdges(const NamedCell& cell, const std::array<std::vector<PositivePiece>, 6>& pieces, double tol,
+                          TopoDS_Solid* out) {
+  for (const auto& p : pieces)
+    if (p.size() != 1) return false;
+  BRep_Builder b;
+  std::array<TopoDS_Vertex, 8> vertices;
+  std::array<bool, 8> haveVertex{};
+  std::array<TopoDS_Edge, 12> edges;
+  std::array<bool, 12> haveEdge{};
+  // Cell vertex of coordinates x[0..2] in {0, 1}; edge along `axis` through the other two coordinates.
+  auto vertexIndex = [](const int x[3]) { return x[0] + 2 * x[1] + 4 * x[2]; };
+  auto edgeIndex = [](int axis, const int x[3]) {
+    const int o1 = axis == 0 ? 1 : 0, o2 = axis == 2 ? 1 : 2;
+    return 4 * axis + x[o1] + 2 * x[o2];
+  };
+  TopoDS_Shell shell;
+  b.MakeShell(shell);
+  // Faces whose natural normal (S_p x S_q) points to the same side for a cell with det(f_u, f_v, f_s) > 0:
+  // outward for faces 1, 2, 5, inward for 0, 3, 4 (the sign of the permutation (p, q, r) times the side).
+  const bool outward[6] = {false, true, true, false, false, true};
+  for (int f = 0; f < 6; ++f) {
+    const RationalBiquadratic& patch = pieces[f][0].patch;
+    const int r = f / 2, rv = f % 2;
+    const int p = r == 0 ? 1 : 0, q = r == 2 ? 1 : 2;
+    TopoDS_Face face;
+    b.MakeFace(face, bsplineOf(pieces[f][0]), tol);
+    TopoDS_Wire wire;
+    b.MakeWire(wire);
+    // Boundary in counter-clockwise order of (p, q): q = 0 forward, p = 1 forward, q = 1 and p = 0 reversed.
+    struct Side {
+      int alongP, c;
+      bool forward;
+    } sides[4] = {{1, 0, true}, {0, 1, true}, {1, 1, false}, {0, 0, false}};
+    for (const Side& side : sides) {
+      const int axis = side.alongP ? p : q;
+      int x0[3], x1[3];
+      x0[r] = x1[r] = rv;
+      if (side.alongP) {
+        x0[q] = x1[q] = side.c;
+        x0[p] = 0;
+        x1[p] = 1;
+      } else {
+        x0[p] = x1[p] = side.c;
+        x0[q] = 0;
+        x1[q] = 1;
+      }
+      const int e = edgeIndex(axis, x0);
+      if (!haveEdge[e]) {
+        const int v0 = vertexIndex(x0), v1 = vertexIndex(x1);
+        const Eigen::Vector4d *h0, *h1, *h2;
+        if (side.alongP) {
+          const int j = 2 * side.c;
+          h0 = &patch.h[3 * j];
+          h1 = &patch.h[1 + 3 * j];
+          h2 = &patch.h[2 + 3 * j];
+        } else {
+          const int i = 2 * side.c;
+          h0 = &patch.h[i];
+          h1 = &patch.h[i + 3];
+          h2 = &patch.h[i + 6];
+        }
+        for (const auto& [v, h] : {std::pair<int, const Eigen::Vector4d*>{v0, h0}, {v1, h2}})
+          if (!haveVertex[v]) {
+            b.MakeVertex(vertices[v], toPnt(h->head<3>() / (*h)[3]), tol);
+            haveVertex[v] = true;
+          }
+        b.MakeEdge(edges[e], bsplineCurveOf(*h0, *h1, *h2), tol);
+        b.Add(edges[e], vertices[v0].Oriented(TopAbs_FORWARD));
+        b.Add(edges[e], vertices[v1].Oriented(TopAbs_REVERSED));
+        haveEdge[e] = true;
+      }
+      Handle(Geom2d_Line) line = side.alongP ? new Geom2d_Line(gp_Pnt2d(0.0, side.c), gp_Dir2d(1.0, 0.0))
+                                             : new Geom2d_Line(gp_Pnt2d(side.c, 0.0), gp_Dir2d(0.0, 1.0));
+      b.UpdateEdge(edges[e], line, face, tol);
+      b.Add(wire, edges[e].Oriented(side.forward ? TopAbs_FORWARD : TopAbs_REVERSED));
+    }
+    wire.Closed(true);
+    b.Add(face, wire);
+    b.Add(shell, outward[f] ? face : TopoDS::Face(face.Reversed()));
+  }
+  for (TopoDS_Edge& e : edges) {
+    b.Range(e, 0.0, 1.0);
+    b.SameRange(e, true);
+    b.SameParameter(e, true);
+  }
+  shell.Closed(true);
+  TopoDS_Solid solid;
+  b.MakeSolid(solid);
+  b.Add(solid, shell);
+  BRepLib::OrientClosedSolid(solid);
+  *out = solid;
+  return true;
+}
+
+/// The closed solid of a cell, oriented outward: built with shared edges, or (when a face is split
+/// into positive-weight pieces) its faces sewn into a shell.
 TopoDS_Solid solidOf(const NamedCell& cell, double sewTolerance, bool check, FaceStats* stats) {
+  std::array<std::vector<PositivePiece>, 6> pieces;
+  for (int f = 0; f < 6; ++f) {
+    pieces[f] = positiveWeightPieces(cell.faces[f]);
+    countPieces(cell.faces[f], pieces[f], stats);
+  }
+  TopoDS_Solid shared;
+  if (solidWithSharedEdges(cell, pieces, 0.1 * sewTolerance, &shared)) {
+    if (check && !BRepCheck_Analyzer(shared).IsValid())
+      throw ComputationError("cell " + cell.name + ": the solid is not valid (BRepCheck_Analyzer)");
+    return shared;
+  }
   BRepBuilderAPI_Sewing sewing(sewTolerance);
-  for (const RationalBiquadratic& face : cell.faces)
-    for (const TopoDS_Face& f : facesOf(face, 0.1 * sewTolerance, stats)) sewing.Add(f);
+  for (const auto& p : pieces)
+    for (const TopoDS_Face& f : facesOf(p, 0.1 * sewTolerance)) sewing.Add(f);
   sewing.Perform();
   const TopoDS_Shape sewed = sewing.SewedShape();
   TopoDS_Shell shell;
