@@ -5,6 +5,7 @@
 #include "common/error.h"
 #include "mesh/mesh_topology.h"
 
+#include <APIHeaderSection_MakeHeader.hxx>
 #include <BRepBuilderAPI_MakeEdge.hxx>
 #include <BRepBuilderAPI_MakeFace.hxx>
 #include <BRepBuilderAPI_MakeSolid.hxx>
@@ -31,6 +32,7 @@
 #include <TColStd_Array2OfReal.hxx>
 #include <TColgp_Array1OfPnt.hxx>
 #include <TColgp_Array2OfPnt.hxx>
+#include <TCollection_HAsciiString.hxx>
 #include <TDataStd_Name.hxx>
 #include <TDocStd_Document.hxx>
 #include <TopExp_Explorer.hxx>
@@ -54,8 +56,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <functional>
 #include <mutex>
+#include <thread>
 
 namespace dupin {
 
@@ -576,11 +580,36 @@ StepExportSummary writeStep(const std::string& path, const StepModel& model, con
     summary.numNegatedPatches = stats.negated;
     FaceStats cellStats;
     for (const auto& g : model.cellGroups) {
-      std::vector<std::pair<std::string, TopoDS_Shape>> parts;
-      for (const NamedCell& c : g.items) {
-        parts.emplace_back(c.name, solidOf(c, tol, options.checkSolids, &cellStats));
-        ++summary.numCells;
+      // The solids are independent: built (and checked) by `threads` workers, cell c by worker
+      // c % threads, each with its own statistics; the document is filled in order afterwards.
+      const int n = static_cast<int>(g.items.size());
+      const int threads = std::max(1, std::min(options.threads, n));
+      std::vector<TopoDS_Shape> solids(n);
+      std::vector<FaceStats> workerStats(threads);
+      std::vector<std::exception_ptr> errors(threads);
+      auto work = [&](int t) {
+        try {
+          for (int c = t; c < n; c += threads)
+            solids[c] = solidOf(g.items[c], tol, options.checkSolids, &workerStats[t]);
+        } catch (...) {
+          errors[t] = std::current_exception();
+        }
+      };
+      std::vector<std::thread> pool;
+      for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
+      work(0);
+      for (auto& th : pool) th.join();
+      for (const auto& e : errors)
+        if (e) std::rethrow_exception(e);
+      for (const FaceStats& w : workerStats) {
+        cellStats.faces += w.faces;
+        cellStats.split += w.split;
+        cellStats.negated += w.negated;
+        cellStats.minRatio = std::min(cellStats.minRatio, w.minRatio);
       }
+      std::vector<std::pair<std::string, TopoDS_Shape>> parts;
+      for (int c = 0; c < n; ++c) parts.emplace_back(g.items[c].name, solids[c]);
+      summary.numCells += n;
       addGroup(g.name, parts);
       logMessage(log, LogLevel::Info,
                  "step: " + g.name + ": " + std::to_string(g.items.size()) + " solids (" +
@@ -619,6 +648,14 @@ StepExportSummary writeStep(const std::string& path, const StepModel& model, con
     throw ComputationError("OpenCASCADE could not transfer the model to STEP");
   logMessage(log, LogLevel::Info,
              "step: transferred (" + std::to_string(static_cast<int>(elapsed() * 1000)) + " ms), writing " + path);
+  // A fixed header: the same model gives the same bytes (docs/determinism.md), not a time stamp.
+  APIHeaderSection_MakeHeader header(writer.ChangeWriter().Model());
+  header.SetName(new TCollection_HAsciiString(options.productName.c_str()));
+  header.SetTimeStamp(new TCollection_HAsciiString("1970-01-01T00:00:00"));
+  header.SetAuthorValue(1, new TCollection_HAsciiString(""));
+  header.SetOrganizationValue(1, new TCollection_HAsciiString(""));
+  header.SetOriginatingSystem(new TCollection_HAsciiString("dupin"));
+  header.SetAuthorisation(new TCollection_HAsciiString(""));
   const std::string tmp = temporaryPathFor(path);
   if (writer.Write(tmp.c_str()) != IFSelect_RetDone) {
     std::remove(tmp.c_str());

@@ -105,6 +105,8 @@ struct StepExportOptions {
   /// Length unit of the coordinates (a name of lengthUnits(): m, cm, mm, km, ft, in; empty = m).
   /// Written as the file's unit; coordinates are not scaled.
   std::string units;
+  /// Worker threads building the solids (OpenCASCADE modelling on independent shapes); >= 1.
+  int threads = 1;
 };
 
 struct StepExportSummary {

@@ -106,6 +106,7 @@ CommandRunner registerExport(CLI::App& app, const GlobalOptions& global) {
     StepExportOptions options;
     options.checkSolids = !args->noCheck;
     options.units = args->units;
+    options.threads = global.threads;
     const StepExportSummary s = writeStep(args->step, model, options, log);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!global.quiet) {

@@ -87,6 +87,7 @@ ShellOutputReport writeShellOutputs(const std::string& outdir, const Design& des
       }
       StepExportOptions o;
       o.units = design.units;
+      o.threads = global.threads;
       const StepExportSummary s = writeStep(outdir + "/shell.step", stepModelFromVolume(vol, what), o, log);
       rep.files.push_back(outdir + "/shell.step");
       rep.summary.push_back("STEP: " + std::to_string(s.numCells) + " solids, " + std::to_string(s.numPatches) +
