@@ -477,9 +477,21 @@ bool solidWithSharedEdges(const NamedCell& cell, const std::array<std::vector<Po
   }
   shell.Closed(true);
   TopoDS_Solid solid;
-  b.MakeSolid(solid);
-  b.Add(solid, shell);
-  BRepLib::OrientClosedSolid(solid);
+  // Orientation from the sign of det(f_u, f_v, f_s), estimated by the differences of opposite face
+  // centres (cheaper than BRepLib::OrientClosedSolid's point classification; the tests measure
+  // the solids' volumes, which are negative for an inward-oriented solid).
+  const Eigen::Vector3d du = cell.faces[1].point(0.5, 0.5) - cell.faces[0].point(0.5, 0.5);
+  const Eigen::Vector3d dv = cell.faces[3].point(0.5, 0.5) - cell.faces[2].point(0.5, 0.5);
+  const Eigen::Vector3d ds = cell.faces[5].point(0.5, 0.5) - cell.faces[4].point(0.5, 0.5);
+  const double jacobianSign = du.cross(dv).dot(ds);
+  if (!(std::abs(jacobianSign) > 1e-12 * du.norm() * dv.norm() * ds.norm())) {
+    b.MakeSolid(solid);
+    b.Add(solid, shell);
+    BRepLib::OrientClosedSolid(solid); // degenerate estimate: let OpenCASCADE classify
+  } else {
+    b.MakeSolid(solid);
+    b.Add(solid, jacobianSign > 0 ? shell : TopoDS::Shell(shell.Reversed()));
+  }
   *out = solid;
   return true;
 }

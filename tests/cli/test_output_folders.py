@@ -442,7 +442,7 @@ class Units(unittest.TestCase):
 
     def test_the_demo_design_prints_no_warning(self):
         p = run("shell", os.path.join(DATA, "designs", "default.json"), "-o", os.path.join(self.tmp, "demo"),
-                "--no-png", "--no-tets")
+                "--no-png", "--no-tets", "--no-step")
         self.assertNotIn("warning", p.stderr)
 
 

@@ -30,7 +30,7 @@ struct ShellArgs {
   std::string design, outdir, units;
   double voxel = 0.0;
   int subdivide = -1;
-  bool noVdb = false, noTets = false, noPng = false, force = false;
+  bool noVdb = false, noTets = false, noPng = false, noStep = false, force = false;
   bool isosurfaces = false;
   double minThicknessRatio = kPinchRatio;
   double thicknessTolerance = kThicknessTolerance;
@@ -87,6 +87,7 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
   iso->excludes(noVdb);
   sub->add_flag("--no-tets", args->noTets, "Skip the TetGen mesh");
   sub->add_flag("--no-png", args->noPng, "Skip the picture");
+  sub->add_flag("--no-step", args->noStep, "Skip shell.step (outputs.step)");
   addForceOption(sub, args->force);
   addUnitsOption(sub, args->units);
   addMinThicknessRatioOption(sub, args->minThicknessRatio);
@@ -103,6 +104,7 @@ CommandRunner registerShell(CLI::App& app, const GlobalOptions& global) {
     if (args->isosurfaces) design.outputs.isosurfaces = true;
     if (args->noTets) design.outputs.tets = false;
     if (args->noPng) design.outputs.png = false;
+    if (args->noStep) design.outputs.step = false;
     if (design.outputs.isosurfaces && !design.outputs.vdb) // only --isosurfaces can ask for them then
       throw InputError(design.file, "--isosurfaces needs the level sets, which the design turns off (\"vdb\": false)");
     checkShellOutputsPossible(design);
