@@ -17,6 +17,7 @@ The demo wrote its files to $out/ (see README.md, "What the demo writes"):
   cas.json, volume.json      the cyclidic CAS and the 3D cyclidic structure (docs/cas-json.md, docs/volume-json.md)
   cells.vtu, layers.vtm      exact Bezier cells and per-layer patches/arcs/frames for ParaView
   shell.vdb, shell.png       level sets of the shell and each layer; a picture
+  shell.step                 every cell an exact closed solid for CAD (FreeCAD: File > Import; docs/step.md)
   open_in_paraview.py        a ready ParaView view of the folder
   .dupin-manifest.json       the files dupin wrote there (a rerun replaces only those; docs/output-folders.md)
 Look at it: paraview --script=$out/open_in_paraview.py   (or open cells.vtu, Nonlinear Subdivision Level >= 2)
