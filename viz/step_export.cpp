@@ -264,7 +264,7 @@ public:
 
 protected:
   void send(const TCollection_AsciiString& text, const Message_Gravity gravity) const override {
-    logMessage(log_, gravity >= Message_Warning ? LogLevel::Debug : LogLevel::Debug,
+    logMessage(log_, LogLevel::Debug, // transfer statistics and notes, whatever their gravity
                std::string("OpenCASCADE: ") + text.ToCString());
   }
 
