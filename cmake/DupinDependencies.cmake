@@ -63,7 +63,12 @@ find_package(benchmark QUIET CONFIG)
 # config works, but it declares exact-version compatibility (find_package(OpenCASCADE 7.6) rejects
 # 7.6.3), so the version is checked here; only the toolkits the exporter needs are linked, through
 # one interface target.
+# Its config also appends OCCT's own build definitions (OCC_CONVERT_SIGNALS, HAVE_TBB, HAVE_TK, ...,
+# for RelWithDebInfo, the sanitizer build's type) to the COMPILE_DEFINITIONS of the calling
+# directory, i.e. to every dupin target: they are put back as they were.
+get_directory_property(_dupin_definitions_before COMPILE_DEFINITIONS)
 find_package(OpenCASCADE REQUIRED CONFIG)
+set_property(DIRECTORY PROPERTY COMPILE_DEFINITIONS "${_dupin_definitions_before}")
 if(OpenCASCADE_VERSION VERSION_LESS 7.6)
   message(FATAL_ERROR "OpenCASCADE ${OpenCASCADE_VERSION} found; dupin needs 7.6 or later")
 endif()
