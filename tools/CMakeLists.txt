@@ -23,3 +23,5 @@ target_sources(dupin PRIVATE cli/cmd_sweep.cpp ${CMAKE_CURRENT_BINARY_DIR}/gener
 target_include_directories(dupin PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_sources(dupin PRIVATE cli/cmd_strips.cpp)
 target_sources(dupin PRIVATE cli/fit_mean_curvature.cpp)
+target_sources(dupin PRIVATE cli/cmd_export.cpp)
+target_link_libraries(dupin PRIVATE dupin::step)

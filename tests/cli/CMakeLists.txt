@@ -95,3 +95,6 @@ endforeach()
 add_test(NAME cli_fit_mean_curvature COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_fit_mean_curvature.py
                                              $<TARGET_FILE:dupin>)
 set_tests_properties(cli_fit_mean_curvature PROPERTIES LABELS cli TIMEOUT 300)
+# dupin export --step and outputs.step (issue 16), read back by gmsh's own STEP reader (python3-gmsh).
+add_test(NAME cli_step COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_step.py $<TARGET_FILE:dupin>)
+set_tests_properties(cli_step PROPERTIES LABELS cli TIMEOUT 300)

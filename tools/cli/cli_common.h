@@ -63,5 +63,6 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerPanels(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerSweep(CLI::App& app, const GlobalOptions& global);
 CommandRunner registerStrips(CLI::App& app, const GlobalOptions& global);
+CommandRunner registerExport(CLI::App& app, const GlobalOptions& global);
 
 } // namespace dupin::cli

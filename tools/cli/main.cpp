@@ -73,6 +73,7 @@ int runDupin(int argc, char** argv) {
   add(registerPanels);
   add(registerSweep);
   add(registerStrips);
+  add(registerExport);
 
   try {
     app.parse(argc, argv);
