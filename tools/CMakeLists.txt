@@ -8,3 +8,4 @@ target_link_libraries(dupin PRIVATE dupin::core dupin::volume dupin::viz CLI11::
 
 add_subdirectory(bench)
 target_sources(dupin PRIVATE cli/cmd_panels.cpp)
+target_sources(dupin PRIVATE cli/radius_cli.cpp)

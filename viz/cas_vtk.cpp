@@ -209,7 +209,15 @@ std::vector<std::string> writeCasVtk(const std::string& prefix, const CyclidicCa
 
 std::vector<std::string> writeGeneralCasVtk(const std::string& prefix, const GeneralCas& cas) {
   const std::string arcs = prefix + "_arcs.vtu", nodes = prefix + "_nodes.vtu";
-  writeVtuAtomically(arcs, arcGridOf(cas.arcs()));
+  auto arcGrid = arcGridOf(cas.arcs());
+  if (!cas.radius.empty()) { // radius repetition: the group of each arc's edge, −1 for none
+    auto group = intArray("radius_group");
+    auto edge = arcGrid->GetCellData()->GetArray("edge");
+    for (vtkIdType c = 0; c < arcGrid->GetNumberOfCells(); ++c)
+      group->InsertNextValue(cas.radius.groupOfEdge[static_cast<size_t>(edge->GetTuple1(c))]);
+    arcGrid->GetCellData()->AddArray(group);
+  }
+  writeVtuAtomically(arcs, arcGrid);
   auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
   auto points = vtkSmartPointer<vtkPoints>::New();
   points->SetDataTypeToDouble();

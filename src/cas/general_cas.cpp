@@ -32,7 +32,7 @@ std::string GeneralCasOptions::validate() const {
   if (threads < 0) return "threads must be >= 0";
   if (cgIterations < 1 || directLimit < 0) return "cgIterations must be >= 1 and directLimit >= 0";
   if (!(goals.plDeg >= 0 && goals.cons >= 0 && goals.ang >= 0)) return "goals must be >= 0 (0: the type's default)";
-  return "";
+  return radius.validate();
 }
 
 GeneralCasGoals defaultGoals(CasType type) {
@@ -182,15 +182,15 @@ private:
 
 /// f_ang: ⟨a_uv, a_uw⟩ − cos φ.
 struct AngleTerm {
-  AngleTerm(const double* w, double cosine) : w_(w), cosine_(cosine) {}
+  AngleTerm(const double* w, double cosine, double factor = 1) : w_(w), cosine_(cosine), factor_(factor) {}
   template <typename T>
   bool operator()(const T* a, const T* b, T* r) const {
     const Eigen::Map<const V3<T>> x(a), y(b);
-    r[0] = T(std::sqrt(*w_)) * (x.dot(y) - T(cosine_));
+    r[0] = T(std::sqrt(*w_ * factor_)) * (x.dot(y) - T(cosine_));
     return true;
   }
   const double* w_;
-  double cosine_;
+  double cosine_, factor_;
 };
 
 /// f_Δ on vertices: u − 2v + w.
@@ -464,6 +464,10 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(po);
   ceres::SphereManifold<3> sphere;
+  if (options.radius.enabled() && type != CasType::Quad)
+    throw std::invalid_argument("fit options: radius repetition applies to quad CAS only");
+  RadiusRepetitionTerms radius(topo, initial, angleDeg, options.radius, pb.x.data(), pb.a.data());
+  radius.addTo(problem, &constraint, pb.x.data(), pb.a.data());
   for (int v = 0; v < nv; ++v) {
     problem.AddResidualBlock(detail::makeProximityCost(&reference, origin3, diagonal, &proximity, 1.0, false).release(),
                              nullptr, pb.xv(v));
@@ -481,7 +485,8 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
                              pb.ah(h), pb.ah(h ^ 1));
   }
   for (const auto& t : pb.angles)
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AngleTerm, 1, 3, 3>(new AngleTerm(&constraint, t.cosine)),
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AngleTerm, 1, 3, 3>(
+                                 new AngleTerm(&constraint, t.cosine, radius.angleFactor(t.h1, t.h2))),
                              nullptr, pb.ah(t.h1), pb.ah(t.h2));
   for (const auto& t : pb.secondDiff)
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SecondDifferenceTerm, 3, 3, 3, 3>(
@@ -593,7 +598,8 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
   GeneralCasMetrics probe;
   GoalCallback goalCallback([&] {
     measure(probe, false);
-    return probe.sPlDeg <= goals.plDeg && probe.sCons <= goals.cons && probe.sAng <= goals.ang;
+    return probe.sPlDeg <= goals.plDeg && probe.sCons <= goals.cons && probe.sAng <= goals.ang &&
+           radius.spread(pb.x.data(), pb.a.data()) <= options.radius.maxSpread;
   });
   so.update_state_every_iteration = true;
   so.callbacks.push_back(&goalCallback);
@@ -630,6 +636,8 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
          << formatShort(metrics.sProx) << ", s_pl " << formatShort(metrics.sPlDeg) << " deg, s_cons "
          << formatShort(metrics.sCons) << ", s_ang " << formatShort(metrics.sAng) << ", " << formatShort(seconds(start))
          << " s";
+    const double spread = radius.spread(pb.x.data(), pb.a.data());
+    if (radius.enabled()) line << ", radius spread " << formatShort(spread);
     logMessage(log, LogLevel::Info, line.str());
     if (roundsOut) {
       GeneralCasRound r;
@@ -640,13 +648,15 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
       r.metrics = metrics;
       roundsOut->push_back(r);
     }
-    if (metrics.sPlDeg <= goals.plDeg && metrics.sCons <= goals.cons && metrics.sAng <= goals.ang) {
+    if (metrics.sPlDeg <= goals.plDeg && metrics.sCons <= goals.cons && metrics.sAng <= goals.ang &&
+        spread <= options.radius.maxSpread) {
       ++round;
       break;
     }
     // Stalled: the worst residual/goal ratio gained less than a factor 2 over the last three rounds
     // (from the fifth on: the first rounds at low weight may not move at all).
-    excess.push_back(std::max({metrics.sPlDeg / goals.plDeg, metrics.sCons / goals.cons, metrics.sAng / goals.ang}));
+    excess.push_back(std::max({metrics.sPlDeg / goals.plDeg, metrics.sCons / goals.cons, metrics.sAng / goals.ang,
+                               spread / options.radius.maxSpread}));
     const size_t r = excess.size();
     if (r >= 5 && !(excess[r - 4] >= 2 * excess[r - 1])) {
       metrics.stalled = true;
@@ -670,6 +680,7 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
   cas.goals = goals;
   cas.foldedFaces = foldedFaces(cas.mesh, reference);
   metrics.foldedFaces = static_cast<int>(cas.foldedFaces.size());
+  if (radius.enabled()) cas.radius = measureRadiusGroups(cas, radius.groups(), diagonal);
   metrics.iterations = iterations;
   metrics.rounds = round;
   metrics.seconds = seconds(start);
@@ -738,6 +749,7 @@ nlohmann::json generalCasToJson(const GeneralCas& cas, const std::string& source
                     {"rounds", m.rounds},
                     {"converged", cas.converged()}};
   doc["goals"] = {{"s_pl_deg", cas.goals.plDeg}, {"s_cons", cas.goals.cons}, {"s_ang", cas.goals.ang}};
+  if (!cas.radius.empty()) doc["radius_groups"] = radiusGroupsToJson(cas.radius);
   return doc;
 }
 

@@ -16,6 +16,7 @@
 /// round (paper §2.1 and Figure 23, which starts at 1). Lengths are normalized by Φ's bounding-box
 /// diagonal inside.
 #include "cas/lattice.h"
+#include "cas/radius_repetition.h"
 #include "common/log.h"
 #include "geometry/circular_arc.h"
 #include "mesh/polygon_mesh.h"
@@ -69,6 +70,8 @@ struct GeneralCasOptions {
   /// one is not converged (GeneralCas::converged()). A goal of 0 means the type's default
   /// (defaultGoals()).
   GeneralCasGoals goals;
+  /// Radius repetition (paper §3, f_rad; cas/radius_repetition.h): off by default.
+  RadiusRepetitionOptions radius;
   std::string validate() const;
 };
 
@@ -100,6 +103,7 @@ struct GeneralCas {
   GeneralCasMetrics metrics;
   GeneralCasGoals goals;        ///< the goals the optimization had (defaults filled in)
   std::vector<int> foldedFaces; ///< faces folded over or self-crossing, worst first (foldedFaces())
+  RadiusGroups radius;          ///< radius-repetitive groups (empty unless GeneralCasOptions::radius)
   /// The arcs: through v and w, tangent to a_vw at v.
   std::vector<CircularArc> arcs() const;
   /// What the result misses, one phrase each: residuals above their goal ("s_pl 23 deg (goal

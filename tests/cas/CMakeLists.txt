@@ -3,3 +3,4 @@ dupin_add_test(dupin_test_cas SOURCES frame_field_test.cpp start_frames_test.cpp
 dupin_add_test(dupin_test_cas_quality SOURCES cas_quality_test.cpp LIBS dupin::core)
 dupin_add_test(dupin_test_mean_curvature SOURCES mean_curvature_test.cpp LIBS dupin::core)
 dupin_add_test(dupin_test_panels SOURCES panels_test.cpp LIBS dupin::core)
+dupin_add_test(dupin_test_radius_repetition SOURCES radius_repetition_test.cpp LIBS dupin::core)

@@ -2,6 +2,7 @@
 // circular arc structure on a reference surface (paper §2.1).
 #include "cli/cas_quality_cli.h"
 #include "cli/cli_common.h"
+#include "cli/radius_cli.h"
 
 #include "cas/cas_json.h"
 #include "cas/cas_quality.h"
@@ -53,6 +54,7 @@ struct FitArgs {
   double smoothing = NetworkOptions{}.smoothingRings;
   CasQualityLimits limits; ///< the quality gate of the fitted CAS (cas_quality.h)
   double minCoverage = kMinCoverage;
+  RadiusArgs radius; ///< --repeat-radius and its options (radius_cli.h)
 };
 
 std::string column(double x) {
@@ -265,6 +267,7 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
                   "Cyclidic: refuse a fit whose network covers less than this fraction of the surface's area")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
+  addRadiusOptions(sub, args->radius);
   sub->add_flag("--no-png", args->noPng, "Skip the picture");
   addForceOption(sub, args->force);
   return [args, &global, sub]() {
@@ -279,6 +282,7 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
          {"--max-frame-drift", "--circular-tolerance", "--smoothing", "--allow-long-arcs", "--allow-folds",
           "--max-turning", "--max-normal-deviation", "--max-patch-distance", "--min-coverage"})
       if (sub->count(name) > 0) throw InputError("<arguments>", std::string(name) + " applies to --type cyclidic only");
+    checkRadiusOptions(args->radius, args->type, !args->init.empty(), sub);
     const auto start = std::chrono::steady_clock::now();
     if (!(args->size > 0) && args->count <= 0 && args->init.empty())
       throw InputError("<arguments>", "give --size, --count or --init");
@@ -317,7 +321,8 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
                        " parameterization");
       }
       ParameterizationQuality quality;
-      const auto uv = parameterizeDisk(surface, args->input, method, 1.0, &quality);
+      const auto uv = initializeRadiusLevelSets(
+          args->radius, surface, parameterizeDisk(surface, args->input, method, 1.0, &quality), log);
       elapsed(std::string(toString(method)) + " parameterization");
       other = method == ParameterizationMethod::Lscm ? "arap" : "lscm";
       const bool folded = quality.flippedTriangles > 0 || !quality.oneToOne;
@@ -366,6 +371,7 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
                      : args->solver == "cg"     ? GeneralCasOptions::Solver::ConjugateGradients
                                                 : GeneralCasOptions::Solver::Auto;
     options.goals = args->goals;
+    options.radius = args->radius.options;
     const GeneralCas cas = fitGeneralCas(initial, type, args->angle, *reference, options, log);
     const GeneralCasMetrics& m = cas.metrics;
     elapsed("optimization");
@@ -384,10 +390,15 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
                                          "--goal-ang set the goals)");
       logMessage(log, LogLevel::Warning, message + "; written anyway (--accept)");
     }
+    enforceRadiusSpread(args->radius, cas, args->input, args->accept, log);
 
     std::vector<std::string> written;
     writeGeneralCasJson(outdir + "/cas.json", cas, args->input);
     written.push_back(outdir + "/cas.json");
+    if (args->radius.given()) {
+      writeRadiusSchedule(outdir + "/radii.csv", cas.radius, cas);
+      written.push_back(outdir + "/radii.csv");
+    }
     for (const auto& f : writeGeneralCasVtk(outdir + "/cas", cas)) written.push_back(f);
     nlohmann::json row = {{"type", toString(type)},
                           {"V", m.numVertices},
@@ -401,6 +412,7 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
                           {"T_initialization_seconds", initSeconds},
                           {"iterations", m.iterations},
                           {"rounds", m.rounds}};
+    addRadiusColumns(row, args->radius, cas);
     elapsed("cas.json and VTK files written");
     writeFileAtomically(outdir + "/figure23.json", [&](std::ostream& out) { out << row.dump(2) << '\n'; });
     written.push_back(outdir + "/figure23.json");
@@ -423,6 +435,7 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
       std::printf("  goals %s: s_pl %s deg, s_cons %s, s_ang %s, no folded face\n",
                   cas.converged() ? "met" : "MISSED (kept: --accept)", sci(cas.goals.plDeg).c_str(),
                   sci(cas.goals.cons).c_str(), sci(cas.goals.ang).c_str());
+      if (args->radius.given()) std::printf("  %s\n", radiusSummary(args->radius, cas).c_str());
       std::printf("files:\n");
       for (const auto& f : written) std::printf("  %s\n", folder.finalOf(f).c_str());
     }
