@@ -82,5 +82,199 @@ TEST(RadiusRepetition, LevelSetsOfASurfaceOfRevolutionAreItsParallels) {
   }
 }
 
+
+struct Fitted {
+  GeneralCas cas;
+  LatticeMesh initial;
+  double diagonal = 0;
+};
+
+Fitted fitCatenoid(RadiusRepetitionMode mode, int groups) {
+  const PolygonMesh mesh = catenoid().mesh(24);
+  const auto reference = ReferenceSurface::fromMesh(mesh, "catenoid");
+  Fitted out;
+  out.diagonal = reference->diagonal();
+  const auto uv = alignRadiusLevelSets(mesh, conformalParameterization(mesh, "catenoid"), mode);
+  LatticeOptions lattice;
+  lattice.count = 100;
+  out.initial = latticeOnSurface(mesh, uv, lattice, "catenoid");
+  GeneralCasOptions options;
+  options.radius.mode = mode;
+  options.radius.groups = groups;
+  out.cas = fitGeneralCas(out.initial, CasType::Quad, 90, *reference, options);
+  return out;
+}
+
+/// The Figure 23 columns by this test's own measures: distance to the analytic surface, the angle
+/// of each end tangent with the stored node normal, the mirror condition, the 90° between
+/// consecutive arcs at interior valence-4 vertices.
+struct Columns {
+  double prox = 0, pl = 0, cons = 0, ang = 0;
+};
+
+Columns columns(const GeneralCas& cas, double diagonal) {
+  Columns c;
+  for (const auto& p : cas.mesh.vertices)
+    c.prox = std::max(c.prox, test::distanceToSurface(catenoid(), p) / diagonal);
+  for (const auto& e : cas.edges) {
+    const Vec3 d = (cas.mesh.vertices[e.w] - cas.mesh.vertices[e.v]).normalized();
+    c.cons = std::max(c.cons, (e.avw - 2 * d.dot(e.avw) * d - e.awv).norm());
+    for (const auto& [v, a] : {std::make_pair(e.v, e.avw), std::make_pair(e.w, e.awv)})
+      c.pl = std::max(c.pl, std::abs(std::asin(std::clamp(cas.normals[v].dot(a), -1.0, 1.0))) * 180 / M_PI);
+  }
+  const MeshTopology topo(cas.mesh);
+  for (int v = 0; v < topo.numVertices(); ++v) {
+    if (topo.isBoundaryVertex(v) || topo.valence(v) != 4) continue;
+    auto tangent = [&](int h) {
+      const auto& e = cas.edges[topo.edge(h)];
+      return e.v == v ? e.avw : e.awv;
+    };
+    const auto& fan = topo.fan(v);
+    for (int i = 0; i < 4; ++i) c.ang = std::max(c.ang, std::abs(tangent(fan[i]).dot(tangent(fan[(i + 1) % 4]))));
+  }
+  return c;
+}
+
+/// Per group: the radii of its arcs from their centres; checks the spread and returns the mean radii.
+std::vector<double> checkGroups(const GeneralCas& cas, double limit) {
+  std::vector<double> means;
+  EXPECT_EQ(cas.radius.groupOfEdge.size(), cas.edges.size());
+  for (size_t g = 0; g < cas.radius.groups.size(); ++g) {
+    std::vector<double> r;
+    for (int e : cas.radius.groups[g].edges) {
+      EXPECT_EQ(cas.radius.groupOfEdge[e], static_cast<int>(g));
+      const auto& edge = cas.edges[e];
+      r.push_back(radiusFromCentre(cas.mesh.vertices[edge.v], cas.mesh.vertices[edge.w], edge.avw));
+    }
+    const auto [lo, hi] = std::minmax_element(r.begin(), r.end());
+    double mean = 0;
+    for (double x : r) mean += x / r.size();
+    EXPECT_LE((*hi - *lo) / mean, limit) << "group " << g << " of " << r.size() << " arcs";
+    means.push_back(mean);
+  }
+  return means;
+}
+
+/// Groups whose mean radii differ by more than 1e-6 relative.
+int distinct(std::vector<double> radii) {
+  std::sort(radii.begin(), radii.end());
+  int n = 0;
+  for (size_t i = 0; i < radii.size(); ++i)
+    if (i == 0 || radii[i] - radii[i - 1] > 1e-6 * radii[i]) ++n;
+  return n;
+}
+
+TEST(RadiusRepetition, AlongFlowLinesOfACatenoid) {
+  const Fitted f = fitCatenoid(RadiusRepetitionMode::Along, 0);
+  const GeneralCas& cas = f.cas;
+  ASSERT_TRUE(cas.converged()) << cas.missedGoals().front();
+  const std::vector<double> radii = checkGroups(cas, 1e-6);
+  EXPECT_EQ(distinct(radii), static_cast<int>(radii.size()));
+  EXPECT_GE(radii.size(), 5u);
+  // Each group is one flow line: its edges form a path (connected, at most two edges per vertex),
+  // and it continues straight across every interior vertex of valence 4 of the lattice.
+  const MeshTopology topo(cas.mesh);
+  for (const auto& g : cas.radius.groups) {
+    std::map<int, int> degree;
+    for (int e : g.edges) {
+      ++degree[cas.edges[e].v];
+      ++degree[cas.edges[e].w];
+    }
+    int ends = 0;
+    for (const auto& [v, d] : degree) {
+      EXPECT_LE(d, 2);
+      ends += d == 1;
+    }
+    EXPECT_EQ(ends, 2) << "a path has two ends";
+    EXPECT_EQ(degree.size(), g.edges.size() + 1) << "a path: one vertex more than edges";
+  }
+  for (int v = 0; v < topo.numVertices(); ++v) {
+    if (topo.isBoundaryVertex(v) || topo.valence(v) != 4 || !f.initial.latticeVertex[v]) continue;
+    const auto& fan = topo.fan(v);
+    for (int i = 0; i < 2; ++i) {
+      const int a = cas.radius.groupOfEdge[topo.edge(fan[i])], b = cas.radius.groupOfEdge[topo.edge(fan[i + 2])];
+      if (a >= 0 || b >= 0) EXPECT_EQ(a, b) << "vertex " << v;
+    }
+  }
+  // The same lattice fitted without f_rad: the flow lines' radii then spread (the measure can fail).
+  {
+    const PolygonMesh mesh = catenoid().mesh(24);
+    const auto reference = ReferenceSurface::fromMesh(mesh, "catenoid");
+    const GeneralCas plain = fitGeneralCas(f.initial, CasType::Quad, 90, *reference, GeneralCasOptions());
+    double worst = 0;
+    for (const auto& g : cas.radius.groups) {
+      std::vector<double> r;
+      for (int e : g.edges) {
+        const auto& edge = plain.edges[e];
+        r.push_back(radiusFromCentre(plain.mesh.vertices[edge.v], plain.mesh.vertices[edge.w], edge.avw));
+      }
+      const auto [lo, hi] = std::minmax_element(r.begin(), r.end());
+      worst = std::max(worst, (*hi - *lo) / *lo);
+    }
+    std::printf("[ measure  ] the same lattice without f_rad: radius spread %.2g\n", worst);
+    EXPECT_GT(worst, 1e-4);
+  }
+  const Columns c = columns(cas, f.diagonal);
+  std::printf("[ measure  ] along: %zu groups, %d distinct radii, s_prox %.2g, s_pl %.2g deg, s_cons %.2g, s_ang "
+              "%.2g, max spread %.2g\n",
+              radii.size(), distinct(radii), c.prox, c.pl, c.cons, c.ang, cas.radius.maxSpread);
+  EXPECT_LE(c.prox, 0.01);
+  EXPECT_LE(c.pl, 1e-5);
+  EXPECT_LE(c.cons, 1e-6);
+  EXPECT_LE(c.ang, 7e-5);
+}
+
+TEST(RadiusRepetition, AcrossStripsAndFewRadii) {
+  for (int k : {0, 2}) {
+    SCOPED_TRACE(k);
+    const Fitted f = fitCatenoid(RadiusRepetitionMode::Across, k);
+    const GeneralCas& cas = f.cas;
+    ASSERT_TRUE(cas.converged()) << cas.missedGoals().front();
+    const std::vector<double> radii = checkGroups(cas, 1e-6);
+    EXPECT_EQ(distinct(radii), static_cast<int>(radii.size()));
+    if (k > 0) EXPECT_EQ(radii.size(), static_cast<size_t>(k));
+    // Across: opposite edges of a quad are in the same group (a strip between two flow lines).
+    const MeshTopology topo(cas.mesh);
+    for (int face = 0; face < topo.numFaces(); ++face) {
+      if (cas.mesh.faces[face].size() != 4) continue;
+      int h = topo.faceHalfedge(face);
+      int e[4];
+      for (int i = 0; i < 4; ++i, h = topo.next(h)) e[i] = topo.edge(h);
+      for (int i = 0; i < 2; ++i) {
+        const int a = cas.radius.groupOfEdge[e[i]], b = cas.radius.groupOfEdge[e[i + 2]];
+        if (a >= 0 && b >= 0) EXPECT_EQ(a, b) << "face " << face;
+      }
+    }
+    const Columns c = columns(cas, f.diagonal);
+    std::printf("[ measure  ] across, K = %d: %zu groups, %d distinct radii, s_prox %.2g, s_pl %.2g deg, s_cons %.2g, "
+                "s_ang %.2g\n",
+                k, radii.size(), distinct(radii), c.prox, c.pl, c.cons, c.ang);
+    EXPECT_LE(c.prox, 0.01);
+    EXPECT_LE(c.pl, 1e-5);
+    EXPECT_LE(c.cons, 1e-6);
+    EXPECT_LE(c.ang, 7e-5);
+  }
+}
+
+TEST(RadiusRepetition, BadOptionsAreRefused) {
+  const PolygonMesh mesh = catenoid().mesh(8);
+  const auto reference = ReferenceSurface::fromMesh(mesh, "catenoid");
+  LatticeOptions lattice;
+  lattice.count = 30;
+  const LatticeMesh initial = latticeOnSurface(mesh, conformalParameterization(mesh, "catenoid"), lattice, "c");
+  GeneralCasOptions options;
+  options.radius.mode = RadiusRepetitionMode::Along;
+  options.radius.groups = -1;
+  EXPECT_THROW(fitGeneralCas(initial, CasType::Quad, 90, *reference, options), std::invalid_argument);
+  options.radius.groups = 0;
+  options.radius.maxSpread = 0;
+  EXPECT_THROW(fitGeneralCas(initial, CasType::Quad, 90, *reference, options), std::invalid_argument);
+  options.radius.maxSpread = 1e-6;
+  EXPECT_THROW(fitGeneralCas(initial, CasType::Hex, 120, *reference, options), std::invalid_argument);
+  LatticeMesh given = initial;
+  given.uv.clear(); // a user-supplied mesh: no lattice directions
+  EXPECT_THROW(fitGeneralCas(given, CasType::Quad, 90, *reference, options), InputError);
+}
+
 }  // namespace
 }  // namespace dupin
