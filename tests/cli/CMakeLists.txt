@@ -76,3 +76,8 @@ foreach(_panels_case PanelFiles Refusals CrossedQuads)
                                                    $<TARGET_FILE:dupin> ${PROJECT_SOURCE_DIR}/tests/data ${_panels_case})
   set_tests_properties(cli_panels_${_panels_case} PROPERTIES LABELS cli TIMEOUT 300)
 endforeach()
+# dupin fit --repeat-radius (issue 17): radius-repetitive quad CAS on a catenoid, radii measured from cas.json with
+# own geometry; figure23.json, radii.csv and the radius_group cell data of cas_arcs.vtu checked against it.
+add_test(NAME cli_fit_radius COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_fit_radius.py
+                                     $<TARGET_FILE:dupin>)
+set_tests_properties(cli_fit_radius PROPERTIES LABELS cli TIMEOUT 300)
