@@ -154,9 +154,15 @@ class FitRadius(unittest.TestCase):
     def test_bad_arguments(self):
         for options, named in ((["--repeat-radius", "sideways"], "--repeat-radius"),
                                (["--radius-groups", "3"], "--radius-groups"),
-                               (["--repeat-radius", "along", "--type", "hex"], "--type quad")):
+                               ):
             out, p = self.fit("bad", *options, expect=2)
             self.assertIn(named, p.stderr.strip().splitlines()[0])
+            self.assertFalse(os.path.exists(out))
+        out = os.path.join(self.tmp, "bad")
+        for options, named in ((["--type", "hex", "--count", "100"], "--type quad"),
+                               (["--type", "quad", "--init", self.surface], "not --init")):
+            p = run("fit", self.surface, *options, "--no-png", "-o", out, "--repeat-radius", "along", expect=2)
+            self.assertIn(named, p.stderr)
             self.assertFalse(os.path.exists(out))
 
 
