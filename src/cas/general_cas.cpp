@@ -588,7 +588,7 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
   }
   so.num_threads =
       options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  so.max_num_iterations = options.iterationsPerRound;
+  so.max_num_iterations = radius.iterations(options.iterationsPerRound);
   so.function_tolerance = 1e-14;
   so.gradient_tolerance = 1e-16;
   so.parameter_tolerance = 1e-14;

@@ -41,6 +41,7 @@ std::string RadiusRepetitionOptions::validate() const {
   if (!(transverseAngleWeight >= 0) || !std::isfinite(transverseAngleWeight))
     return "the transverse angle weight must be >= 0";
   if (!(maxSpread > 0)) return "the radius spread limit must be > 0";
+  if (iterationFactor < 1) return "the iteration factor must be >= 1";
   return "";
 }
 

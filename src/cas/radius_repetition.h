@@ -53,6 +53,11 @@ struct RadiusRepetitionOptions {
   /// The optimization goal and the gate of `dupin fit`: the largest relative radius spread of a
   /// group (RadiusGroups::spread).
   double maxSpread = 1e-6;
+  /// f_rad makes the problem stiffer (long flow lines must become curves of constant curvature on
+  /// Φ): each round runs this many times GeneralCasOptions::iterationsPerRound Levenberg–Marquardt
+  /// iterations at most (a round still ends as soon as all goals hold). More helps large meshes
+  /// (docs/radius-repetition.md, "Measured"), costs time on small ones.
+  int iterationFactor = 1;
   bool enabled() const { return mode != RadiusRepetitionMode::None; }
   /// Empty if usable, else the reason.
   std::string validate() const;
@@ -102,6 +107,8 @@ public:
   RadiusRepetitionTerms(const MeshTopology& topo, const LatticeMesh& lattice, double angleDeg,
                         const RadiusRepetitionOptions& options, const double* x, const double* a);
   bool enabled() const { return options_.enabled(); }
+  /// Levenberg–Marquardt iterations per round for `perRound` without f_rad.
+  int iterations(int perRound) const { return enabled() ? perRound * options_.iterationFactor : perRound; }
   /// Adds the unknowns and the f_rad blocks; `constraintWeight` is read at every evaluation.
   void addTo(ceres::Problem& problem, const double* constraintWeight, double* x, double* a);
   /// The factor of the angle term between halfedges h1 and h2 (transverseAngleWeight or 1).

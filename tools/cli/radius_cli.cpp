@@ -31,6 +31,12 @@ void addRadiusOptions(CLI::App* sub, RadiusArgs& args) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0))
       ->group(group);
+  sub->add_option("--radius-iterations", args.options.iterationFactor,
+                  "Factor on the Levenberg-Marquardt iterations per round (f_rad makes the problem stiffer; 10 "
+                  "helps meshes of thousands of vertices)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100))
+      ->group(group);
   sub->add_option("--max-radius-spread", args.options.maxSpread,
                   "Largest accepted relative radius spread within a group (goal of the optimization and gate)")
       ->capture_default_str()
@@ -40,7 +46,8 @@ void addRadiusOptions(CLI::App* sub, RadiusArgs& args) {
 
 void checkRadiusOptions(RadiusArgs& args, const std::string& type, bool initMesh, CLI::App* sub) {
   if (!args.given()) {
-    for (const char* name : {"--radius-groups", "--radius-weight", "--transverse-angle-weight", "--max-radius-spread"})
+    for (const char* name : {"--radius-groups", "--radius-weight", "--transverse-angle-weight", "--radius-iterations",
+                             "--max-radius-spread"})
       if (sub->count(name) > 0) throw InputError("<arguments>", std::string(name) + " needs --repeat-radius");
     return;
   }
