@@ -260,9 +260,9 @@ void RadiusRepetitionTerms::addTo(ceres::Problem& problem, const double* constra
     problem.AddParameterBlock(&inverseRadius_[g], 1);
     for (int e : groups_.groups[g].edges) {
       const int v = topo_->origin(2 * e), w = topo_->target(2 * e);
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RadiusTerm, 1, 3, 3, 3, 1>(
-                                   new RadiusTerm(constraintWeight, weight_, scale_)),
-                               nullptr, x + 3 * v, x + 3 * w, a + 6 * e, &inverseRadius_[g]);
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<RadiusTerm, 1, 3, 3, 3, 1>(new RadiusTerm(constraintWeight, weight_, scale_)),
+          nullptr, x + 3 * v, x + 3 * w, a + 6 * e, &inverseRadius_[g]);
     }
   }
 }

@@ -138,10 +138,10 @@ void writeRadiusSchedule(const std::string& path, const RadiusGroups& groups, co
 
 /// What the initialization found (alignRadiusLevelSets()).
 struct RadiusLevelSets {
-  double angleDeg = 0;   ///< rotation of the parameter plane: e1 now follows the level sets
-  double objective = 0;  ///< the variation of the curvature quantity along the level sets, best angle
+  double angleDeg = 0;  ///< rotation of the parameter plane: e1 now follows the level sets
+  double objective = 0; ///< the variation of the curvature quantity along the level sets, best angle
   double objectiveAt0 = 0;
-  double meanValue = 0;  ///< mean of the quantity (1 / mesh units): κ (along) or κ_n across
+  double meanValue = 0; ///< mean of the quantity (1 / mesh units): κ (along) or κ_n across
 };
 
 /// Initialization (paper §3, "Computational issues: Initialization"): the function φ = ⟨uv, n_θ⟩

@@ -82,7 +82,6 @@ TEST(RadiusRepetition, LevelSetsOfASurfaceOfRevolutionAreItsParallels) {
   }
 }
 
-
 struct Fitted {
   GeneralCas cas;
   LatticeMesh initial;
@@ -114,8 +113,7 @@ struct Columns {
 
 Columns columns(const GeneralCas& cas, double diagonal) {
   Columns c;
-  for (const auto& p : cas.mesh.vertices)
-    c.prox = std::max(c.prox, test::distanceToSurface(catenoid(), p) / diagonal);
+  for (const auto& p : cas.mesh.vertices) c.prox = std::max(c.prox, test::distanceToSurface(catenoid(), p) / diagonal);
   for (const auto& e : cas.edges) {
     const Vec3 d = (cas.mesh.vertices[e.w] - cas.mesh.vertices[e.v]).normalized();
     c.cons = std::max(c.cons, (e.avw - 2 * d.dot(e.avw) * d - e.awv).norm());
@@ -276,5 +274,5 @@ TEST(RadiusRepetition, BadOptionsAreRefused) {
   EXPECT_THROW(fitGeneralCas(given, CasType::Quad, 90, *reference, options), InputError);
 }
 
-}  // namespace
-}  // namespace dupin
+} // namespace
+} // namespace dupin

@@ -321,8 +321,8 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
                        " parameterization");
       }
       ParameterizationQuality quality;
-      const auto uv = initializeRadiusLevelSets(
-          args->radius, surface, parameterizeDisk(surface, args->input, method, 1.0, &quality), log);
+      const auto uv = initializeRadiusLevelSets(args->radius, surface,
+                                                parameterizeDisk(surface, args->input, method, 1.0, &quality), log);
       elapsed(std::string(toString(method)) + " parameterization");
       other = method == ParameterizationMethod::Lscm ? "arap" : "lscm";
       const bool folded = quality.flippedTriangles > 0 || !quality.oneToOne;

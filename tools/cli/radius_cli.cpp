@@ -64,8 +64,9 @@ std::vector<Eigen::Vector2d> initializeRadiusLevelSets(const RadiusArgs& args, c
   std::vector<Eigen::Vector2d> out = alignRadiusLevelSets(surface, uv, args.options.mode, &info);
   logMessage(log, LogLevel::Info,
              std::string("fit: level sets of ") +
-                 (args.options.mode == RadiusRepetitionMode::Along ? "constant curvature" : "constant normal curvature "
-                                                                                             "across") +
+                 (args.options.mode == RadiusRepetitionMode::Along ? "constant curvature"
+                                                                   : "constant normal curvature "
+                                                                     "across") +
                  ": lattice turned by " + sci(info.angleDeg) + " deg (variation along the level sets " +
                  sci(info.objective) + ", unturned " + sci(info.objectiveAt0) + "; mean " + sci(info.meanValue) +
                  " per unit length)");
@@ -79,9 +80,9 @@ void enforceRadiusSpread(const RadiusArgs& args, const GeneralCas& cas, const st
   if (r.maxSpread <= args.options.maxSpread) return;
   const auto& worst = r.groups[r.worstGroup];
   std::string message = "the radius-repetitive fit of " + input + " (" + args.mode + ") keeps radii apart: group " +
-                        std::to_string(r.worstGroup) + " (" + std::to_string(worst.edges.size()) +
-                        " arcs, radius " + sci(worst.radius) + ") spreads by " + sci(r.maxSpread) +
-                        " relative (limit " + sci(args.options.maxSpread) + ", --max-radius-spread)";
+                        std::to_string(r.worstGroup) + " (" + std::to_string(worst.edges.size()) + " arcs, radius " +
+                        sci(worst.radius) + ") spreads by " + sci(r.maxSpread) + " relative (limit " +
+                        sci(args.options.maxSpread) + ", --max-radius-spread)";
   if (!accept)
     throw ComputationError(message + "; nothing written (--accept keeps it; more --max-rounds or fewer "
                                      "--radius-groups may close it)");

@@ -17,7 +17,7 @@ struct GeneralCas;
 namespace dupin::cli {
 
 struct RadiusArgs {
-  std::string mode;  ///< empty, "along" or "across"
+  std::string mode; ///< empty, "along" or "across"
   RadiusRepetitionOptions options;
   bool given() const { return !mode.empty(); }
 };
