@@ -459,14 +459,15 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
   const double proximity = std::sqrt(options.proximityWeight);
   const double origin3[3] = {origin.x(), origin.y(), origin.z()};
 
+  // f_rad (paper §3): its unknowns live in `radius`, which outlives `problem`.
+  if (options.radius.enabled() && type != CasType::Quad)
+    throw std::invalid_argument("fit options: radius repetition applies to quad CAS only");
+  RadiusRepetitionTerms radius(topo, initial, angleDeg, options.radius, pb.x.data(), pb.a.data());
   ceres::Problem::Options po;
   po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(po);
   ceres::SphereManifold<3> sphere;
-  if (options.radius.enabled() && type != CasType::Quad)
-    throw std::invalid_argument("fit options: radius repetition applies to quad CAS only");
-  RadiusRepetitionTerms radius(topo, initial, angleDeg, options.radius, pb.x.data(), pb.a.data());
   radius.addTo(problem, &constraint, pb.x.data(), pb.a.data());
   for (int v = 0; v < nv; ++v) {
     problem.AddResidualBlock(detail::makeProximityCost(&reference, origin3, diagonal, &proximity, 1.0, false).release(),

@@ -160,6 +160,7 @@ class FitRadius(unittest.TestCase):
             self.assertFalse(os.path.exists(out))
         out = os.path.join(self.tmp, "bad")
         for options, named in ((["--type", "hex", "--count", "100"], "--type quad"),
+                               (["--type", "cyclidic", "--count", "100"], "--type quad"),
                                (["--type", "quad", "--init", self.surface], "not --init")):
             p = run("fit", self.surface, *options, "--no-png", "-o", out, "--repeat-radius", "along", expect=2)
             self.assertIn(named, p.stderr)

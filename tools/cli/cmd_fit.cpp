@@ -271,6 +271,7 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
   sub->add_flag("--no-png", args->noPng, "Skip the picture");
   addForceOption(sub, args->force);
   return [args, &global, sub]() {
+    checkRadiusOptions(args->radius, args->type, !args->init.empty(), sub);
     if (args->type == "cyclidic") {
       for (const char* name : {"--angle", "--parameterization", "--solver", "--constraint-weight", "--goal-pl",
                                "--goal-cons", "--goal-ang"})
@@ -282,7 +283,6 @@ CommandRunner registerFit(CLI::App& app, const GlobalOptions& global) {
          {"--max-frame-drift", "--circular-tolerance", "--smoothing", "--allow-long-arcs", "--allow-folds",
           "--max-turning", "--max-normal-deviation", "--max-patch-distance", "--min-coverage"})
       if (sub->count(name) > 0) throw InputError("<arguments>", std::string(name) + " applies to --type cyclidic only");
-    checkRadiusOptions(args->radius, args->type, !args->init.empty(), sub);
     const auto start = std::chrono::steady_clock::now();
     if (!(args->size > 0) && args->count <= 0 && args->init.empty())
       throw InputError("<arguments>", "give --size, --count or --init");
