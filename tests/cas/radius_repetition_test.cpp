@@ -88,7 +88,7 @@ struct Fitted {
   double diagonal = 0;
 };
 
-Fitted fitCatenoid(RadiusRepetitionMode mode, int groups) {
+Fitted fitCatenoid(RadiusRepetitionMode mode, int groups, double transverseAngleWeight = 1, double goalAng = 0) {
   const PolygonMesh mesh = catenoid().mesh(24);
   const auto reference = ReferenceSurface::fromMesh(mesh, "catenoid");
   Fitted out;
@@ -100,6 +100,8 @@ Fitted fitCatenoid(RadiusRepetitionMode mode, int groups) {
   GeneralCasOptions options;
   options.radius.mode = mode;
   options.radius.groups = groups;
+  options.radius.transverseAngleWeight = transverseAngleWeight;
+  options.goals.ang = goalAng;
   out.cas = fitGeneralCas(out.initial, CasType::Quad, 90, *reference, options);
   return out;
 }
@@ -252,6 +254,21 @@ TEST(RadiusRepetition, AcrossStripsAndFewRadii) {
     EXPECT_LE(c.cons, 1e-6);
     EXPECT_LE(c.ang, 7e-5);
   }
+}
+
+TEST(RadiusRepetition, RelaxedTransverseAnglesDriftButRadiiHold) {
+  // The paper's Figure 13 relaxes the angle terms of the transverse edges: the radii still hold,
+  // the angles are allowed to move (and do, by far more than with the full weight).
+  const Fitted full = fitCatenoid(RadiusRepetitionMode::Across, 0);
+  const Fitted relaxed = fitCatenoid(RadiusRepetitionMode::Across, 0, 0.01, 1e-3);
+  ASSERT_TRUE(relaxed.cas.converged()) << relaxed.cas.missedGoals().front();
+  checkGroups(relaxed.cas, 1e-6);
+  const Columns a = columns(full.cas, full.diagonal), b = columns(relaxed.cas, relaxed.diagonal);
+  std::printf("[ measure  ] across, transverse angle weight 1: s_ang %.2g; 0.01: s_ang %.2g\n", a.ang, b.ang);
+  EXPECT_GT(b.ang, 10 * a.ang);
+  EXPECT_LE(b.ang, 1e-3);
+  EXPECT_LE(b.cons, 1e-6);
+  EXPECT_LE(b.pl, 1e-5);
 }
 
 TEST(RadiusRepetition, BadOptionsAreRefused) {
