@@ -193,7 +193,9 @@ TEST(RadiusRepetition, AlongFlowLinesOfACatenoid) {
     const auto& fan = topo.fan(v);
     for (int i = 0; i < 2; ++i) {
       const int a = cas.radius.groupOfEdge[topo.edge(fan[i])], b = cas.radius.groupOfEdge[topo.edge(fan[i + 2])];
-      if (a >= 0 || b >= 0) EXPECT_EQ(a, b) << "vertex " << v;
+      if (a >= 0 || b >= 0) {
+        EXPECT_EQ(a, b) << "vertex " << v;
+      }
     }
   }
   // The same lattice fitted without f_rad: the flow lines' radii then spread (the measure can fail).
@@ -232,7 +234,9 @@ TEST(RadiusRepetition, AcrossStripsAndFewRadii) {
     ASSERT_TRUE(cas.converged()) << cas.missedGoals().front();
     const std::vector<double> radii = checkGroups(cas, 1e-6);
     EXPECT_EQ(distinct(radii), static_cast<int>(radii.size()));
-    if (k > 0) EXPECT_EQ(radii.size(), static_cast<size_t>(k));
+    if (k > 0) {
+      EXPECT_EQ(radii.size(), static_cast<size_t>(k));
+    }
     // Across: opposite edges of a quad are in the same group (a strip between two flow lines).
     const MeshTopology topo(cas.mesh);
     for (int face = 0; face < topo.numFaces(); ++face) {
@@ -242,7 +246,9 @@ TEST(RadiusRepetition, AcrossStripsAndFewRadii) {
       for (int i = 0; i < 4; ++i, h = topo.next(h)) e[i] = topo.edge(h);
       for (int i = 0; i < 2; ++i) {
         const int a = cas.radius.groupOfEdge[e[i]], b = cas.radius.groupOfEdge[e[i + 2]];
-        if (a >= 0 && b >= 0) EXPECT_EQ(a, b) << "face " << face;
+        if (a >= 0 && b >= 0) {
+          EXPECT_EQ(a, b) << "face " << face;
+        }
       }
     }
     const Columns c = columns(cas, f.diagonal);
