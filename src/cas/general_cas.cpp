@@ -32,7 +32,8 @@ std::string GeneralCasOptions::validate() const {
   if (threads < 0) return "threads must be >= 0";
   if (cgIterations < 1 || directLimit < 0) return "cgIterations must be >= 1 and directLimit >= 0";
   if (!(goals.plDeg >= 0 && goals.cons >= 0 && goals.ang >= 0)) return "goals must be >= 0 (0: the type's default)";
-  return meanCurvature.validate();
+  if (std::string problem = meanCurvature.validate(); !problem.empty()) return problem;
+  return radius.validate();
 }
 
 GeneralCasGoals defaultGoals(CasType type) {
@@ -183,15 +184,15 @@ private:
 
 /// f_ang: ⟨a_uv, a_uw⟩ − cos φ.
 struct AngleTerm {
-  AngleTerm(const double* w, double cosine) : w_(w), cosine_(cosine) {}
+  AngleTerm(const double* w, double cosine, double factor = 1) : w_(w), cosine_(cosine), factor_(factor) {}
   template <typename T>
   bool operator()(const T* a, const T* b, T* r) const {
     const Eigen::Map<const V3<T>> x(a), y(b);
-    r[0] = T(std::sqrt(*w_)) * (x.dot(y) - T(cosine_));
+    r[0] = T(std::sqrt(*w_ * factor_)) * (x.dot(y) - T(cosine_));
     return true;
   }
   const double* w_;
-  double cosine_;
+  double cosine_, factor_;
 };
 
 /// f_Δ on vertices: u − 2v + w.
@@ -461,11 +462,16 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
   const double proximity = std::sqrt(options.proximityWeight);
   const double origin3[3] = {origin.x(), origin.y(), origin.z()};
 
+  // f_rad (paper §3): its unknowns live in `radius`, which outlives `problem`.
+  if (options.radius.enabled() && type != CasType::Quad)
+    throw std::invalid_argument("fit options: radius repetition applies to quad CAS only");
+  RadiusRepetitionTerms radius(topo, initial, angleDeg, options.radius, pb.x.data(), pb.a.data());
   ceres::Problem::Options po;
   po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(po);
   ceres::SphereManifold<3> sphere;
+  radius.addTo(problem, &constraint, pb.x.data(), pb.a.data());
   for (int v = 0; v < nv && !options.meanCurvature.boundaryOnly; ++v) {
     problem.AddResidualBlock(detail::makeProximityCost(&reference, origin3, diagonal, &proximity, 1.0, false).release(),
                              nullptr, pb.xv(v));
@@ -483,7 +489,8 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
                              pb.ah(h), pb.ah(h ^ 1));
   }
   for (const auto& t : pb.angles)
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AngleTerm, 1, 3, 3>(new AngleTerm(&constraint, t.cosine)),
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AngleTerm, 1, 3, 3>(
+                                 new AngleTerm(&constraint, t.cosine, radius.angleFactor(t.h1, t.h2))),
                              nullptr, pb.ah(t.h1), pb.ah(t.h2));
   for (const auto& t : pb.secondDiff)
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SecondDifferenceTerm, 3, 3, 3, 3>(
@@ -601,7 +608,7 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
   }
   so.num_threads =
       options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  so.max_num_iterations = options.iterationsPerRound;
+  so.max_num_iterations = radius.iterations(options.iterationsPerRound);
   so.function_tolerance = 1e-14;
   so.gradient_tolerance = 1e-16;
   so.parameter_tolerance = 1e-14;
@@ -612,7 +619,8 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
   GoalCallback goalCallback([&] {
     measure(probe, false);
     return probe.sPlDeg <= goals.plDeg && probe.sCons <= goals.cons && probe.sAng <= goals.ang &&
-           !(probe.sH > goals.meanCurvature) && !(probe.sProxBoundary > goals.boundaryDistance);
+           !(probe.sH > goals.meanCurvature) && !(probe.sProxBoundary > goals.boundaryDistance) &&
+           radius.spread(pb.x.data(), pb.a.data()) <= options.radius.maxSpread;
   });
   so.update_state_every_iteration = true;
   so.callbacks.push_back(&goalCallback);
@@ -649,6 +657,8 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
          << formatShort(metrics.sProx) << ", s_pl " << formatShort(metrics.sPlDeg) << " deg, s_cons "
          << formatShort(metrics.sCons) << ", s_ang " << formatShort(metrics.sAng) << ", " << formatShort(seconds(start))
          << " s";
+    const double spread = radius.spread(pb.x.data(), pb.a.data());
+    if (radius.enabled()) line << ", radius spread " << formatShort(spread);
     logMessage(log, LogLevel::Info, line.str());
     if (roundsOut) {
       GeneralCasRound r;
@@ -660,7 +670,8 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
       roundsOut->push_back(r);
     }
     if (metrics.sPlDeg <= goals.plDeg && metrics.sCons <= goals.cons && metrics.sAng <= goals.ang &&
-        !(metrics.sH > goals.meanCurvature) && !(metrics.sProxBoundary > goals.boundaryDistance)) {
+        !(metrics.sH > goals.meanCurvature) && !(metrics.sProxBoundary > goals.boundaryDistance) &&
+        spread <= options.radius.maxSpread) {
       ++round;
       break;
     }
@@ -669,7 +680,8 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
     excess.push_back(
         std::max({metrics.sPlDeg / goals.plDeg, metrics.sCons / goals.cons, metrics.sAng / goals.ang,
                   options.meanCurvature.enabled ? metrics.sH / goals.meanCurvature : 0.0,
-                  options.meanCurvature.boundaryOnly ? metrics.sProxBoundary / goals.boundaryDistance : 0.0}));
+                  options.meanCurvature.boundaryOnly ? metrics.sProxBoundary / goals.boundaryDistance : 0.0,
+                  spread / options.radius.maxSpread}));
     const size_t r = excess.size();
     if (r >= 5 && !(excess[r - 4] >= 2 * excess[r - 1])) {
       metrics.stalled = true;
@@ -695,6 +707,7 @@ GeneralCas fitGeneralCas(const LatticeMesh& initial, CasType type, double angleD
   metrics.sProxBoundary = maxBoundaryDistance(reference, cas.mesh.vertices, pb.boundary);
   cas.foldedFaces = foldedFaces(cas.mesh, reference);
   metrics.foldedFaces = static_cast<int>(cas.foldedFaces.size());
+  if (radius.enabled()) cas.radius = measureRadiusGroups(cas, radius.groups(), diagonal);
   metrics.iterations = iterations;
   metrics.rounds = round;
   metrics.seconds = seconds(start);
@@ -764,6 +777,7 @@ nlohmann::json generalCasToJson(const GeneralCas& cas, const std::string& source
                     {"converged", cas.converged()}};
   doc["goals"] = {{"s_pl_deg", cas.goals.plDeg}, {"s_cons", cas.goals.cons}, {"s_ang", cas.goals.ang}};
   addMeanCurvatureFitJson(doc, cas);
+  if (!cas.radius.empty()) doc["radius_groups"] = radiusGroupsToJson(cas.radius);
   return doc;
 }
 

@@ -17,6 +17,7 @@
 /// diagonal inside.
 #include "cas/lattice.h"
 #include "cas/mean_curvature_fit.h"
+#include "cas/radius_repetition.h"
 #include "common/log.h"
 #include "geometry/circular_arc.h"
 #include "mesh/polygon_mesh.h"
@@ -74,6 +75,8 @@ struct GeneralCasOptions {
   /// (defaultGoals()).
   GeneralCasGoals goals;
   MeanCurvatureFitOptions meanCurvature; ///< --mean-curvature, --boundary-only (mean_curvature_fit.h)
+  /// Radius repetition (paper §3, f_rad; cas/radius_repetition.h): off by default.
+  RadiusRepetitionOptions radius;
   std::string validate() const;
 };
 
@@ -111,6 +114,7 @@ struct GeneralCas {
   GeneralCasGoals goals; ///< the goals the optimization had (defaults filled in)
   double targetMeanCurvature = std::numeric_limits<double>::quiet_NaN(); ///< H of f_H, NaN without
   std::vector<int> foldedFaces; ///< faces folded over or self-crossing, worst first (foldedFaces())
+  RadiusGroups radius;          ///< radius-repetitive groups (empty unless GeneralCasOptions::radius)
   /// The arcs: through v and w, tangent to a_vw at v.
   std::vector<CircularArc> arcs() const;
   /// What the result misses, one phrase each: residuals above their goal ("s_pl 23 deg (goal

@@ -98,3 +98,8 @@ set_tests_properties(cli_fit_mean_curvature PROPERTIES LABELS cli TIMEOUT 300)
 # dupin export --step and outputs.step (issue 16), read back by gmsh's own STEP reader (python3-gmsh).
 add_test(NAME cli_step COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_step.py $<TARGET_FILE:dupin>)
 set_tests_properties(cli_step PROPERTIES LABELS cli TIMEOUT 300)
+# dupin fit --repeat-radius (issue 17): radius-repetitive quad CAS on a catenoid, radii measured from cas.json with
+# own geometry; figure23.json, radii.csv and the radius_group cell data of cas_arcs.vtu checked against it.
+add_test(NAME cli_fit_radius COMMAND ${DUPIN_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_fit_radius.py
+                                     $<TARGET_FILE:dupin>)
+set_tests_properties(cli_fit_radius PROPERTIES LABELS cli TIMEOUT 300)

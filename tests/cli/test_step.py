@@ -209,6 +209,43 @@ class StepFiles(unittest.TestCase):
                     self.assertLess(math.dist(got, want), 1e-9 * diag, f"{name} at ({u}, {v})")
             self.assertAlmostEqual(area, 1.0, delta=1e-12, msg=name)
 
+    def test_strips_are_the_strip_pieces(self):
+        # dupin export --what strips against the pieces of dupin strips' strips.json, evaluated here
+        # from their homogeneous control points, on gmsh's surfaces found by name.
+        import gmsh
+
+        cas_json = os.path.join(self.out, "cas.json")
+        strips_dir = os.path.join(self.tmp, "strips_u")
+        run("strips", cas_json, "--family", "u", "-o", strips_dir)
+        pieces = load(os.path.join(strips_dir, "strips.json"))["pieces"]
+        self.assertGreater(len(pieces), 0)
+        step = os.path.join(self.tmp, "strips.step")
+        run("export", cas_json, "--step", step, "--what", "strips", "--family", "u")
+        model = gmsh_read(step)
+        diag = diagonal(self.cas["vertices"])
+        rng = random.Random(9)
+
+        def piece_point(h, u, v):
+            bu, bv = BERN(u), BERN(v)
+            x = sum(bu[i] * bv[j] * np.asarray(h[i + 3 * j]) for i in range(3) for j in range(3))
+            return x[:3] / x[3]
+
+        for piece in pieces:
+            name = f"strips u strip {piece['strip']} edge {piece['edge']} face {piece['face']}"
+            tags = model[2].get(name)
+            self.assertIsNotNone(tags, name)
+            area = 0.0
+            for tag in tags:
+                lo, hi = gmsh.model.getParametrizationBounds(2, tag)
+                area += (hi[0] - lo[0]) * (hi[1] - lo[1])
+                for _ in range(10):
+                    u, v = rng.uniform(lo[0], hi[0]), rng.uniform(lo[1], hi[1])
+                    got = gmsh.model.getValue(2, tag, [u, v])
+                    self.assertLess(math.dist(got, piece_point(piece["homogeneous"], u, v)), 1e-9 * diag, name)
+            self.assertAlmostEqual(area, 1.0, delta=1e-12, msg=name)
+        self.assertEqual(sum(len(t) > 0 for n, t in model[2].items() if n.startswith("strips u ")), len(pieces))
+        gmsh_read(self.cas_step)  # leave the model the other tests expect
+
     def test_shell_vertex_layers_are_named_surfaces(self):
         nf = len(self.cas["faces"])
         for k in range(3):
@@ -276,9 +313,9 @@ class BadInput(unittest.TestCase):
         run("generate", "dome", "--rows", "2", "--cols", "2", "-o", mesh)
         run("cas", mesh, "-o", cas)
         cas_json = os.path.join(cas, "cas.json")
-        for word in ("strips", "supports"):
-            line = self.refused(cas_json, "--what", f"patches,{word}", mention=word)
-            self.assertIn("patches, cells, arcs", line)
+        line = self.refused(cas_json, "--what", "patches,supports", mention="supports")
+        self.assertIn("patches, cells, arcs, strips", line)
+        self.refused(cas_json, "--what", "strips", "--family", "w", mention="w")
         self.refused(cas_json, "--what", "banana", mention="banana")
         self.refused(cas_json, "--what", "cells", mention="cas.json")
 

@@ -2,6 +2,7 @@
 #include "cli/cli_common.h"
 
 #include "cas/cas_json.h"
+#include "cas/strips.h"
 #include "common/error.h"
 #include "common/json_file.h"
 #include "viz/step_export.h"
@@ -16,12 +17,15 @@ namespace dupin::cli {
 namespace {
 struct ExportArgs {
   std::string input, step, what, units;
+  std::string family = "u,v";
   bool noCheck = false;
 };
 
-/// --what: a comma-separated list of patches, cells, arcs (empty: everything the input has).
-StepContents parseWhat(const std::string& what, bool isVolume, const std::string& input) {
+/// --what: a comma-separated list of patches, cells, arcs, strips (empty: everything the input has,
+/// strips excepted). `strips` (optional) is set when strips are asked for.
+StepContents parseWhat(const std::string& what, bool isVolume, const std::string& input, bool* strips = nullptr) {
   StepContents c;
+  if (strips) *strips = false;
   if (what.empty()) {
     c.cells = isVolume;
     return c;
@@ -36,9 +40,14 @@ StepContents parseWhat(const std::string& what, bool isVolume, const std::string
       c.cells = true;
     else if (word == "arcs")
       c.arcs = true;
-    else if (word == "supports" || word == "strips")
-      throw InputError("--what", "\"" + word + "\" cannot be exported yet (this dupin has no " + word +
-                                     " model); use patches, cells, arcs");
+    else if (word == "strips" && !isVolume && strips)
+      *strips = true;
+    else if (word == "strips")
+      throw InputError(input, "strips are exported from a cas.json (the developable strips of dupin strips); "
+                              "a volume.json's layers have none");
+    else if (word == "supports")
+      throw InputError("--what", "\"supports\" cannot be exported yet (this dupin has no support model); use "
+                                 "patches, cells, arcs, strips");
     else
       throw InputError("--what",
                        "unknown element \"" + word + "\" (use a comma-separated list of patches, cells, arcs)");
@@ -46,8 +55,38 @@ StepContents parseWhat(const std::string& what, bool isVolume, const std::string
   if (c.cells && !isVolume)
     throw InputError(input,
                      "a cas.json has no cells (--what cells needs a volume.json from dupin volume or dupin shell)");
-  if (!c.patches && !c.cells && !c.arcs) throw InputError("--what", "nothing to export");
+  if (!c.patches && !c.cells && !c.arcs && !(strips && *strips)) throw InputError("--what", "nothing to export");
   return c;
+}
+/// The developable strips of the families in `families` ("u", "v" or "u,v"), one group per family
+/// ("strips u", parts "strips u strip S edge E face F"), refused like dupin strips when a measure
+/// misses its default tolerance.
+void addStrips(StepModel& model, const CyclidicCas& cas, const std::string& families, const std::string& input,
+               const LogFn& log) {
+  std::stringstream in(families);
+  std::string word;
+  bool any = false;
+  while (std::getline(in, word, ',')) {
+    if (word != "u" && word != "v") throw InputError("--family", "\"" + word + "\" is not u or v (use u, v or u,v)");
+    StripOptions options;
+    options.family = word == "u" ? StripFamily::U : StripFamily::V;
+    const StripModel strips = buildStripModel(cas, options, input, log);
+    refuseBadStrips(strips, StripTolerances{}, input);
+    NamedGroup<NamedPatch> group{"strips " + word, {}};
+    for (const NamedBezierPatch& p : stripPatches(strips)) {
+      RationalBiquadratic patch;
+      patch.h = p.homogeneous;
+      // strip<S>_edge<E>_face<F> -> "strips u strip S edge E face F"
+      int strip = -1, edge = -1, face = -1;
+      std::string name = p.name;
+      if (std::sscanf(p.name.c_str(), "strip%d_edge%d_face%d", &strip, &edge, &face) == 3)
+        name = "strip " + std::to_string(strip) + " edge " + std::to_string(edge) + " face " + std::to_string(face);
+      group.items.push_back({"strips " + word + " " + name, patch});
+    }
+    model.patchGroups.push_back(std::move(group));
+    any = true;
+  }
+  if (!any) throw InputError("--family", "no family given (use u, v or u,v)");
 }
 } // namespace
 
@@ -61,6 +100,8 @@ CommandRunner registerExport(CLI::App& app, const GlobalOptions& global) {
               "  cells    every cell as a closed solid bounded by its six patches (volume.json only)\n"
               "  arcs     every arc as a trimmed circle (a line when straight); from a volume.json also the\n"
               "           vertical arcs of every cell layer\n"
+              "  strips   (cas.json) the developable strip model of dupin strips: its clipped tangent cones, one\n"
+              "           group per family of --family (\"strips u\", parts \"strips u strip 3 edge 41 face 17\")\n"
               "Each layer is a named assembly (\"layer 1 cells\"), each element a named part (\"layer 1 face 17\",\n"
               "\"layer 0 edge 5\", \"layer 2 vertex 3\"; faces, edges, vertices numbered as in the JSON, from 0).\n"
               "Default --what: cells, patches and arcs for a volume.json; patches and arcs for a cas.json.\n"
@@ -68,10 +109,14 @@ CommandRunner registerExport(CLI::App& app, const GlobalOptions& global) {
               "Examples:\n"
               "  dupin shell data/designs/default.json -o out && dupin export out/volume.json --step out/cells.step "
               "--what cells\n"
-              "  dupin export out/cas.json --step cas.step --what patches,arcs");
+              "  dupin export out/cas.json --step cas.step --what patches,arcs\n"
+              "  dupin export out/cas.json --step strips.step --what strips --family u");
   sub->add_option("input", args->input, "cas.json (dupin cas) or volume.json (dupin volume, dupin shell)")->required();
   sub->add_option("--step", args->step, "Output STEP file")->required();
-  sub->add_option("--what", args->what, "Comma-separated: patches, cells, arcs");
+  sub->add_option("--what", args->what,
+                  "Comma-separated: patches, cells, arcs, strips (cas.json: the developable strips "
+                  "of dupin strips, for the families of --family)");
+  sub->add_option("--family", args->family, "With --what strips: u, v or u,v")->capture_default_str();
   sub->add_flag("--no-check", args->noCheck, "Skip the BRepCheck_Analyzer validity check of every solid");
   addUnitsOption(sub, args->units);
   return [args, &global]() {
@@ -97,8 +142,11 @@ CommandRunner registerExport(CLI::App& app, const GlobalOptions& global) {
         throw InputError(args->input, "a general CAS (dupin fit --type quad|hex|tri) has no cyclide patches to export; "
                                       "export needs a cyclidic CAS (dupin cas, dupin fit --type cyclidic) or a "
                                       "volume.json");
-      const StepContents contents = parseWhat(args->what, false, args->input);
-      model = stepModelFromCas(casFromJson(doc, args->input), contents);
+      bool strips = false;
+      const StepContents contents = parseWhat(args->what, false, args->input, &strips);
+      const CyclidicCas cas = casFromJson(doc, args->input);
+      model = stepModelFromCas(cas, contents);
+      if (strips) addStrips(model, cas, args->family, args->input, log);
       structure = "cas.json";
     } else {
       throw InputError(args->input, "format \"" + format + "\" is neither \"dupin.cas\" nor \"dupin.volume\"");
