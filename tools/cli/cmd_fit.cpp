@@ -56,7 +56,7 @@ struct FitArgs {
   CasQualityLimits limits; ///< the quality gate of the fitted CAS (cas_quality.h)
   double minCoverage = kMinCoverage;
   MeanCurvatureArgs meanCurvature; ///< --mean-curvature, --boundary-only (fit_mean_curvature.h)
-  RadiusArgs radius; ///< --repeat-radius and its options (radius_cli.h)
+  RadiusArgs radius;               ///< --repeat-radius and its options (radius_cli.h)
 };
 
 std::string column(double x) {
