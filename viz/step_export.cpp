@@ -556,6 +556,17 @@ StepExportSummary writeStep(const std::string& path, const StepModel& model, con
 
   Handle(TDocStd_Document) doc;
   XCAFApp_Application::GetApplication()->NewDocument("MDTV-XCAF", doc);
+  // The application keeps the document (and its label tree holds handles in cycles) until it is
+  // closed: close it on every way out, errors included, or its shapes leak.
+  struct CloseDocument {
+    Handle(TDocStd_Document) doc;
+    ~CloseDocument() {
+      try {
+        XCAFApp_Application::GetApplication()->Close(doc);
+      } catch (...) {
+      }
+    }
+  } closeDocument{doc};
   Handle(XCAFDoc_ShapeTool) shapes = XCAFDoc_DocumentTool::ShapeTool(doc->Main());
   // One assembly per group; one named part per element.
   auto addGroup = [&](const std::string& name, const std::vector<std::pair<std::string, TopoDS_Shape>>& parts) {
@@ -674,7 +685,6 @@ StepExportSummary writeStep(const std::string& path, const StepModel& model, con
     throw OutputError(path, "OpenCASCADE could not write the STEP file");
   }
   commitTemporary(tmp, path);
-  XCAFApp_Application::GetApplication()->Close(doc);
   return summary;
 }
 
