@@ -1,5 +1,6 @@
 """The one way the CLI tests run a command: capture its output, and fail with both streams when
 the exit code is not the expected one (expect=None: any)."""
+import json
 import subprocess
 
 
@@ -28,3 +29,9 @@ def xvfb_prefix(xvfb_run):
     # -noreset: a plain Xvfb resets when its last client disconnects and drops connections that
     # arrive meanwhile (pvbatch connects more than once).
     return [str(xvfb_run), "-n", str(n), "-s", "-noreset -screen 0 1280x1024x24"]
+
+
+def load_json(path):
+    """A JSON file written by dupin."""
+    with open(path) as f:
+        return json.load(f)

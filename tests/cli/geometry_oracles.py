@@ -116,3 +116,8 @@ def vtk_cell_jacobians(cells, n=3, h=1e-6):
                     dets.append(dot(partial(p, 0), cross(partial(p, 1), partial(p, 2))))
         out.append(dets)
     return out
+
+
+def bbox_diagonal(points):
+    """Length of the bounding-box diagonal of 3D points."""
+    return math.dist([min(p[i] for p in points) for i in range(3)], [max(p[i] for p in points) for i in range(3)])

@@ -28,7 +28,9 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
+from command import load_json as load
 from command import run_command
+from geometry_oracles import bbox_diagonal as diagonal
 from geometry_oracles import patch_point, vtk_bezier_hex_grid
 
 DUPIN = None
@@ -40,14 +42,6 @@ def run(*args, expect=0):
     return run_command(DUPIN, *args, expect=expect, timeout=120)
 
 
-def load(path):
-    with open(path) as f:
-        return json.load(f)
-
-
-def diagonal(points):
-    p = np.asarray(points)
-    return float(np.linalg.norm(p.max(axis=0) - p.min(axis=0)))
 
 
 def plane_distance(quad):

@@ -24,7 +24,9 @@ import unittest
 
 import numpy as np
 
+from command import load_json as load
 from command import run_command
+from geometry_oracles import bbox_diagonal as diagonal
 from geometry_oracles import patch_point
 
 DUPIN = None
@@ -43,14 +45,6 @@ def run(*args, expect=0):
     return run_command(DUPIN, *args, expect=expect, timeout=120)
 
 
-def load(path):
-    with open(path) as f:
-        return json.load(f)
-
-
-def diagonal(points):
-    p = np.asarray(points)
-    return float(np.linalg.norm(p.max(axis=0) - p.min(axis=0)))
 
 
 def gmsh_read(path):

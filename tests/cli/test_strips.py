@@ -31,7 +31,9 @@ import xml.etree.ElementTree as ET
 import numpy as np
 from scipy.integrate import quad
 
+from command import load_json as load
 from command import run_command
+from geometry_oracles import bbox_diagonal as diagonal
 
 DUPIN = None
 SVG = "{http://www.w3.org/2000/svg}"
@@ -41,14 +43,6 @@ def run(*args, expect=0):
     return run_command(DUPIN, *args, expect=expect, timeout=120)
 
 
-def load(path):
-    with open(path) as f:
-        return json.load(f)
-
-
-def diagonal(points):
-    p = np.asarray(points)
-    return float(np.linalg.norm(p.max(axis=0) - p.min(axis=0)))
 
 
 def bern(t):
